@@ -1,0 +1,1 @@
+"""The shipped robot models (installed as dt_drake.models)."""
