@@ -1,0 +1,265 @@
+"""Exteroceptive gap features (paper Methods "Observation Space"), pure numpy.
+
+Works on positions only (no Drake, no kinematics), so the same code serves the simulated sensor
+(`dt_drake.systems.gap_sensor.GapSensor`) and hardware logs with odometry.  Geometry comes from a
+`dt_drake.terrain.TerrainMap`.
+
+Features:
+
+* Predictive, explicit (paper: "foot distance and/or base distance to the beginning and end of a
+  gap"): `feet_gap_distances` (4 x 2), `front_feet_gap_distances` (2 x 2), `base_gap_distances` (2).
+  Each pair is (x_start - x, x_end - x) for the next gap whose far edge is ahead of x, clipped to
+  `distance_clip` (default [-1, 1] m); with no gap ahead both are the clip maximum ("far away").
+  Inside a gap the first is negative.  Distances are along world x (the travel direction; the gaps
+  span the terrain's full width), measured from the foot sphere centre / base origin.
+* Instantaneous (paper: "boolean indicators of stepping into a gap"): `feet_in_gap` (4).
+* Visual depth (paper: "a LiDAR sensor at the front of the robot to return depth measurements along
+  three channels"): `lidar`, analytic ray casting against the terrain boxes and floor.
+* Height map (paper Results, Isaac Gym; official code's 12 x 5 grid in front of the robot):
+  `height_scan`.
+
+All functions are vectorised and cheap enough for the 100 Hz policy.
+"""
+
+
+import dataclasses as dc
+import math
+
+import numpy as np
+
+from dt_drake import a1
+
+# Legs in A1 order FR, FL, RR, RL; the front feet are rows 0 and 1.
+FRONT_LEGS = (0, 1)
+# Default clip of the gap distances, metres (lower bound never binds: it is at most minus the
+# widest gap; the upper bound is the look-ahead).
+DEFAULT_DISTANCE_CLIP = (-1.0, 1.0)
+# A foot is "in a gap" when it is over a gap and its lowest point (centre z - FOOT_RADIUS) is more
+# than this below the platform top, i.e. it has dropped past the edge.
+IN_GAP_MARGIN = 0.005
+_EPS_DIR = 1e-12
+
+
+def _require(condition: bool, key: str, message: str) -> None:
+    if not condition:
+        raise ValueError(f"{key}: {message}")
+
+
+@dc.dataclass
+class LidarConfig:
+    """Front-mounted depth sensor: len(pitch_deg) channels x len(yaw_deg) rays.
+
+    The paper's PyBullet LiDAR returns depth along three channels; it gives no angles, so these are
+    our choice: three downward pitches covering ~0.3 to ~1.1 m ahead at standing height, and five
+    rays per channel across +-20 deg.  Output order is channel-major: index = channel * n_yaw + ray.
+    """
+
+    # Mount point in the base frame: just ahead of the trunk's front face (half-length 0.1335 m).
+    mount_xyz: list[float] = dc.field(default_factory=lambda: [0.15, 0.0, 0.0])
+    # Downward pitch of each channel, degrees (0 = horizontal, 90 = straight down).
+    pitch_deg: list[float] = dc.field(default_factory=lambda: [15.0, 30.0, 45.0])
+    # Horizontal angle of each ray in a channel, degrees (positive = left).
+    yaw_deg: list[float] = dc.field(default_factory=lambda: [-20.0, -10.0, 0.0, 10.0, 20.0])
+    # Ranges beyond this (or no hit) read max_range, metres.
+    max_range: float = 2.0
+
+    @property
+    def num_rays(self) -> int:
+        return len(self.pitch_deg) * len(self.yaw_deg)
+
+    def validate(self, prefix: str = "lidar") -> None:
+        _require(len(self.mount_xyz) == 3, f"{prefix}.mount_xyz",
+                 f"needs 3 values, got {len(self.mount_xyz)}")
+        _require(len(self.pitch_deg) >= 1, f"{prefix}.pitch_deg", "needs at least one channel")
+        _require(len(self.yaw_deg) >= 1, f"{prefix}.yaw_deg", "needs at least one ray")
+        for name in ("mount_xyz", "pitch_deg", "yaw_deg"):
+            _require(all(math.isfinite(v) for v in getattr(self, name)), f"{prefix}.{name}",
+                     "must be finite")
+        _require(math.isfinite(self.max_range) and self.max_range > 0, f"{prefix}.max_range",
+                 f"must be > 0, got {self.max_range}")
+
+    def directions_base(self) -> np.ndarray:
+        """(N, 3) unit ray directions in the base frame, channel-major."""
+        p = np.radians(np.asarray(self.pitch_deg, dtype=float))[:, None]
+        y = np.radians(np.asarray(self.yaw_deg, dtype=float))[None, :]
+        d = np.stack(np.broadcast_arrays(np.cos(p) * np.cos(y), np.cos(p) * np.sin(y),
+                                         -np.sin(p) * np.ones_like(y)), axis=-1)
+        return d.reshape(-1, 3)
+
+
+@dc.dataclass
+class HeightScanConfig:
+    """Grid of terrain-height samples in front of the robot, in the yaw-aligned base frame.
+
+    Defaults are the official code's 12 x 5 grid: x from 0.13 to 0.67 m, y from -0.23 to 0.23 m
+    (paper: "a height-map in front of the robot, beginning below its front hip").  Output order is
+    x-major: index = ix * ny + iy.
+    """
+
+    x_min: float = 0.13
+    x_max: float = 0.67
+    nx: int = 12
+    y_min: float = -0.23
+    y_max: float = 0.23
+    ny: int = 5
+    # True: terrain height minus the base height (so flat ground under a standing A1 reads about
+    # -0.30 and a gap reads -depth - base_z).  False: absolute terrain height (0 or -depth).
+    relative_to_base: bool = True
+
+    @property
+    def num_points(self) -> int:
+        return self.nx * self.ny
+
+    def validate(self, prefix: str = "height_scan") -> None:
+        for name in ("nx", "ny"):
+            _require(int(getattr(self, name)) >= 1, f"{prefix}.{name}", "must be >= 1")
+        for name in ("x_min", "x_max", "y_min", "y_max"):
+            _require(math.isfinite(getattr(self, name)), f"{prefix}.{name}", "must be finite")
+        _require(self.x_min <= self.x_max, f"{prefix}.x_min",
+                 f"must be <= {prefix}.x_max ({self.x_min} > {self.x_max})")
+        _require(self.y_min <= self.y_max, f"{prefix}.y_min",
+                 f"must be <= {prefix}.y_max ({self.y_min} > {self.y_max})")
+
+    def points_base(self) -> np.ndarray:
+        """(nx * ny, 2) sample points (x, y) in the yaw-aligned base frame, x-major."""
+        gx, gy = np.meshgrid(np.linspace(self.x_min, self.x_max, self.nx),
+                             np.linspace(self.y_min, self.y_max, self.ny), indexing="ij")
+        return np.stack([gx.ravel(), gy.ravel()], axis=1)
+
+
+@dc.dataclass
+class GapFeaturesConfig:
+    """Options of the gap sensor (loadable with yaml_load_typed)."""
+
+    distance_clip: list[float] = dc.field(default_factory=lambda: list(DEFAULT_DISTANCE_CLIP))
+    in_gap_margin: float = IN_GAP_MARGIN
+    lidar: LidarConfig = dc.field(default_factory=LidarConfig)
+    height_scan: HeightScanConfig = dc.field(default_factory=HeightScanConfig)
+
+    def validate(self, prefix: str = "gap_features") -> None:
+        _require(len(self.distance_clip) == 2, f"{prefix}.distance_clip",
+                 f"needs 2 values (min, max), got {len(self.distance_clip)}")
+        lo, hi = self.distance_clip
+        _require(math.isfinite(lo) and math.isfinite(hi) and lo < hi, f"{prefix}.distance_clip",
+                 f"needs finite min < max, got {self.distance_clip}")
+        _require(math.isfinite(self.in_gap_margin) and self.in_gap_margin >= 0,
+                 f"{prefix}.in_gap_margin", f"must be >= 0, got {self.in_gap_margin}")
+        self.lidar.validate(f"{prefix}.lidar")
+        self.height_scan.validate(f"{prefix}.height_scan")
+
+
+# ----------------------------------------------------------------------------- gap distances
+
+
+def gap_edge_distances(x, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
+    """(..., 2): (x_start - x, x_end - x) of the next gap ahead of each x, clipped to `clip`.
+
+    With no gap ahead both entries are clip[1].
+    """
+    x = np.asarray(x, dtype=float)
+    start, end, valid = terrain_map.next_gap_edges(x)
+    d = np.stack([start - x, end - x], axis=-1)
+    d = np.where(valid[..., None], d, clip[1])
+    return np.clip(d, clip[0], clip[1])
+
+
+def feet_gap_distances(foot_pos, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
+    """(4, 2) per-foot distances to the front and back edge of its next gap (foot_pos (4, 2|3))."""
+    foot_pos = np.asarray(foot_pos, dtype=float)
+    return gap_edge_distances(foot_pos[:, 0], terrain_map, clip)
+
+
+def front_feet_gap_distances(foot_pos, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
+    """(2, 2): `feet_gap_distances` of the front feet (FR, FL) only.
+
+    Accepts all four feet (4, 2|3), rows FR, FL, RR, RL, or only the front two (2, 2|3).
+    """
+    foot_pos = np.asarray(foot_pos, dtype=float)
+    front = foot_pos[list(FRONT_LEGS)] if len(foot_pos) == 4 else foot_pos
+    return gap_edge_distances(front[:, 0], terrain_map, clip)
+
+
+def base_gap_distances(base_xy, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
+    """(2,): distances of the base origin (x of base_xy / base_pos) to its next gap's edges."""
+    return gap_edge_distances(np.asarray(base_xy, dtype=float)[0], terrain_map, clip)
+
+
+def feet_in_gap(foot_pos, terrain_map, margin: float = IN_GAP_MARGIN,
+                foot_radius: float = a1.FOOT_RADIUS) -> np.ndarray:
+    """(4,) booleans: foot centre over no platform and foot bottom below -margin.
+
+    foot_pos (4, 3) are the foot sphere centres in world; "over no platform" means the terrain
+    height under the centre is below the platform top (a gap, or off a stepping stone).
+    """
+    foot_pos = np.asarray(foot_pos, dtype=float)
+    over_gap = terrain_map.height_at(foot_pos[:, 0], foot_pos[:, 1]) < terrain_map.surface_top
+    below = foot_pos[:, 2] - foot_radius < terrain_map.surface_top - margin
+    return np.asarray(over_gap & below, dtype=bool)
+
+
+# -------------------------------------------------------------------------------------- lidar
+
+
+def cast_rays(origins, directions, terrain_map, max_range: float) -> np.ndarray:
+    """(N,) distance along each ray to the first terrain surface, at most max_range.
+
+    origins (N, 3) or (3,), directions (N, 3) unit vectors, world frame.  The terrain is its boxes
+    (slab test) plus the floor plane z = floor_z (the half-space); a ray starting inside solid reads
+    0.
+    """
+    d = np.atleast_2d(np.asarray(directions, dtype=float))
+    o = np.broadcast_to(np.asarray(origins, dtype=float), d.shape)
+    d_safe = np.where(np.abs(d) < _EPS_DIR, _EPS_DIR, d)
+    inv = 1.0 / d_safe
+    ranges = np.full(len(d), float(max_range))
+    # Floor plane.
+    floor_z = terrain_map.floor_z
+    below = o[:, 2] <= floor_z
+    t_floor = np.where(d[:, 2] < 0, (floor_z - o[:, 2]) * inv[:, 2], np.inf)
+    ranges = np.minimum(ranges, np.where(below, 0.0, t_floor))
+    # Boxes: (N, P, 3) slabs.
+    if len(terrain_map.box_lo):
+        t1 = (terrain_map.box_lo[None] - o[:, None]) * inv[:, None]
+        t2 = (terrain_map.box_hi[None] - o[:, None]) * inv[:, None]
+        t_near = np.minimum(t1, t2).max(axis=-1)
+        t_far = np.maximum(t1, t2).min(axis=-1)
+        hit = (t_near <= t_far) & (t_far >= 0)
+        t_box = np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=-1)
+        ranges = np.minimum(ranges, t_box)
+    return ranges
+
+
+def lidar(base_pos, base_rot, terrain_map, config: LidarConfig | None = None,
+          directions_base: np.ndarray | None = None) -> np.ndarray:
+    """(num_rays,) depth readings of the front LiDAR (see `LidarConfig`), metres.
+
+    base_pos (3,) and base_rot (3, 3) (base -> world) are the trunk pose; `directions_base` lets a
+    caller pass `config.directions_base()` precomputed.
+    """
+    config = config or LidarConfig()
+    if directions_base is None:
+        directions_base = config.directions_base()
+    base_rot = np.asarray(base_rot, dtype=float)
+    origin = np.asarray(base_pos, dtype=float) + base_rot @ np.asarray(config.mount_xyz, float)
+    return cast_rays(origin, directions_base @ base_rot.T, terrain_map, config.max_range)
+
+
+# --------------------------------------------------------------------------------- height scan
+
+
+def height_scan(base_pos, base_yaw: float, terrain_map, config: HeightScanConfig | None = None,
+                points_base: np.ndarray | None = None) -> np.ndarray:
+    """(nx * ny,) terrain heights on the grid in front of the robot (see `HeightScanConfig`).
+
+    The grid is in the yaw-aligned base frame (rotated by base_yaw only, so roll/pitch do not tilt
+    it).  Relative to base z by default: terrain height - base_pos[2].
+    """
+    config = config or HeightScanConfig()
+    if points_base is None:
+        points_base = config.points_base()
+    base_pos = np.asarray(base_pos, dtype=float)
+    c, s = math.cos(base_yaw), math.sin(base_yaw)
+    px = base_pos[0] + c * points_base[:, 0] - s * points_base[:, 1]
+    py = base_pos[1] + s * points_base[:, 0] + c * points_base[:, 1]
+    h = np.asarray(terrain_map.height_at(px, py), dtype=float)
+    return h - base_pos[2] if config.relative_to_base else h

@@ -1,0 +1,333 @@
+"""Terrain: the typed configuration, the geometry (`TerrainMap`) and its registration in a plant.
+
+`TerrainMap` is the single source of truth for the terrain geometry: the plant's collision boxes,
+the gap sensor, the rewards and the metrics all ask it, so they cannot disagree.
+
+Geometry (world frame, x = direction of travel, z up; the robot starts at x = 0):
+
+* ``flat``: a half-space with its surface at z = 0.
+* ``gaps`` (paper Results "Emergence of Gait Transitions in Gap Crossing Scenarios" and Methods
+  "Training Locomotion Policies for Gap Crossing Scenarios"): a run-up platform from ``start_x`` to
+  ``run_up``, then ``num_gaps`` gaps of width U[gap_width_min, gap_width_max] separated by platforms
+  of ``platform_length``, then a landing platform of ``landing_length``.  Platforms are boxes of
+  height ``depth`` with their top at z = 0 and span ``lateral_width`` in y; a floor half-space lies at
+  z = -depth, so a foot in a gap falls ``depth`` and the base drops below the fall height.
+  ``num_series`` > 1 repeats the gap series, separated by flat platforms of ``series_spacing``
+  (the paper's "two series of 6 consecutive gaps" test set, Fig. 4 caption).
+* ``stepping_stones`` (paper Fig. 8-b, "Locomotion across small stepping stones", Isaac Gym): as
+  ``gaps``, but each intermediate platform is a row of square stones of side ``platform_length``
+  separated laterally by ``stone_gap_y``, with a lateral gap on the centre line y = 0 so that the
+  A1's feet (|y| ~ 0.13 m) land on stones.
+
+Conventions: platform intervals are closed ([x0, x1] counts as platform, so a gap edge point is on
+the platform); a gap is the open interval (x_start, x_end).  Heights are 0 on a platform and the
+floor height (-depth) elsewhere, including beyond the terrain's ends and outside ``lateral_width``.
+"""
+
+
+import dataclasses as dc
+import math
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+TERRAIN_KINDS = ("flat", "gaps", "stepping_stones")
+SURFACE_TOP = 0.0
+
+
+def _require(condition: bool, key: str, message: str) -> None:
+    if not condition:
+        raise ValueError(f"{key}: {message}")
+
+
+def _finite(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dc.dataclass
+class TerrainConfig:
+    """Terrain parameters (loadable with pydrake.common.yaml.yaml_load_typed)."""
+
+    # "flat" | "gaps" | "stepping_stones".
+    kind: str = "gaps"
+    # x of the near edge of the first gap; the robot starts at x = 0.  3 m is the official
+    # Isaac terrain's run-up (the paper gives none).
+    run_up: float = 3.0
+    # Where the run-up platform begins (behind the robot's start at x = 0).
+    start_x: float = -1.0
+    # Gaps per series: 4 in the paper's PyBullet training and observation study (Methods "Training
+    # ... Gap Crossing": "4 randomized gaps"); the test sets use 4, 6 + 6 and 8.
+    num_gaps: int = 4
+    # Gap width ~ U[0.14, 0.20] m during training and test (Methods "Training ... Gap Crossing").
+    gap_width_min: float = 0.14
+    gap_width_max: float = 0.20
+    # Explicit gap widths (m), in travel order; when non-empty they override the random draw and
+    # num_gaps (the gap count per series is len(widths)).  The hardware scenario (Results "Hardware
+    # Experimental Results") is [0.30, 0.21, 0.18, 0.14].
+    widths: list[float] = dc.field(default_factory=list)
+    # Contact surface between gaps: 14 cm (Methods "Training ... Gap Crossing").
+    platform_length: float = 0.14
+    # Flat platform after the last gap.
+    landing_length: float = 5.0
+    # Gap depth = platform box height; the floor half-space is at z = -depth.  The paper gives no
+    # value; 0.5 m makes a foot in a gap a fall (official Isaac terrain: 0.7 m).
+    depth: float = 0.5
+    # Extent of the platforms in y, centred on y = 0.
+    lateral_width: float = 2.0
+    # Coulomb friction of every terrain surface (static = dynamic).
+    friction: float = 0.8
+    # Seed of the gap-width draw (numpy default_rng).
+    seed: int = 0
+    # Number of gap series and the flat platform length between two series.
+    num_series: int = 1
+    series_spacing: float = 2.0
+    # Stepping stones only: lateral gap between two stones of a row.
+    stone_gap_y: float = 0.06
+
+    def validate(self, prefix: str = "terrain") -> None:
+        _require(self.kind in TERRAIN_KINDS, f"{prefix}.kind",
+                 f"unknown kind {self.kind!r}; expected one of {', '.join(TERRAIN_KINDS)}")
+        for name in ("run_up", "start_x", "gap_width_min", "gap_width_max", "platform_length",
+                     "landing_length", "depth", "lateral_width", "friction", "series_spacing",
+                     "stone_gap_y"):
+            value = getattr(self, name)
+            _require(_finite(value), f"{prefix}.{name}", f"must be a finite number, got {value!r}")
+        for name in ("gap_width_min", "gap_width_max", "stone_gap_y"):
+            value = getattr(self, name)
+            _require(value >= 0, f"{prefix}.{name}", f"must be >= 0, got {value}")
+        for name in ("platform_length", "landing_length", "depth", "lateral_width"):
+            value = getattr(self, name)
+            _require(value > 0, f"{prefix}.{name}", f"must be > 0, got {value}")
+        _require(self.friction >= 0, f"{prefix}.friction", f"must be >= 0, got {self.friction}")
+        _require(self.start_x < self.run_up, f"{prefix}.start_x",
+                 f"must be < {prefix}.run_up ({self.start_x} >= {self.run_up})")
+        _require(self.gap_width_min <= self.gap_width_max, f"{prefix}.gap_width_min",
+                 f"must be <= {prefix}.gap_width_max ({self.gap_width_min} > {self.gap_width_max})")
+        _require(isinstance(self.seed, int) and not isinstance(self.seed, bool), f"{prefix}.seed",
+                 f"must be an integer, got {self.seed!r}")
+        for i, w in enumerate(self.widths):
+            _require(_finite(w), f"{prefix}.widths[{i}]", f"must be a finite number, got {w!r}")
+            _require(w > 0, f"{prefix}.widths[{i}]", f"must be > 0, got {w}")
+        if self.kind != "flat":
+            _require(isinstance(self.num_gaps, int) and not isinstance(self.num_gaps, bool),
+                     f"{prefix}.num_gaps", f"must be an integer, got {self.num_gaps!r}")
+            _require(self.num_gaps >= 1 or len(self.widths) > 0, f"{prefix}.num_gaps",
+                     f"must be >= 1 for kind {self.kind!r} (got {self.num_gaps}) unless "
+                     f"{prefix}.widths is given")
+            _require(self.widths or self.gap_width_max > 0, f"{prefix}.gap_width_max",
+                     f"must be > 0 for kind {self.kind!r}, got {self.gap_width_max}")
+            _require(isinstance(self.num_series, int) and self.num_series >= 1,
+                     f"{prefix}.num_series", f"must be an integer >= 1, got {self.num_series!r}")
+        if self.kind == "stepping_stones":
+            _require(self.platform_length < self.lateral_width, f"{prefix}.platform_length",
+                     f"stones (side {self.platform_length}) must fit in {prefix}.lateral_width "
+                     f"({self.lateral_width})")
+
+    def gaps_per_series(self) -> int:
+        return len(self.widths) if self.widths else self.num_gaps
+
+
+class Box(NamedTuple):
+    """An axis-aligned terrain box, as registered in the plant (welded to the world)."""
+
+    center: tuple[float, float, float]
+    size: tuple[float, float, float]
+
+    @property
+    def lo(self) -> np.ndarray:
+        return np.asarray(self.center) - 0.5 * np.asarray(self.size)
+
+    @property
+    def hi(self) -> np.ndarray:
+        return np.asarray(self.center) + 0.5 * np.asarray(self.size)
+
+
+class TerrainMap:
+    """The terrain geometry built from a `TerrainConfig` (see the module docstring).
+
+    Attributes:
+        config: the (validated) configuration.
+        seed: the seed the widths were drawn with.
+        kind: config.kind.
+        widths: (G,) gap widths in travel order (all series).
+        gaps: list of (x_start, x_end), in travel order.
+        gap_starts, gap_ends: (G,) arrays of the same.
+        platforms: list of `Box` (empty for flat: the ground is a half-space).
+        floor_z: height of the floor half-space (0 for flat, -depth otherwise).
+        surface_top: 0, the platforms' top.
+        x_min, x_max: x extent of the platforms (-inf, inf for flat).
+    """
+
+    surface_top = SURFACE_TOP
+
+    def __init__(self, config: TerrainConfig, seed: Optional[int] = None):
+        config.validate()
+        self.config = config
+        self.seed = config.seed if seed is None else int(seed)
+        self.kind = config.kind
+        c = config
+        if c.kind == "flat":
+            self.widths = np.zeros(0)
+            self.floor_z = SURFACE_TOP
+            self.x_min, self.x_max = -math.inf, math.inf
+            segments = []  # platform x intervals
+            self.gap_starts = np.zeros(0)
+            self.gap_ends = np.zeros(0)
+        else:
+            n = c.gaps_per_series()
+            if c.widths:
+                widths = np.tile(np.asarray(c.widths, dtype=float), c.num_series)
+            else:
+                rng = np.random.default_rng(self.seed)
+                widths = rng.uniform(c.gap_width_min, c.gap_width_max, size=n * c.num_series)
+            self.widths = widths
+            self.floor_z = SURFACE_TOP - c.depth
+            starts, ends = [], []
+            segments = []  # (x0, x1, is_row_between_gaps)
+            x = c.start_x
+            x_next = c.run_up
+            segments.append((x, x_next, False))
+            x = x_next
+            for s in range(c.num_series):
+                for k in range(n):
+                    w = widths[s * n + k]
+                    starts.append(x)
+                    ends.append(x + w)
+                    x = x + w
+                    if k < n - 1:
+                        segments.append((x, x + c.platform_length, True))
+                        x = x + c.platform_length
+                length = c.series_spacing if s < c.num_series - 1 else c.landing_length
+                segments.append((x, x + length, False))
+                x = x + length
+            self.gap_starts = np.asarray(starts, dtype=float)
+            self.gap_ends = np.asarray(ends, dtype=float)
+            self.x_min, self.x_max = c.start_x, x
+        self.gaps = [(float(a), float(b)) for a, b in zip(self.gap_starts, self.gap_ends)]
+        self.platforms = self._make_boxes(segments)
+        # Box bounds as (P, 3) arrays for the vectorised queries.
+        if self.platforms:
+            self.box_lo = np.stack([b.lo for b in self.platforms])
+            self.box_hi = np.stack([b.hi for b in self.platforms])
+        else:
+            self.box_lo = np.zeros((0, 3))
+            self.box_hi = np.zeros((0, 3))
+        # Exact x/y bounds (without the centre/size round trip) for height_at.
+        self._xy_bounds = np.asarray(self._bounds, dtype=float).reshape(-1, 4)
+
+    @classmethod
+    def build(cls, config: TerrainConfig, seed: Optional[int] = None) -> "TerrainMap":
+        """The terrain of `config`, widths drawn with `seed` (config.seed when None)."""
+        return cls(config, seed)
+
+    def with_seed(self, seed: int) -> "TerrainMap":
+        """The same configuration with gap widths redrawn from `seed` (e.g. at an env reset)."""
+        return TerrainMap(self.config, seed)
+
+    def _make_boxes(self, segments) -> list[Box]:
+        c = self.config
+        boxes: list[Box] = []
+        self._bounds: list[tuple[float, float, float, float]] = []
+        half_w = 0.5 * c.lateral_width
+        zc = SURFACE_TOP - 0.5 * c.depth
+
+        def add(x0, x1, y0, y1):
+            x0, x1, y0, y1 = float(x0), float(x1), float(y0), float(y1)
+            boxes.append(Box((0.5 * (x0 + x1), 0.5 * (y0 + y1), zc),
+                             (x1 - x0, y1 - y0, float(c.depth))))
+            self._bounds.append((x0, x1, y0, y1))
+
+        for x0, x1, is_row in segments:
+            if is_row and c.kind == "stepping_stones":
+                side, pitch = c.platform_length, c.platform_length + c.stone_gap_y
+                # Stones centred at y = +-(pitch/2 + k pitch), all fully inside lateral_width.
+                k = 0
+                while 0.5 * pitch + k * pitch + 0.5 * side <= half_w + 1e-12:
+                    yc = 0.5 * pitch + k * pitch
+                    for sgn in (1.0, -1.0):
+                        add(x0, x1, sgn * yc - 0.5 * side, sgn * yc + 0.5 * side)
+                    k += 1
+            else:
+                add(x0, x1, -half_w, half_w)
+        return boxes
+
+    # ----------------------------------------------------------------------------------- queries
+
+    def height_at(self, x, y):
+        """Terrain height at (x, y): 0 on a platform, floor_z elsewhere; arrays broadcast."""
+        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
+        if self.kind == "flat":
+            return np.zeros(x.shape) if x.ndim else 0.0
+        b = self._xy_bounds
+        xe, ye = x[..., None], y[..., None]
+        on = ((xe >= b[:, 0]) & (xe <= b[:, 1]) & (ye >= b[:, 2]) & (ye <= b[:, 3])).any(axis=-1)
+        h = np.where(on, SURFACE_TOP, self.floor_z)
+        return h if h.ndim else float(h)
+
+    def gap_index(self, x):
+        """Index of the gap containing x (open interval), -1 if none; vectorised."""
+        x = np.asarray(x, dtype=float)
+        idx = np.searchsorted(self.gap_ends, x, side="right")  # first gap with end > x
+        valid = idx < len(self.gap_ends)
+        safe = np.minimum(idx, max(len(self.gap_ends) - 1, 0))
+        inside = valid & (x > self.gap_starts[safe] if len(self.gap_starts) else False)
+        out = np.where(inside, idx, -1)
+        return out if out.ndim else int(out)
+
+    def next_gap_edges(self, x):
+        """Vectorised next gap: (x_start, x_end, valid) arrays of x's shape.
+
+        The next gap of x is the first gap whose far edge is ahead of x (x_end > x), so a point
+        inside a gap gets that gap.  Where there is none, valid is False and the edges are +inf.
+        """
+        x = np.asarray(x, dtype=float)
+        n = len(self.gap_ends)
+        idx = np.searchsorted(self.gap_ends, x, side="right")
+        valid = idx < n
+        if n == 0:
+            inf = np.full(x.shape, np.inf)
+            return inf, inf.copy(), valid
+        safe = np.minimum(idx, n - 1)
+        start = np.where(valid, self.gap_starts[safe], np.inf)
+        end = np.where(valid, self.gap_ends[safe], np.inf)
+        return start, end, valid
+
+    def next_gap(self, x: float) -> Optional[tuple[float, float]]:
+        """(x_start, x_end) of the first gap whose far edge is ahead of x, or None."""
+        start, end, valid = self.next_gap_edges(float(x))
+        return (float(start), float(end)) if bool(valid) else None
+
+
+def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
+    """Registers the terrain's collision and visual geometry on the plant's world body.
+
+    Call before plant.Finalize().  Flat: a half-space at z = 0.  Gaps / stepping stones: one box per
+    `terrain_map.platforms` entry (top at z = 0) and a floor half-space at z = -depth.  All surfaces
+    get CoulombFriction(friction, friction).  Returns {"collision": [GeometryId], "visual": [...],
+    "names": [str]} in registration order (platforms first, then the floor / ground).
+    """
+    from pydrake.geometry import Box as DrakeBox, HalfSpace
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import CoulombFriction
+
+    mu = terrain_map.config.friction
+    friction = CoulombFriction(mu, mu)
+    world = plant.world_body()
+    platform_color = np.array([0.55, 0.50, 0.42, 1.0])
+    floor_color = np.array([0.25, 0.25, 0.28, 1.0])
+    out = {"collision": [], "visual": [], "names": []}
+
+    def register(X, shape, name, color):
+        out["collision"].append(plant.RegisterCollisionGeometry(world, X, shape, name, friction))
+        out["visual"].append(plant.RegisterVisualGeometry(world, X, shape, name + "_visual", color))
+        out["names"].append(name)
+
+    for i, box in enumerate(terrain_map.platforms):
+        register(RigidTransform(np.asarray(box.center)), DrakeBox(*box.size),
+                 f"terrain_platform_{i}", platform_color)
+    if terrain_map.kind == "flat":
+        register(RigidTransform(), HalfSpace(), "ground", platform_color)
+    else:
+        register(RigidTransform([0.0, 0.0, terrain_map.floor_z]), HalfSpace(), "terrain_floor",
+                 floor_color)
+    return out
