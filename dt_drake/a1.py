@@ -82,6 +82,10 @@ CALF_BOX = (0.2, 0.016, 0.016)
 FOOT_MASS = 0.06
 FOOT_INERTIA = (9.6e-6, 0.0, 0.0, 9.6e-6, 0.0, 9.6e-6)
 
+# Coulomb friction (static = dynamic) of every robot collision geometry.  Drake combines two
+# surfaces as 2ab/(a+b), so against ground of the same 0.8 the contact gets 0.8.
+CONTACT_FRICTION = 0.8
+
 TOTAL_MASS = TRUNK_MASS + NUM_LEGS * (HIP_MASS + THIGH_MASS + CALF_MASS + FOOT_MASS)
 
 

@@ -1,0 +1,43 @@
+"""From a locomotion diagram's logged ports to the paper's metrics (dt_drake.analysis.metrics)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dt_drake import robot_state
+from dt_drake.analysis import metrics
+
+
+def body_angular_velocity(x: np.ndarray) -> np.ndarray:
+    """(N, 3) base angular velocity in the base frame from logged robot_state rows."""
+    out = np.empty((len(x), 3))
+    for k, row in enumerate(x):
+        out[k] = robot_state.quat_to_rotation(row[robot_state.QUAT]).T @ row[robot_state.ANG_VEL]
+    return out
+
+
+def signals_from_logs(logs: dict, mass: float) -> metrics.EpisodeSignals:
+    x = logs["robot_state"]
+    from dt_drake import kinematics
+
+    feet = np.stack([kinematics.feet_in_world(r[robot_state.POS], r[robot_state.QUAT],
+                                              r[robot_state.JOINT_Q]) for r in x]) if len(x) else \
+        np.zeros((0, 4, 3))
+    return metrics.EpisodeSignals(
+        t=logs["t"], base_pos=x[:, robot_state.POS], base_ang_vel=body_angular_velocity(x),
+        joint_torque=logs["applied_torques"], joint_vel=x[:, robot_state.JOINT_V],
+        contact_force=logs["contact_forces"], foot_pos=feet,
+        dcm_offset=logs.get("dcm_offset"), mass=mass)
+
+
+def add_metrics(d, logs: dict, report: dict) -> dict:
+    """The metrics keys of the simulate report (needs the sensors' logged ports)."""
+    if "contact_forces" not in logs:
+        return {}
+    mass = d.plant.CalcTotalMass(d.plant.CreateDefaultContext())
+    values = metrics.episode_metrics(signals_from_logs(logs, mass), gaps=d.terrain.gaps,
+                                     fell=report.get("fell", False))
+    # The basic report already has these from the same logs; keep one definition of each.
+    for key in ("distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell", "duration_s"):
+        values.pop(key, None)
+    return values

@@ -1,0 +1,132 @@
+"""`dt-drake`: simulate scenarios, benchmark, train / evaluate / play policies, and bridge to the A1.
+
+Every subcommand loads its inputs and validates them before any simulation starts; a bad argument or
+config stops with `error: <what is wrong>` and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from dt_drake.config import ConfigError
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def _writable(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    path = Path(path)
+    if not path.parent.exists():
+        raise ConfigError(f"output folder does not exist: {path.parent}")
+    return path
+
+
+def _load(args, schema=None):
+    from dt_drake.scenario import Scenario, load_scenario
+
+    overrides = list(args.set or [])
+    if getattr(args, "duration", None) is not None:
+        overrides.append(f"duration={args.duration}")
+    return load_scenario(args.scenario, overrides, schema or Scenario)
+
+
+def cmd_simulate(args) -> int:
+    scenario = _load(args)
+    outputs = {k: _writable(getattr(args, k)) for k in ("json", "html", "log", "graph")}
+    from dt_drake.simulate import run_simulation, save_logs
+
+    result = run_simulation(scenario, html=outputs["html"] is not None)
+    r = result.report
+    print(f"{args.scenario}: gait {r['gait']}, {r['duration_s']:.2f} s simulated, "
+          f"{r['distance_m']:.2f} m forward ({r['mean_forward_speed_mps']:.2f} m/s), "
+          f"min base height {r['min_base_height_m']:.3f} m, "
+          f"{'FELL' if r['fell'] else 'did not fall'}, realtime x{r['realtime_factor']:.2f}")
+    if r.get("gaps_total"):
+        print(f"gaps crossed {r['gaps_crossed']} / {r['gaps_total']} "
+              f"(success rate {r['success_rate']:.2f})")
+    if r.get("error"):
+        print(f"warning: {r['error']}", file=sys.stderr)
+    if outputs["json"]:
+        outputs["json"].write_text(json.dumps(r, indent=2, allow_nan=False) + "\n")
+    if outputs["log"]:
+        save_logs(outputs["log"], result.logs)
+    if outputs["html"]:
+        outputs["html"].write_text(result.html)
+    if outputs["graph"]:
+        outputs["graph"].write_text(result.diagram.diagram.GetGraphvizString(max_depth=1))
+    return 1 if r.get("error") else 0
+
+
+def cmd_bench(args) -> int:
+    from dt_drake.bench import main as bench_main
+
+    return bench_main(args)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="dt-drake", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    sim = sub.add_parser("simulate", help="build a scenario's Diagram, simulate it, report")
+    sim.add_argument("scenario", help="scenario YAML (e.g. diagrams/flat_trot.yaml)")
+    sim.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                     help="override a scenario value (repeatable), e.g. cpg.gait=pronk")
+    sim.add_argument("--duration", type=_positive, help="simulated seconds (overrides the YAML)")
+    sim.add_argument("--json", help="write the report as JSON")
+    sim.add_argument("--html", help="write a standalone Meshcat replay")
+    sim.add_argument("--log", help="write the inspectable ports' time series (.npz)")
+    sim.add_argument("--graph", help="write the Diagram's wiring (Graphviz dot)")
+    sim.set_defaults(func=cmd_simulate)
+
+    bench = sub.add_parser("bench", help="microseconds per 1 ms step: plant alone vs full diagram")
+    bench.add_argument("--seconds", type=_positive, default=2.0, help="simulated seconds per run")
+    bench.add_argument("--runs", type=int, default=5, help="runs per case (median reported)")
+    bench.add_argument("--json", help="write the figures as JSON")
+    bench.set_defaults(func=cmd_bench)
+
+    for register in _extra_commands():
+        register(sub)
+    return parser
+
+
+def _extra_commands():
+    """Subcommands living beside their subsystems (training, hardware bridge)."""
+    found = []
+    for module, name in (("dt_drake.training.cli", "register"), ("dt_drake.hardware_cli", "register")):
+        try:
+            mod = __import__(module, fromlist=[name])
+        except ModuleNotFoundError as e:
+            if e.name and e.name.startswith("dt_drake"):
+                continue
+            raise
+        found.append(getattr(mod, name))
+    return found
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""Linear inverted pendulum / DCM math (paper Supplementary S.3), plain numpy.
+
+    omega0 = sqrt(g / dz),   xi = c + c_dot / omega0,   b_xi = xi - r_CoP  (the DCM offset)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+GRAVITY = 9.81
+MIN_HEIGHT = 0.05  # below this the pendulum model is meaningless; dz is clamped to it
+
+
+def natural_frequency(dz, g: float = GRAVITY):
+    """omega0 = sqrt(g / dz) with dz the CoM height above the support (clamped to >= 5 cm)."""
+    return np.sqrt(g / np.maximum(dz, MIN_HEIGHT))
+
+
+def divergent_component(com_xy, com_vel_xy, omega0):
+    """DCM (capture point) xi = c + c_dot / omega0 (S.3 eq. 2)."""
+    return np.asarray(com_xy) + np.asarray(com_vel_xy) / omega0
+
+
+def center_of_pressure(points_xy, normal_forces, threshold: float = 1.0):
+    """Force-weighted mean of the contact points with force > threshold; None when airborne."""
+    forces = np.where(np.asarray(normal_forces) > threshold, normal_forces, 0.0)
+    total = forces.sum()
+    if total <= 0.0:
+        return None
+    return forces @ np.asarray(points_xy) / total
+
+
+def dcm_state(com, com_vel, feet_world, normal_forces, ground_height_at_com: float = 0.0,
+              threshold: float = 1.0, g: float = GRAVITY):
+    """(dcm, cop, dcm_offset) in the horizontal plane from the CoM and the feet's contact.
+
+    dz is the CoM height above the mean height of the loaded contact points.  Airborne fallback:
+    the CoP is the CoM's ground projection and dz is measured from the terrain under the CoM, so the
+    offset is then c_dot / omega0 (how far the DCM runs ahead of the body).
+    """
+    com = np.asarray(com, dtype=float)
+    feet_world = np.asarray(feet_world, dtype=float)
+    loaded = np.asarray(normal_forces) > threshold
+    cop = center_of_pressure(feet_world[:, :2], normal_forces, threshold)
+    if cop is None:
+        cop, support = com[:2].copy(), ground_height_at_com
+    else:
+        support = feet_world[loaded, 2].mean()
+    omega0 = natural_frequency(com[2] - support, g)
+    xi = divergent_component(com[:2], np.asarray(com_vel, dtype=float)[:2], omega0)
+    return xi, cop, xi - cop

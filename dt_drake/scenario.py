@@ -1,0 +1,158 @@
+"""The typed scenario: everything needed to build and run one locomotion Diagram.
+
+Loaded from YAML with pydrake's `yaml_load_typed` (Drake's hardware_sim idiom), after a schema walk
+that names any unknown key or wrongly typed value by its full path, so a bad file stops before any
+system is built.  `--set key.path=value` overrides are applied to the raw YAML first.
+"""
+
+
+import dataclasses as dc
+import math
+import typing
+from pathlib import Path
+
+import yaml
+from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
+from pydrake.systems.analysis import SimulatorConfig
+
+from dt_drake.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig, require,
+                             require_finite)
+from dt_drake.terrain import TerrainConfig
+
+PHYSICS_DT = 1e-3  # 1 kHz physics, CPG and PD (paper Supplementary S.1)
+CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
+
+
+def default_plant_config() -> MultibodyPlantConfig:
+    # Point contact between sphere feet and the ground: the cheap model (see docs/performance.md).
+    return MultibodyPlantConfig(time_step=PHYSICS_DT, contact_model="point",
+                                discrete_contact_approximation="lagged")
+
+
+@dc.dataclass
+class Scenario:
+    # Simulated time, seconds.
+    duration: float = 10.0
+    plant_config: MultibodyPlantConfig = dc.field(default_factory=default_plant_config)
+    simulator_config: SimulatorConfig = dc.field(default_factory=SimulatorConfig)
+    # Robot model file; empty means the shipped models/a1/a1.urdf.
+    model: str = ""
+    cpg: CpgConfig = dc.field(default_factory=CpgConfig)
+    pattern: PatternConfig = dc.field(default_factory=PatternConfig)
+    pd: PdConfig = dc.field(default_factory=PdConfig)
+    # The open-loop drive, used when `policy` is empty.
+    drive: DriveConfig = dc.field(default_factory=DriveConfig)
+    terrain: TerrainConfig = dc.field(default_factory=lambda: TerrainConfig(kind="flat"))
+    # A trained policy (run directory or policy .zip) that drives mu, omega, x_offset at 100 Hz.
+    policy: str = ""
+    # Period of the inspectable-port logs written by `simulate --log` and used for the metrics.
+    log_period: float = 0.01
+
+    def validate(self) -> None:
+        require_finite(self.duration, "duration")
+        require(self.duration > 0, "duration", f"must be > 0 s, got {self.duration}")
+        pc = self.plant_config
+        require(pc.time_step > 0, "plant_config.time_step",
+                f"must be > 0 (a discrete plant), got {pc.time_step}")
+        require(pc.discrete_contact_approximation in CONTACT_APPROXIMATIONS,
+                "plant_config.discrete_contact_approximation",
+                f"expected one of {CONTACT_APPROXIMATIONS} (in-plant PD needs them), got "
+                f"{pc.discrete_contact_approximation!r}")
+        require(self.log_period >= pc.time_step, "log_period",
+                f"must be >= plant_config.time_step ({pc.time_step}), got {self.log_period}")
+        if self.model:
+            require(Path(self.model).is_file(), "model", f"model file not found: {self.model}")
+        self.cpg.validate("cpg")
+        self.pattern.validate("pattern")
+        self.pd.validate("pd")
+        self.drive.validate("drive")
+        self.terrain.validate("terrain")
+        if self.policy:
+            require(Path(self.policy).exists(), "policy", f"policy not found: {self.policy}")
+
+
+def _fields(schema):
+    """(name, type) pairs of a dataclass or a pydrake config struct."""
+    if dc.is_dataclass(schema):
+        hints = typing.get_type_hints(schema)
+        return {f.name: hints[f.name] for f in dc.fields(schema)}
+    return {f.name: f.type for f in getattr(schema, "__fields__", ())}
+
+
+def _is_struct(tp) -> bool:
+    return dc.is_dataclass(tp) or hasattr(tp, "__fields__")
+
+
+def _check_value(value, tp, key: str) -> None:
+    origin = typing.get_origin(tp)
+    if _is_struct(tp):
+        check_schema(value, tp, key)
+    elif origin is list:
+        require(isinstance(value, list), key, f"expected a list, got {value!r}")
+        (item,) = typing.get_args(tp)
+        for i, v in enumerate(value):
+            _check_value(v, item, f"{key}[{i}]")
+    elif tp is bool:
+        require(isinstance(value, bool), key, f"expected true or false, got {value!r}")
+    elif tp is int:
+        require(isinstance(value, int) and not isinstance(value, bool), key,
+                f"expected an integer, got {value!r}")
+    elif tp is float:
+        ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+        require(ok and math.isfinite(value), key, f"expected a finite number, got {value!r}")
+    elif tp is str:
+        require(isinstance(value, str), key, f"expected a string, got {value!r}")
+
+
+def check_schema(data, schema, prefix: str = "") -> None:
+    """Raise ConfigError naming the first unknown key or wrongly typed value in `data`."""
+    where = prefix or "scenario"
+    require(isinstance(data, dict), where, f"expected a mapping, got {data!r}")
+    fields = _fields(schema)
+    for key, value in data.items():
+        path = f"{prefix}.{key}" if prefix else str(key)
+        require(key in fields, path, f"unknown key; known keys here: {', '.join(fields)}")
+        _check_value(value, fields[key], path)
+
+
+def apply_override(data: dict, assignment: str) -> None:
+    """Apply one `key.path=value` override (value parsed as YAML) to the raw scenario mapping."""
+    key, sep, text = assignment.partition("=")
+    require(bool(sep) and bool(key.strip()), "--set", f"expected key.path=value, got {assignment!r}")
+    parts = key.strip().split(".")
+    node = data
+    for part in parts[:-1]:
+        node = node.setdefault(part, {})
+        require(isinstance(node, dict), key, f"{part!r} is not a mapping")
+    node[parts[-1]] = yaml.safe_load(text)
+
+
+def load_scenario(path: str | Path | None = None, overrides: typing.Sequence[str] = (),
+                  schema=Scenario):
+    """Load, override, check and validate a scenario; any error is a ConfigError naming the key."""
+    data = {}
+    if path is not None:
+        path = Path(path)
+        if not path.is_file():
+            raise ConfigError(f"scenario file not found: {path}")
+        try:
+            data = yaml.safe_load(path.read_text()) or {}
+        except yaml.YAMLError as e:
+            raise ConfigError(f"{path}: not valid YAML: {e}") from None
+    for assignment in overrides:
+        apply_override(data, assignment)
+    check_schema(data, schema)
+    try:
+        scenario = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise ConfigError(f"scenario {path or ''}: {e}") from None
+    scenario.validate()
+    return scenario
+
+
+def scenario_to_yaml(scenario) -> str:
+    """The resolved scenario as YAML (written beside results so a run can be reproduced)."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return yaml_dump_typed(scenario)

@@ -1,0 +1,73 @@
+"""ContactSensor: per-foot normal force and contact flag from the plant's contact results."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults
+from pydrake.systems.framework import LeafSystem, ValueProducer
+
+from dt_drake import a1
+
+CONTACT_THRESHOLD = 1.0  # N; a foot is in contact above this (official code: force > 1 N)
+
+
+class ContactSensor(LeafSystem):
+    """Normal contact forces of the four feet (and of the trunk) from point contact results.
+
+    @system
+    name: ContactSensor
+    input_ports:
+    - contact_results (abstract ContactResults)
+    output_ports:
+    - contact_forces (4): normal force on each foot, N (FR, FL, RR, RL)
+    - foot_contact (4): 1 where the force exceeds 1 N
+    - trunk_contact_force (1): normal force on the trunk, N (a fall on the body)
+    @endsystem
+
+    All outputs are computed only when pulled (e.g. at the 100 Hz policy or log rate).
+    """
+
+    def __init__(self, plant, threshold: float = CONTACT_THRESHOLD):
+        super().__init__()
+        self.threshold = threshold
+        self._body_to_slot = {plant.GetBodyByName(name).index(): i
+                              for i, name in enumerate(a1.FOOT_NAMES)}
+        self._body_to_slot[plant.GetBodyByName(a1.BASE_LINK).index()] = 4
+        self._results = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults()))
+        inputs = {self.input_port_ticket(self._results.get_index())}
+        self._forces = self.DeclareCacheEntry(
+            "normal_forces",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(5)), calc=self._calc_forces),
+            inputs)
+        ticket = {self._forces.ticket()}
+        self.DeclareVectorOutputPort(
+            "contact_forces", 4, lambda c, o: o.SetFromVector(self._get(c)[:4]),
+            prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort(
+            "foot_contact", 4,
+            lambda c, o: o.SetFromVector((self._get(c)[:4] > self.threshold).astype(float)),
+            prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort(
+            "trunk_contact_force", 1, lambda c, o: o.SetFromVector(self._get(c)[4:]),
+            prerequisites_of_calc=ticket)
+
+    def _get(self, context) -> np.ndarray:
+        return self._forces.Eval(context)
+
+    def _calc_forces(self, context, value):
+        value.set_value(normal_forces(self._results.Eval(context), self._body_to_slot))
+
+
+def normal_forces(results: ContactResults, body_to_slot: dict) -> np.ndarray:
+    """Sum of |f . n| per slot over the point contacts touching a body in `body_to_slot`."""
+    forces = np.zeros(5)
+    for k in range(results.num_point_pair_contacts()):
+        info = results.point_pair_contact_info(k)
+        magnitude = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
+        for body in (info.bodyA_index(), info.bodyB_index()):
+            slot = body_to_slot.get(body)
+            if slot is not None:
+                forces[slot] += magnitude
+    return forces

@@ -1,0 +1,48 @@
+"""OpenLoopDrive: a constant supraspinal drive for running the CPG without a policy."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from dt_drake import cpg
+from dt_drake.config import DriveConfig
+
+
+class OpenLoopDrive(LeafSystem):
+    """Constant mu and x_offset; omega switches between a swing and a stance value by phase.
+
+    @system
+    name: OpenLoopDrive
+    input_ports:
+    - cpg_state (16)
+    output_ports:
+    - mu (4)
+    - omega (4)
+    - x_offset (4)
+    @endsystem
+
+    `mu` and `x_offset` depend on nothing (computed once and cached); `omega` depends on the
+    oscillator phases, which are state of the OscillatorNetwork, so there is no algebraic loop.
+    """
+
+    def __init__(self, config: DriveConfig | None = None):
+        super().__init__()
+        self.config = config = config or DriveConfig()
+        config.validate()
+        self._mu = np.array(config.mu, dtype=float)
+        self._x_offset = np.array(config.x_offset, dtype=float)
+        self._omega_swing = np.array(config.omega_swing, dtype=float)
+        self._omega_stance = np.array(config.omega_stance, dtype=float)
+        self._cpg = self.DeclareVectorInputPort("cpg_state", 16)
+        constant = {self.nothing_ticket()}
+        self.DeclareVectorOutputPort("mu", 4, lambda c, o: o.SetFromVector(self._mu),
+                                     prerequisites_of_calc=constant)
+        self.DeclareVectorOutputPort("omega", 4, self._calc_omega,
+                                     prerequisites_of_calc={self.input_port_ticket(self._cpg.get_index())})
+        self.DeclareVectorOutputPort("x_offset", 4, lambda c, o: o.SetFromVector(self._x_offset),
+                                     prerequisites_of_calc=constant)
+
+    def _calc_omega(self, context, output):
+        swing = cpg.in_swing(self._cpg.Eval(context))
+        output.SetFromVector(np.where(swing, self._omega_swing, self._omega_stance))

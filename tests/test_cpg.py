@@ -1,0 +1,99 @@
+"""The RG and PF math (paper eqs. 1-4), without Drake."""
+
+import numpy as np
+import pytest
+
+from dt_drake import cpg, gaits
+
+DT = 1e-3
+
+
+def run(state, mu, omega, gait, seconds, alpha=150.0, **kw):
+    w, phi = gaits.coupling_weights(gait), gaits.phase_biases(gait)
+    theta_total = state[cpg.THETA].copy()
+    for _ in range(int(round(seconds / DT))):
+        new = cpg.oscillator_step(state, mu, omega, w, phi, alpha=alpha, dt=DT, **kw)
+        theta_total += new[cpg.THETA_DOT] * DT
+        state = new
+    return state, theta_total
+
+
+# Paper eq. 2 with the official alpha; the course's Hopf law with its alpha = 50 and r -> sqrt(mu).
+@pytest.mark.parametrize("law, alpha, target", [("second_order", 150.0, "mu"),
+                                                ("hopf", 50.0, "sqrt_mu")])
+@pytest.mark.parametrize("integrator", cpg.INTEGRATORS)
+def test_amplitudes_converge_to_their_targets(law, alpha, target, integrator):
+    mu = np.array([0.5, 1.0, 2.0, 4.0])
+    state = cpg.initial_state(gaits.gait_phases("trot"), 0.1, np.random.default_rng(1))
+    state, _ = run(state, mu, np.full(4, 10.0), "none", 1.0, alpha=alpha, law=law,
+                   target_mode=target, integrator=integrator)
+    expected = mu if target == "mu" else np.sqrt(mu)
+    np.testing.assert_allclose(state[cpg.R], expected, atol=1e-4)
+    np.testing.assert_allclose(state[cpg.R_DOT], 0.0, atol=1e-3)
+
+
+def test_sqrt_mu_target():
+    mu = np.array([0.5, 1.0, 2.0, 4.0])
+    state = cpg.initial_state(np.zeros(4), 0.1)
+    state, _ = run(state, mu, np.zeros(4), "none", 1.0, target_mode="sqrt_mu")
+    np.testing.assert_allclose(state[cpg.R], np.sqrt(mu), atol=1e-4)
+
+
+def test_second_order_amplitude_is_critically_damped():
+    # r_ddot = alpha (alpha/4 (mu - r) - r_dot): no overshoot from r = 0.
+    state = np.zeros(16)
+    w, phi = gaits.coupling_weights("none"), gaits.phase_biases("none")
+    peak = 0.0
+    for _ in range(500):
+        state = cpg.oscillator_step(state, np.full(4, 2.0), np.zeros(4), w, phi, alpha=150.0, dt=DT)
+        peak = max(peak, state[cpg.R].max())
+    assert 1.999 < peak <= 2.0 + 1e-9
+
+
+@pytest.mark.parametrize("gait", gaits.COUPLED_GAITS)
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_coupled_gaits_lock_to_their_pattern(gait, seed):
+    rng = np.random.default_rng(seed)
+    state = cpg.initial_state(rng.uniform(0, 2 * np.pi, 4), 0.1, rng)
+    state, _ = run(state, np.ones(4), np.full(4, 2 * np.pi * 2.0), gait, 3.0)
+    theta = state[cpg.THETA]
+    measured = theta - theta[0]
+    error = np.angle(np.exp(1j * (measured - gaits.gait_phases(gait))))
+    assert np.abs(error).max() < 0.05, (gait, error)
+
+
+def test_uncoupled_phases_advance_at_their_own_omega():
+    omega = np.array([5.0, 10.0, 20.0, 40.0])
+    state = cpg.initial_state(gaits.gait_phases("trot"), 0.1)
+    start = state[cpg.THETA].copy()
+    state, total = run(state, np.ones(4), omega, "none", 2.0)
+    np.testing.assert_allclose(total - start, omega * 2.0, rtol=1e-12)
+    np.testing.assert_allclose(state[cpg.THETA], np.mod(start + omega * 2.0, 2 * np.pi), atol=1e-9)
+    np.testing.assert_allclose(state[cpg.THETA_DOT], omega)
+
+
+def test_phases_stay_wrapped():
+    state = cpg.initial_state(np.full(4, 6.2), 0.1)
+    w, phi = gaits.coupling_weights("none"), gaits.phase_biases("none")
+    state = cpg.oscillator_step(state, np.ones(4), np.full(4, 100.0), w, phi, alpha=150.0, dt=DT)
+    assert np.all((state[cpg.THETA] >= 0) & (state[cpg.THETA] < 2 * np.pi))
+
+
+@pytest.mark.parametrize("theta, x_factor, z_expected", [
+    (0.0, -1.0, -0.30),                           # lift-off: foot at the back
+    (np.pi / 2, 0.0, -0.30 + 0.07),               # mid swing: max clearance
+    (np.pi, 1.0, -0.30),                          # touchdown: foot at the front
+    (3 * np.pi / 2, 0.0, -0.30 - 0.01),           # mid stance: max penetration
+    (np.pi / 6, -np.cos(np.pi / 6), -0.30 + 0.07 * 0.5),
+    (7 * np.pi / 6, -np.cos(7 * np.pi / 6), -0.30 - 0.01 * 0.5),
+])
+def test_foot_targets_follow_eqs_3_4(theta, x_factor, z_expected):
+    state = np.zeros(16)
+    state[cpg.R] = [1.0, 2.0, 0.5, 1.5]
+    state[cpg.THETA] = theta
+    x_off = np.array([0.01, -0.02, 0.0, 0.03])
+    feet = cpg.foot_targets(state, x_off, step_length=0.05, height=0.30, clearance=0.07,
+                            penetration=0.01)
+    np.testing.assert_allclose(feet[:, 0], x_off + x_factor * 0.05 * state[cpg.R], atol=1e-12)
+    np.testing.assert_allclose(feet[:, 1], [-0.0838, 0.0838, -0.0838, 0.0838])
+    np.testing.assert_allclose(feet[:, 2], z_expected, atol=1e-12)
