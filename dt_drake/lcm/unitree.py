@@ -28,7 +28,8 @@ the wire); the 20 motor slots are (20,) arrays, of which the A1 uses 0..11 in
 
 Strict path: ``X.decode(data)`` raises :class:`PayloadError` (a ``ValueError``) on a wrong length,
 a non-bytes argument or any non-finite float field (all 20 motor slots, IMU included);
-``LowCmd.encode()`` likewise refuses non-finite values, so NaN never goes to the robot.
+``LowCmd.encode()`` / ``LowState.encode()`` likewise refuse non-finite values (and values that
+overflow float32), so NaN never goes to the robot.
 
 Guarded path (subscriber side): :class:`GuardedLowState` / :class:`GuardedLowCmd` (or
 :func:`guarded` for any class here) have a ``decode`` that never raises.  A bad payload gives an
@@ -200,7 +201,9 @@ _BYTES_LIKE = (bytes, bytearray, memoryview)
 class PayloadError(ValueError):
     """A payload that does not match the SDK layout (or carries non-finite floats).
 
-    ``reason`` is a short key: ``"length"``, ``"type"``, ``"non_finite"`` or ``"range"``.
+    ``reason`` is a short key: ``"length"`` (wrong size), ``"type"`` (not bytes-like) or
+    ``"non_finite"`` (NaN / inf, or a value that overflows float32 on encode).  Guarded decoders
+    count any other exception under ``"error"``.
     """
 
     def __init__(self, message: str, reason: str = "invalid"):
@@ -548,9 +551,9 @@ class LowCmd:
         if not math.isfinite(np.add.reduce(f, None, _F8)):
             raise PayloadError(_nonfinite_message("LowCmd", self._FLOAT_NAMES, f), "non_finite")
         m["mode"] = self.mode
-        if self.motor_reserve.any():
+        if np.count_nonzero(self.motor_reserve):
             m["reserve"] = self.motor_reserve
-        if self.led.any():
+        if np.count_nonzero(self.led):
             np.frombuffer(buf, np.uint8, 12, _CMD_LED)[:] = np.asarray(self.led, np.uint8).reshape(12)
         _CMD_TAIL_S.pack_into(buf, _CMD_TAIL, _remote(self.wireless_remote), self.reserve, self.crc)
         return bytes(buf)
@@ -684,9 +687,9 @@ class LowState:
                 "LowState", ("imu",) + self._FLOAT_NAMES, (fi,) + tuple(f)), "non_finite")
         _I8_S.pack_into(buf, _ST_IMU + 52, self.imu.temperature)
         m["mode"] = self.mode
-        if self.temperature.any():
+        if np.count_nonzero(self.temperature):
             m["temperature"] = self.temperature
-        if self.motor_reserve.any():
+        if np.count_nonzero(self.motor_reserve):
             m["reserve"] = self.motor_reserve
         ff = np.frombuffer(buf, "<i2", 8, _ST_FOOT)
         ff[:4], ff[4:] = self.foot_force, self.foot_force_est
