@@ -1,13 +1,15 @@
-# Open-loop pronk on flat ground: the CPG with the pronk coupling (Supplementary S.4), a constant drive.
-# dt-drake simulate diagrams/flat_pronk.yaml --duration 5 --json out/pronk.json
+# Open-loop pronk on flat ground (all four feet together: short, fast swings so the body barely drops): the CPG with the pronk coupling
+# (Supplementary S.4) and a constant drive tuned to run without falling.
+#   dt-drake simulate diagrams/flat_pronk.yaml --duration 5 --json pronk.json
 duration: 10.0
 cpg:
   gait: pronk
 drive:
-  mu: [1.0, 1.0, 1.0, 1.0]
-  # Stride frequency f = 2 Hz; swing at 1.5 f, stance at 0.75 f (duty factor 2/3).
-  omega_swing: [18.85, 18.85, 18.85, 18.85]
-  omega_stance: [9.42, 9.42, 9.42, 9.42]
+  mu: [0.80, 0.80, 0.80, 0.80]
+  # Stride frequency 4.0 Hz with duty factor 0.8: omega = pi f / (1 - duty) while a leg swings,
+  # pi f / duty in stance (each half of the phase circle takes its share of the stride).
+  omega_swing: [62.83, 62.83, 62.83, 62.83]
+  omega_stance: [15.71, 15.71, 15.71, 15.71]
   x_offset: [0.0, 0.0, 0.0, 0.0]
 terrain:
   kind: flat

@@ -1,13 +1,15 @@
-# Open-loop trot on flat ground: the CPG with the trot coupling (Supplementary S.4), a constant drive.
-# dt-drake simulate diagrams/flat_trot.yaml --duration 5 --json out/trot.json
+# Open-loop trot on flat ground (diagonal pairs in phase): the CPG with the trot coupling
+# (Supplementary S.4) and a constant drive tuned to run without falling.
+#   dt-drake simulate diagrams/flat_trot.yaml --duration 5 --json trot.json
 duration: 10.0
 cpg:
   gait: trot
 drive:
-  mu: [1.0, 1.0, 1.0, 1.0]
-  # Stride frequency f = 2 Hz; swing at 1.5 f, stance at 0.75 f (duty factor 2/3).
-  omega_swing: [18.85, 18.85, 18.85, 18.85]
-  omega_stance: [9.42, 9.42, 9.42, 9.42]
+  mu: [1.00, 1.00, 1.00, 1.00]
+  # Stride frequency 2.5 Hz with duty factor 0.67: omega = pi f / (1 - duty) while a leg swings,
+  # pi f / duty in stance (each half of the phase circle takes its share of the stride).
+  omega_swing: [23.80, 23.80, 23.80, 23.80]
+  omega_stance: [11.72, 11.72, 11.72, 11.72]
   x_offset: [0.0, 0.0, 0.0, 0.0]
 terrain:
   kind: flat

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from dt_drake import a1
+from dt_drake.config import require
 
 # Legs in A1 order FR, FL, RR, RL; the front feet are rows 0 and 1.
 FRONT_LEGS = (0, 1)
@@ -40,9 +41,6 @@ IN_GAP_MARGIN = 0.005
 _EPS_DIR = 1e-12
 
 
-def _require(condition: bool, key: str, message: str) -> None:
-    if not condition:
-        raise ValueError(f"{key}: {message}")
 
 
 @dc.dataclass
@@ -68,14 +66,14 @@ class LidarConfig:
         return len(self.pitch_deg) * len(self.yaw_deg)
 
     def validate(self, prefix: str = "lidar") -> None:
-        _require(len(self.mount_xyz) == 3, f"{prefix}.mount_xyz",
+        require(len(self.mount_xyz) == 3, f"{prefix}.mount_xyz",
                  f"needs 3 values, got {len(self.mount_xyz)}")
-        _require(len(self.pitch_deg) >= 1, f"{prefix}.pitch_deg", "needs at least one channel")
-        _require(len(self.yaw_deg) >= 1, f"{prefix}.yaw_deg", "needs at least one ray")
+        require(len(self.pitch_deg) >= 1, f"{prefix}.pitch_deg", "needs at least one channel")
+        require(len(self.yaw_deg) >= 1, f"{prefix}.yaw_deg", "needs at least one ray")
         for name in ("mount_xyz", "pitch_deg", "yaw_deg"):
-            _require(all(math.isfinite(v) for v in getattr(self, name)), f"{prefix}.{name}",
+            require(all(math.isfinite(v) for v in getattr(self, name)), f"{prefix}.{name}",
                      "must be finite")
-        _require(math.isfinite(self.max_range) and self.max_range > 0, f"{prefix}.max_range",
+        require(math.isfinite(self.max_range) and self.max_range > 0, f"{prefix}.max_range",
                  f"must be > 0, got {self.max_range}")
 
     def directions_base(self) -> np.ndarray:
@@ -112,12 +110,12 @@ class HeightScanConfig:
 
     def validate(self, prefix: str = "height_scan") -> None:
         for name in ("nx", "ny"):
-            _require(int(getattr(self, name)) >= 1, f"{prefix}.{name}", "must be >= 1")
+            require(int(getattr(self, name)) >= 1, f"{prefix}.{name}", "must be >= 1")
         for name in ("x_min", "x_max", "y_min", "y_max"):
-            _require(math.isfinite(getattr(self, name)), f"{prefix}.{name}", "must be finite")
-        _require(self.x_min <= self.x_max, f"{prefix}.x_min",
+            require(math.isfinite(getattr(self, name)), f"{prefix}.{name}", "must be finite")
+        require(self.x_min <= self.x_max, f"{prefix}.x_min",
                  f"must be <= {prefix}.x_max ({self.x_min} > {self.x_max})")
-        _require(self.y_min <= self.y_max, f"{prefix}.y_min",
+        require(self.y_min <= self.y_max, f"{prefix}.y_min",
                  f"must be <= {prefix}.y_max ({self.y_min} > {self.y_max})")
 
     def points_base(self) -> np.ndarray:
@@ -137,12 +135,12 @@ class GapFeaturesConfig:
     height_scan: HeightScanConfig = dc.field(default_factory=HeightScanConfig)
 
     def validate(self, prefix: str = "gap_features") -> None:
-        _require(len(self.distance_clip) == 2, f"{prefix}.distance_clip",
+        require(len(self.distance_clip) == 2, f"{prefix}.distance_clip",
                  f"needs 2 values (min, max), got {len(self.distance_clip)}")
         lo, hi = self.distance_clip
-        _require(math.isfinite(lo) and math.isfinite(hi) and lo < hi, f"{prefix}.distance_clip",
+        require(math.isfinite(lo) and math.isfinite(hi) and lo < hi, f"{prefix}.distance_clip",
                  f"needs finite min < max, got {self.distance_clip}")
-        _require(math.isfinite(self.in_gap_margin) and self.in_gap_margin >= 0,
+        require(math.isfinite(self.in_gap_margin) and self.in_gap_margin >= 0,
                  f"{prefix}.in_gap_margin", f"must be >= 0, got {self.in_gap_margin}")
         self.lidar.validate(f"{prefix}.lidar")
         self.height_scan.validate(f"{prefix}.height_scan")

@@ -84,36 +84,46 @@ def _is_struct(tp) -> bool:
     return dc.is_dataclass(tp) or hasattr(tp, "__fields__")
 
 
-def _check_value(value, tp, key: str) -> None:
-    origin = typing.get_origin(tp)
+def _normalize(value, tp, key: str):
+    """Check `value` against type `tp`; returns it with YAML 1.1 number strings ('1e-6') as floats."""
     if _is_struct(tp):
-        check_schema(value, tp, key)
-    elif origin is list:
+        return check_schema(value, tp, key)
+    if typing.get_origin(tp) is list:
         require(isinstance(value, list), key, f"expected a list, got {value!r}")
         (item,) = typing.get_args(tp)
-        for i, v in enumerate(value):
-            _check_value(v, item, f"{key}[{i}]")
-    elif tp is bool:
+        return [_normalize(v, item, f"{key}[{i}]") for i, v in enumerate(value)]
+    if tp is bool:
         require(isinstance(value, bool), key, f"expected true or false, got {value!r}")
     elif tp is int:
         require(isinstance(value, int) and not isinstance(value, bool), key,
                 f"expected an integer, got {value!r}")
     elif tp is float:
+        if isinstance(value, str):
+            try:
+                value = float(value)
+            except ValueError:
+                pass
         ok = isinstance(value, (int, float)) and not isinstance(value, bool)
         require(ok and math.isfinite(value), key, f"expected a finite number, got {value!r}")
     elif tp is str:
         require(isinstance(value, str), key, f"expected a string, got {value!r}")
+    return value
 
 
-def check_schema(data, schema, prefix: str = "") -> None:
-    """Raise ConfigError naming the first unknown key or wrongly typed value in `data`."""
+def check_schema(data, schema, prefix: str = "") -> dict:
+    """Raise ConfigError naming the first unknown key or wrongly typed value in `data`.
+
+    Returns `data` normalised (number strings that YAML 1.1 leaves as text become floats).
+    """
     where = prefix or "scenario"
     require(isinstance(data, dict), where, f"expected a mapping, got {data!r}")
     fields = _fields(schema)
+    out = {}
     for key, value in data.items():
         path = f"{prefix}.{key}" if prefix else str(key)
         require(key in fields, path, f"unknown key; known keys here: {', '.join(fields)}")
-        _check_value(value, fields[key], path)
+        out[key] = _normalize(value, fields[key], path)
+    return out
 
 
 def apply_override(data: dict, assignment: str) -> None:
@@ -142,7 +152,7 @@ def load_scenario(path: str | Path | None = None, overrides: typing.Sequence[str
             raise ConfigError(f"{path}: not valid YAML: {e}") from None
     for assignment in overrides:
         apply_override(data, assignment)
-    check_schema(data, schema)
+    data = check_schema(data, schema)
     try:
         scenario = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
     except (RuntimeError, ValueError, TypeError) as e:

@@ -31,13 +31,12 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
+from dt_drake.config import require
+
 TERRAIN_KINDS = ("flat", "gaps", "stepping_stones")
 SURFACE_TOP = 0.0
 
 
-def _require(condition: bool, key: str, message: str) -> None:
-    if not condition:
-        raise ValueError(f"{key}: {message}")
 
 
 def _finite(value) -> bool:
@@ -85,41 +84,41 @@ class TerrainConfig:
     stone_gap_y: float = 0.06
 
     def validate(self, prefix: str = "terrain") -> None:
-        _require(self.kind in TERRAIN_KINDS, f"{prefix}.kind",
+        require(self.kind in TERRAIN_KINDS, f"{prefix}.kind",
                  f"unknown kind {self.kind!r}; expected one of {', '.join(TERRAIN_KINDS)}")
         for name in ("run_up", "start_x", "gap_width_min", "gap_width_max", "platform_length",
                      "landing_length", "depth", "lateral_width", "friction", "series_spacing",
                      "stone_gap_y"):
             value = getattr(self, name)
-            _require(_finite(value), f"{prefix}.{name}", f"must be a finite number, got {value!r}")
+            require(_finite(value), f"{prefix}.{name}", f"must be a finite number, got {value!r}")
         for name in ("gap_width_min", "gap_width_max", "stone_gap_y"):
             value = getattr(self, name)
-            _require(value >= 0, f"{prefix}.{name}", f"must be >= 0, got {value}")
+            require(value >= 0, f"{prefix}.{name}", f"must be >= 0, got {value}")
         for name in ("platform_length", "landing_length", "depth", "lateral_width"):
             value = getattr(self, name)
-            _require(value > 0, f"{prefix}.{name}", f"must be > 0, got {value}")
-        _require(self.friction >= 0, f"{prefix}.friction", f"must be >= 0, got {self.friction}")
-        _require(self.start_x < self.run_up, f"{prefix}.start_x",
+            require(value > 0, f"{prefix}.{name}", f"must be > 0, got {value}")
+        require(self.friction >= 0, f"{prefix}.friction", f"must be >= 0, got {self.friction}")
+        require(self.start_x < self.run_up, f"{prefix}.start_x",
                  f"must be < {prefix}.run_up ({self.start_x} >= {self.run_up})")
-        _require(self.gap_width_min <= self.gap_width_max, f"{prefix}.gap_width_min",
+        require(self.gap_width_min <= self.gap_width_max, f"{prefix}.gap_width_min",
                  f"must be <= {prefix}.gap_width_max ({self.gap_width_min} > {self.gap_width_max})")
-        _require(isinstance(self.seed, int) and not isinstance(self.seed, bool), f"{prefix}.seed",
+        require(isinstance(self.seed, int) and not isinstance(self.seed, bool), f"{prefix}.seed",
                  f"must be an integer, got {self.seed!r}")
         for i, w in enumerate(self.widths):
-            _require(_finite(w), f"{prefix}.widths[{i}]", f"must be a finite number, got {w!r}")
-            _require(w > 0, f"{prefix}.widths[{i}]", f"must be > 0, got {w}")
+            require(_finite(w), f"{prefix}.widths[{i}]", f"must be a finite number, got {w!r}")
+            require(w > 0, f"{prefix}.widths[{i}]", f"must be > 0, got {w}")
         if self.kind != "flat":
-            _require(isinstance(self.num_gaps, int) and not isinstance(self.num_gaps, bool),
+            require(isinstance(self.num_gaps, int) and not isinstance(self.num_gaps, bool),
                      f"{prefix}.num_gaps", f"must be an integer, got {self.num_gaps!r}")
-            _require(self.num_gaps >= 1 or len(self.widths) > 0, f"{prefix}.num_gaps",
+            require(self.num_gaps >= 1 or len(self.widths) > 0, f"{prefix}.num_gaps",
                      f"must be >= 1 for kind {self.kind!r} (got {self.num_gaps}) unless "
                      f"{prefix}.widths is given")
-            _require(self.widths or self.gap_width_max > 0, f"{prefix}.gap_width_max",
+            require(self.widths or self.gap_width_max > 0, f"{prefix}.gap_width_max",
                      f"must be > 0 for kind {self.kind!r}, got {self.gap_width_max}")
-            _require(isinstance(self.num_series, int) and self.num_series >= 1,
+            require(isinstance(self.num_series, int) and self.num_series >= 1,
                      f"{prefix}.num_series", f"must be an integer >= 1, got {self.num_series!r}")
         if self.kind == "stepping_stones":
-            _require(self.platform_length < self.lateral_width, f"{prefix}.platform_length",
+            require(self.platform_length < self.lateral_width, f"{prefix}.platform_length",
                      f"stones (side {self.platform_length}) must fit in {prefix}.lateral_width "
                      f"({self.lateral_width})")
 

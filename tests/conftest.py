@@ -1,0 +1,24 @@
+"""Shared fixtures: scenarios built in code (tests never depend on the shell's working directory)."""
+
+from pathlib import Path
+
+import pytest
+
+from dt_drake.scenario import load_scenario
+
+REPO = Path(__file__).resolve().parents[1]
+DIAGRAMS = REPO / "diagrams"
+
+# Trot phases (0, pi, pi, 0) have sin(theta) = 0, so with r ~ 0 and omega = 0 every foot target
+# sits still at (x_off, side l1, -h): the robot stands.
+STANDING = ["cpg.gait=trot", "cpg.initial_amplitude_max=0.0", "drive.mu=[1e-6,1e-6,1e-6,1e-6]",
+            "drive.omega_swing=[0,0,0,0]", "drive.omega_stance=[0,0,0,0]", "terrain.kind=flat"]
+
+
+@pytest.fixture
+def standing_scenario():
+    return load_scenario(None, STANDING + ["duration=1.0"])
+
+
+def scenario_file(name: str) -> Path:
+    return DIAGRAMS / name

@@ -1,0 +1,67 @@
+"""OscillatorNetwork as a Drake system: same numbers as the numpy math, 1 kHz discrete updates."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource
+
+from dt_drake import cpg, gaits
+from dt_drake.config import ConfigError, CpgConfig
+from dt_drake.systems.oscillator_network import OscillatorNetwork
+
+
+def simulate(config, mu, omega, seconds):
+    builder = DiagramBuilder()
+    net = builder.AddSystem(OscillatorNetwork(config))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(mu)).get_output_port(), net.GetInputPort("mu"))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(omega)).get_output_port(),
+                    net.GetInputPort("omega"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    simulator.AdvanceTo(seconds)
+    context = net.GetMyContextFromRoot(simulator.get_context())
+    return net, net.get_output_port().Eval(context)
+
+
+def test_system_matches_numpy_steps():
+    config = CpgConfig(gait="walk", seed=3)
+    mu, omega = np.array([1.0, 1.5, 2.0, 0.5]), np.array([10.0, 12.0, 14.0, 16.0])
+    net, out = simulate(config, mu, omega, 0.5)
+    state = net.default_state.copy()
+    w, phi = gaits.coupling_weights("walk"), gaits.phase_biases("walk")
+    for _ in range(500):  # updates at t = 0, 1, ..., 499 ms
+        state = cpg.oscillator_step(state, mu, omega, w, phi, alpha=150.0, dt=1e-3)
+    np.testing.assert_allclose(out, state, atol=1e-12)
+
+
+def test_initial_state_follows_gait_and_seed():
+    a, b = OscillatorNetwork(CpgConfig(seed=1)), OscillatorNetwork(CpgConfig(seed=1))
+    np.testing.assert_array_equal(a.default_state, b.default_state)
+    assert not np.array_equal(a.default_state, OscillatorNetwork(CpgConfig(seed=2)).default_state)
+    np.testing.assert_allclose(a.default_state[cpg.THETA], gaits.gait_phases("trot"))
+    assert np.all((0 <= a.default_state[cpg.R]) & (a.default_state[cpg.R] <= 0.1))
+    # Gap crossing (`none`) starts from the trot pattern, uncoupled.
+    none = OscillatorNetwork(CpgConfig(gait="none"))
+    np.testing.assert_allclose(none.default_state[cpg.THETA], gaits.gait_phases("trot"))
+    assert np.all(none.weights == 0)
+
+
+def test_coupled_network_locks_in_simulation():
+    _, out = simulate(CpgConfig(gait="bound", seed=5), np.ones(4), np.full(4, 12.0), 3.0)
+    rel = out[cpg.THETA] - out[cpg.THETA][0]
+    assert np.abs(np.angle(np.exp(1j * (rel - gaits.gait_phases("bound"))))).max() < 0.05
+
+
+def test_output_has_no_direct_feedthrough():
+    net = OscillatorNetwork()
+    assert not net.HasAnyDirectFeedthrough()
+
+
+@pytest.mark.parametrize("field, value, key", [
+    ("gait", "gallop", "cpg.gait"), ("alpha", -1.0, "cpg.alpha"),
+    ("amplitude_law", "linear", "cpg.amplitude_law"), ("integrator", "rk4", "cpg.integrator"),
+])
+def test_bad_parameters_name_the_key(field, value, key):
+    with pytest.raises(ConfigError, match=key):
+        OscillatorNetwork(CpgConfig(**{field: value}))

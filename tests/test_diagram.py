@@ -1,0 +1,85 @@
+"""The locomotion Diagram: exported ports, state layout, PD at 1 kHz, torque limits."""
+
+import numpy as np
+import pytest
+from pydrake.systems.analysis import Simulator
+
+from dt_drake import a1, robot_state
+from dt_drake.config import ConfigError
+from dt_drake.diagram import build_locomotion_diagram
+from dt_drake.scenario import load_scenario
+from tests.conftest import scenario_file
+
+OUTPUTS = {"cpg_state": 16, "foot_positions": 12, "joint_targets": 24, "ik_reachable": 4,
+           "robot_state": 37, "applied_torques": 12, "contact_forces": 4, "foot_contact": 4,
+           "trunk_contact_force": 1, "com": 6, "dcm": 2, "cop": 2, "dcm_offset": 2,
+           "feet_gap_distances": 8, "front_feet_gap_distances": 4, "base_gap_distances": 2,
+           "feet_in_gap": 4, "lidar": 15, "height_scan": 60}
+
+
+@pytest.fixture(scope="module")
+def trot():
+    return build_locomotion_diagram(load_scenario(scenario_file("flat_trot.yaml")))
+
+
+def test_exported_ports(trot):
+    d = trot.diagram
+    sizes = {d.get_output_port(i).get_name(): d.get_output_port(i).size()
+             for i in range(d.num_output_ports())}
+    assert sizes == OUTPUTS
+    assert d.num_input_ports() == 0  # open loop: the drive is inside
+    external = build_locomotion_diagram(trot.scenario, drive="external", sensors=False).diagram
+    assert [external.get_input_port(i).get_name() for i in range(3)] == ["mu", "omega", "x_offset"]
+
+
+def test_robot_state_layout_matches_the_plant(trot):
+    context = trot.diagram.CreateDefaultContext()
+    plant_context = trot.plant.GetMyContextFromRoot(context)
+    x = trot.port("robot_state").Eval(context)
+    for i, name in enumerate(a1.JOINT_NAMES):
+        joint = trot.plant.GetJointByName(name)
+        assert x[7 + i] == trot.plant.GetPositions(plant_context)[joint.position_start()]
+    body = trot.plant.GetBodyByName(a1.BASE_LINK)
+    pose = trot.plant.EvalBodyPoseInWorld(plant_context, body)
+    np.testing.assert_allclose(x[robot_state.POS], pose.translation())
+    np.testing.assert_allclose(x[robot_state.QUAT], pose.rotation().ToQuaternion().wxyz())
+    # set_robot_state is the inverse of the layout.
+    y = x.copy()
+    y[robot_state.JOINT_V] = np.arange(12) * 0.1
+    y[robot_state.LIN_VEL] = (0.3, -0.2, 0.1)
+    trot.set_robot_state(context, y)
+    np.testing.assert_allclose(trot.port("robot_state").Eval(context), y)
+
+
+def test_default_context_stands_on_the_ground(trot):
+    context = trot.diagram.CreateDefaultContext()
+    x = trot.port("robot_state").Eval(context)
+    targets = trot.port("joint_targets").Eval(context)
+    np.testing.assert_allclose(x[robot_state.JOINT_Q], targets[:12], atol=1e-12)
+    assert 0.30 < x[robot_state.POS][2] < 0.33
+
+
+def test_pd_tracks_targets_and_torques_stay_limited():
+    scenario = load_scenario(scenario_file("flat_trot.yaml"), ["duration=1"])
+    d = build_locomotion_diagram(scenario, log_period=0.001,
+                                 log_ports=["applied_torques", "joint_targets", "robot_state"])
+    simulator = Simulator(d.diagram)
+    simulator.AdvanceTo(1.0)
+    context = simulator.get_context()
+    tau = d.extra["loggers"]["applied_torques"].FindLog(context).data().T
+    targets = d.extra["loggers"]["joint_targets"].FindLog(context).data().T
+    x = d.extra["loggers"]["robot_state"].FindLog(context).data().T
+    assert np.abs(tau).max() <= a1.EFFORT_LIMIT + 1e-9
+    # The in-plant PD is implicit: the torque of the step from t[k-1] to t[k] uses that step's
+    # target (sampled at t[k-1]) and the state at its end, t[k].
+    k = np.arange(100, 999)
+    expected = 100.0 * (targets[k - 1, :12] - x[k, 7:19]) - 2.0 * x[k, 25:37]
+    np.testing.assert_allclose(tau[k], np.clip(expected, -33.5, 33.5), atol=1e-9)
+    assert np.abs(tau).max() > 20.0  # the clamp is exercised, not idle
+    tracking = np.abs(targets[500:, :12] - x[500:, 7:19]).mean()
+    assert tracking < 0.1  # Kp = 100 under load: a few hundredths of a radian
+
+
+def test_wrong_drive_name():
+    with pytest.raises(ConfigError, match="drive"):
+        build_locomotion_diagram(load_scenario(None), drive="policy-ish")
