@@ -7,6 +7,10 @@ import numpy as np
 from dt_drake import robot_state
 from dt_drake.analysis import metrics
 
+# A foot that leaves the ground for less than this is bouncing, not swinging: such touchdowns do not
+# start a stride (at 100 Hz logging the shortest real swing here is about 60 ms).
+MIN_SWING_S = 0.03
+
 
 def body_angular_velocity(x: np.ndarray) -> np.ndarray:
     """(N, 3) base angular velocity in the base frame from logged robot_state rows."""
@@ -36,7 +40,7 @@ def add_metrics(d, logs: dict, report: dict) -> dict:
         return {}
     mass = d.plant.CalcTotalMass(d.plant.CreateDefaultContext())
     values = metrics.episode_metrics(signals_from_logs(logs, mass), gaps=d.terrain.gaps,
-                                     fell=report.get("fell", False))
+                                     fell=report.get("fell", False), min_swing=MIN_SWING_S)
     # The basic report already has these from the same logs; keep one definition of each.
     for key in ("distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell", "duration_s"):
         values.pop(key, None)
