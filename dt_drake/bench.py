@@ -1,10 +1,13 @@
 """`dt-drake bench`: wall-clock microseconds per 1 ms physics step, median over several runs.
 
 Cases, each simulated for `--seconds` after a fresh Initialize:
-  plant      the A1 plant alone (same plant config, ground and in-plant PD) holding the standing pose
-  diagram    the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
-  sensors    the same, with every sensor port pulled at 100 Hz (as a policy's observation would)
-Ratios are against `plant`.  Run on an otherwise idle machine; numbers go to docs/performance.md.
+  plant        the A1 plant alone (same plant config, ground and in-plant PD) holding the standing pose
+  plant_trot   the plant alone replaying the trot diagram's joint targets (a C++ trajectory source):
+               the physics cost of the same stepping, without any of our systems
+  diagram      the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
+  sensors      the same, with every sensor port pulled at 100 Hz (as a policy's observation would)
+Runs are interleaved (case A, B, C, D, A, B, ...) so drifting machine load hits every case alike;
+medians are reported, with ratios against `plant` and `plant_trot`.
 """
 
 from __future__ import annotations
@@ -17,20 +20,35 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
 from dt_drake.diagram import add_a1, build_locomotion_diagram
 from dt_drake.scenario import Scenario, load_scenario
 from dt_drake.terrain import TerrainMap, add_terrain_to_plant
 
+# The open-loop trot of diagrams/flat_trot.yaml (2.5 Hz, duty 0.67), so the bench needs no file.
+TROT = ["cpg.gait=trot", "drive.mu=[1, 1, 1, 1]", "drive.omega_swing=[23.80, 23.80, 23.80, 23.80]",
+        "drive.omega_stance=[11.72, 11.72, 11.72, 11.72]", "terrain.kind=flat"]
+
 SENSOR_PORTS = ("contact_forces", "foot_contact", "dcm_offset", "feet_gap_distances",
                 "front_feet_gap_distances", "base_gap_distances", "feet_in_gap", "lidar",
                 "height_scan")
 
 
-def plant_alone(scenario: Scenario):
-    """The plant with its PD holding the pose the trot diagram starts from."""
+def trot_targets(scenario: Scenario, seconds: float) -> PiecewisePolynomial:
+    """The joint targets the trot diagram sends to the PD, sampled at every physics step."""
+    d = build_locomotion_diagram(scenario, sensors=False, log_period=scenario.plant_config.time_step,
+                                 log_ports=["joint_targets"])
+    simulator = Simulator(d.diagram)
+    simulator.AdvanceTo(seconds)
+    log = d.extra["loggers"]["joint_targets"].FindLog(simulator.get_context())
+    return PiecewisePolynomial.ZeroOrderHold(log.sample_times(), log.data())
+
+
+def plant_alone(scenario: Scenario, targets: PiecewisePolynomial | None = None):
+    """The plant with its PD holding the trot's start pose (or replaying `targets`)."""
     reference = build_locomotion_diagram(scenario, sensors=False)
     x0 = reference.initial_robot_state()
     builder = DiagramBuilder()
@@ -38,8 +56,11 @@ def plant_alone(scenario: Scenario):
     model = add_a1(plant, scenario)
     add_terrain_to_plant(plant, TerrainMap.build(scenario.terrain))
     plant.Finalize()
-    desired = np.concatenate([x0[robot_state.JOINT_Q], np.zeros(12)])
-    source = builder.AddSystem(ConstantVectorSource(desired))
+    if targets is None:
+        desired = np.concatenate([x0[robot_state.JOINT_Q], np.zeros(12)])
+        source = builder.AddSystem(ConstantVectorSource(desired))
+    else:
+        source = builder.AddSystem(TrajectorySource(targets))
     builder.Connect(source.get_output_port(), plant.get_desired_state_input_port(model))
     diagram = builder.Build()
     context = diagram.CreateDefaultContext()
@@ -58,39 +79,42 @@ def full_diagram(scenario: Scenario, pull_sensors: bool):
     return d.diagram, d.diagram.CreateDefaultContext()
 
 
-def time_case(make, seconds: float, runs: int, dt: float) -> list[float]:
-    samples = []
-    for _ in range(runs):
-        diagram, context = make()
-        simulator = Simulator(diagram, context)
-        simulator.Initialize()
-        start = time.perf_counter()
-        simulator.AdvanceTo(seconds)
-        samples.append((time.perf_counter() - start) / (seconds / dt) * 1e6)
-    return samples
+def time_once(make, seconds: float, dt: float) -> float:
+    diagram, context = make()
+    simulator = Simulator(diagram, context)
+    simulator.Initialize()
+    start = time.perf_counter()
+    simulator.AdvanceTo(seconds)
+    return (time.perf_counter() - start) / (seconds / dt) * 1e6
 
 
 def main(args) -> int:
-    scenario = load_scenario(getattr(args, "scenario", None), ["cpg.gait=trot"]) \
-        if getattr(args, "scenario", None) else Scenario()
+    scenario = load_scenario(args.scenario) if getattr(args, "scenario", None) else \
+        load_scenario(None, TROT)
     dt = scenario.plant_config.time_step
+    targets = trot_targets(scenario, args.seconds)
     cases = {
         "plant": lambda: plant_alone(scenario),
+        "plant_trot": lambda: plant_alone(scenario, targets),
         "diagram": lambda: full_diagram(scenario, pull_sensors=False),
         "sensors": lambda: full_diagram(scenario, pull_sensors=True),
     }
-    results = {}
-    for name, make in cases.items():
-        samples = time_case(make, args.seconds, args.runs, dt)
-        results[name] = {"median_us_per_step": statistics.median(samples), "samples_us": samples}
-    base = results["plant"]["median_us_per_step"]
-    print(f"{'case':10s} {'us/step':>10s} {'x plant':>8s} {'x realtime':>11s}")
+    samples = {name: [] for name in cases}
+    for _ in range(args.runs):
+        for name, make in cases.items():
+            samples[name].append(time_once(make, args.seconds, dt))
+    results = {name: {"median_us_per_step": statistics.median(v), "samples_us": v}
+               for name, v in samples.items()}
+    plant, trot = (results[k]["median_us_per_step"] for k in ("plant", "plant_trot"))
+    print(f"{'case':12s} {'us/step':>9s} {'x plant':>8s} {'x plant_trot':>13s} {'x realtime':>11s}")
     for name, r in results.items():
         us = r["median_us_per_step"]
-        r["ratio_to_plant"] = us / base
-        r["realtime_factor"] = dt * 1e6 / us
-        print(f"{name:10s} {us:10.1f} {us / base:8.3f} {r['realtime_factor']:11.2f}")
-    print(f"(median of {args.runs} runs x {args.seconds} s simulated, {dt * 1e3:g} ms steps)")
+        r.update(ratio_to_plant=us / plant, ratio_to_plant_trot=us / trot,
+                 realtime_factor=dt * 1e6 / us)
+        print(f"{name:12s} {us:9.1f} {us / plant:8.3f} {us / trot:13.3f} "
+              f"{r['realtime_factor']:11.2f}")
+    print(f"(median of {args.runs} interleaved runs x {args.seconds} s simulated, "
+          f"{dt * 1e3:g} ms steps, open-loop trot of diagrams/flat_trot.yaml's drive)")
     if getattr(args, "json", None):
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

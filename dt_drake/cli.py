@@ -93,6 +93,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="microseconds per 1 ms step: plant alone vs full diagram")
     bench.add_argument("--seconds", type=_positive, default=2.0, help="simulated seconds per run")
     bench.add_argument("--runs", type=int, default=5, help="runs per case (median reported)")
+    bench.add_argument("--scenario", help="scenario YAML to time (default: the open-loop trot)")
     bench.add_argument("--json", help="write the figures as JSON")
     bench.set_defaults(func=cmd_bench)
 

@@ -6,6 +6,8 @@ replays hardware logs.  All arrays are per leg, legs FR, FL, RR, RL.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from dt_drake import a1
@@ -25,51 +27,90 @@ def phase_velocity(theta, r, omega, weights, biases):
     return omega + (weights * np.sin(diff)) @ r
 
 
-def amplitude_rates(r, r_dot, target, alpha, law):
-    """(dr/dt, d r_dot/dt) for the amplitude law.
-
-    second_order (paper eq. 2): r_ddot = alpha (alpha / 4 (target - r) - r_dot), critically damped.
-    hopf (course code): first order r_dot = alpha (target^2 - r^2) r, so r -> target (the course
-    uses alpha = 50 with target sqrt(mu), i.e. r_dot = alpha (mu - r^2) r); the returned
-    second entry is the change of r_dot that makes the stored r_dot equal that rate.
-    """
-    if law == "second_order":
-        return r_dot, alpha * (alpha / 4.0 * (target - r) - r_dot)
-    rate = alpha * (target * target - r * r) * r
-    return rate, np.zeros_like(r)
-
-
 def amplitude_target(mu, mode):
     """The amplitude r converges to: mu (paper) or sqrt(mu) (official code)."""
     return mu if mode == "mu" else np.sqrt(np.maximum(mu, 0.0))
 
 
+class Oscillators:
+    """One integration step of the four oscillators (eqs. 1-2), set up once per configuration.
+
+    Amplitude laws: `second_order` (paper eq. 2) r_ddot = alpha (alpha / 4 (target - r) - r_dot),
+    critically damped; `hopf` (course code) first order r_dot = alpha (target^2 - r^2) r (the
+    course uses alpha = 50 with target sqrt(mu), i.e. r_dot = alpha (mu - r^2) r).  The target is
+    mu (paper) or sqrt(mu) (official code).
+
+    Integrators: `trapezoidal` is Heun's method (the official code's trapezoidal rule with a
+    predictor), `euler` forward Euler.  The second-order amplitude ODE is linear, so either
+    integrator's step is a constant 2 x 2 map, precomputed here.  theta_dot is stored as the rate
+    of the last step so it is part of the state (the output then has no direct feedthrough from the
+    drive); phases are wrapped to [0, 2 pi).
+
+    The step runs every physics step, on four legs: plain floats beat numpy on arrays this small
+    (measured in docs/performance.md), so it loops over legs in Python.
+    """
+
+    def __init__(self, weights, biases, *, alpha, dt, law="second_order", target_mode="mu",
+                 integrator="trapezoidal"):
+        self.dt, self.alpha, self.law = dt, alpha, law
+        self.sqrt_target = target_mode == "sqrt_mu"
+        self.heun = integrator == "trapezoidal"
+        # Coupled pairs only (gait `none` has none): (j, w_ij, phi_ij) per leg i.
+        self.pairs = [[(j, w, b) for j, (w, b) in enumerate(zip(wr, br)) if w != 0.0]
+                      for wr, br in zip(np.asarray(weights).tolist(), np.asarray(biases).tolist())]
+        A = np.array([[0.0, 1.0], [-alpha * alpha / 4.0, -alpha]])
+        b = np.array([0.0, alpha * alpha / 4.0])
+        if self.heun:
+            M, N = np.eye(2) + dt * A + dt * dt / 2 * A @ A, (dt * np.eye(2) + dt * dt / 2 * A) @ b
+        else:
+            M, N = np.eye(2) + dt * A, dt * b
+        self.M, self.N = M.tolist(), N.tolist()
+
+    def phase_rates(self, theta, r, omega):
+        sin = math.sin
+        return [omega[i] + sum(w * r[j] * sin(theta[j] - theta[i] - b) for j, w, b in pairs)
+                for i, pairs in enumerate(self.pairs)]
+
+    def hopf_rates(self, r, target):
+        a = self.alpha
+        return [a * (g * g - x * x) * x for x, g in zip(r, target)]
+
+    def step(self, state, mu, omega) -> np.ndarray:
+        """The new 16-vector cpg_state after one step of length dt with inputs mu, omega."""
+        dt = self.dt
+        s = state.tolist()
+        r, r_dot, theta = s[0:4], s[4:8], s[8:12]
+        omega = omega.tolist()
+        target = [math.sqrt(max(m, 0.0)) for m in mu.tolist()] if self.sqrt_target else mu.tolist()
+        if self.law == "second_order":
+            (m00, m01), (m10, m11) = self.M
+            n0, n1 = self.N
+            new_r = [m00 * x + m01 * v + n0 * g for x, v, g in zip(r, r_dot, target)]
+            new_r_dot = [m10 * x + m11 * v + n1 * g for x, v, g in zip(r, r_dot, target)]
+            r_pred = [x + dt * v for x, v in zip(r, r_dot)]
+        else:
+            rate = self.hopf_rates(r, target)
+            r_pred = [x + dt * v for x, v in zip(r, rate)]
+            if self.heun:
+                rate = [0.5 * (u + v) for u, v in zip(rate, self.hopf_rates(r_pred, target))]
+            new_r = [x + dt * v for x, v in zip(r, rate)]
+            new_r_dot = rate
+        d_theta = self.phase_rates(theta, r, omega)
+        if self.heun:
+            predicted = [t + dt * d for t, d in zip(theta, d_theta)]
+            d_theta = [0.5 * (u + v)
+                       for u, v in zip(d_theta, self.phase_rates(predicted, r_pred, omega))]
+        two_pi = TWO_PI
+        new_theta = [(t + dt * d) % two_pi for t, d in zip(theta, d_theta)]
+        return np.array(new_r + new_r_dot + new_theta + d_theta)
+
+
 def oscillator_step(state, mu, omega, weights, biases, *, alpha, dt, law="second_order",
                     target_mode="mu", integrator="trapezoidal"):
-    """One step of the four oscillators; returns the new 16-vector cpg_state.
-
-    `trapezoidal` is Heun's method (the official code's trapezoidal rule with a predictor);
-    `euler` is forward Euler.  For the hopf law r_dot is first order: it is re-evaluated, not
-    integrated.  theta_dot is stored as the rate of the last step so it is part of the state (the
-    output then has no direct feedthrough from the drive).  Phases are wrapped to [0, 2 pi).
-    """
-    r, r_dot, theta = state[R], state[R_DOT], state[THETA]
-    target = amplitude_target(mu, target_mode)
-    dr1, drdot1 = amplitude_rates(r, r_dot, target, alpha, law)
-    dth1 = phase_velocity(theta, r, omega, weights, biases)
-    if integrator == "euler":
-        dr, drdot, dth = dr1, drdot1, dth1
-    else:
-        r_p, rdot_p, th_p = r + dt * dr1, r_dot + dt * drdot1, theta + dt * dth1
-        dr2, drdot2 = amplitude_rates(r_p, rdot_p, target, alpha, law)
-        dth2 = phase_velocity(th_p, r_p, omega, weights, biases)
-        dr, drdot, dth = 0.5 * (dr1 + dr2), 0.5 * (drdot1 + drdot2), 0.5 * (dth1 + dth2)
-    new = np.empty(16)
-    new[R] = r + dt * dr
-    new[R_DOT] = dr if law == "hopf" else r_dot + dt * drdot
-    new[THETA] = np.mod(theta + dt * dth, TWO_PI)
-    new[THETA_DOT] = dth
-    return new
+    """One step of `Oscillators` (convenience for scripts and logs; systems keep an instance)."""
+    return Oscillators(weights, biases, alpha=alpha, dt=dt, law=law, target_mode=target_mode,
+                       integrator=integrator).step(np.asarray(state, float), np.asarray(mu, float),
+                                                   np.asarray(omega, float))
 
 
 def initial_state(phases, amplitude_max=0.1, rng=None):
@@ -86,15 +127,19 @@ def foot_targets(cpg_state, x_offset, *, step_length, height, clearance, penetra
 
     x = x_off - L_step r cos(theta), with L_step(r) = step_length * r;
     z = -h + L_clrnc sin(theta) in swing (sin > 0), -h + L_pntr sin(theta) in stance;
-    y = side * l1 (the foot stays under the thigh).
+    y = side * l1 (the foot stays under the thigh).  Plain floats: this runs every physics step.
     """
-    r, theta = cpg_state[R], cpg_state[THETA]
-    s = np.sin(theta)
-    feet = np.empty((4, 3))
-    feet[:, 0] = x_offset - step_length * r * np.cos(theta)
-    feet[:, 1] = a1.LEG_SIDE * a1.L_HIP
-    feet[:, 2] = -height + np.where(s > 0.0, clearance, penetration) * s
-    return feet
+    s = cpg_state.tolist()
+    sin, cos = math.sin, math.cos
+    rows = []
+    for r, theta, x_off, y in zip(s[0:4], s[8:12], x_offset.tolist(), _FOOT_Y):
+        st = sin(theta)
+        rows.append((x_off - step_length * r * cos(theta), y,
+                     -height + (clearance if st > 0.0 else penetration) * st))
+    return np.array(rows)
+
+
+_FOOT_Y = (a1.LEG_SIDE * a1.L_HIP).tolist()
 
 
 def in_swing(cpg_state):

@@ -97,3 +97,42 @@ def test_foot_targets_follow_eqs_3_4(theta, x_factor, z_expected):
     np.testing.assert_allclose(feet[:, 0], x_off + x_factor * 0.05 * state[cpg.R], atol=1e-12)
     np.testing.assert_allclose(feet[:, 1], [-0.0838, 0.0838, -0.0838, 0.0838])
     np.testing.assert_allclose(feet[:, 2], z_expected, atol=1e-12)
+
+
+def reference_step(state, mu, omega, w, phi, alpha, dt, law, target_mode, integrator):
+    """Eqs. 1-2 written out directly with numpy (independent of the optimised stepper)."""
+    target = mu if target_mode == "mu" else np.sqrt(mu)
+
+    def f(r, rd, th):
+        dth = omega + (w * np.sin(th[None, :] - th[:, None] - phi)) @ r
+        if law == "second_order":
+            return rd, alpha * (alpha / 4 * (target - r) - rd), dth
+        return alpha * (target ** 2 - r ** 2) * r, np.zeros(4), dth
+
+    r, rd, th = state[0:4], state[4:8], state[8:12]
+    k1 = f(r, rd, th)
+    if integrator == "euler":
+        k = k1
+    else:
+        k2 = f(r + dt * k1[0], rd + dt * k1[1], th + dt * k1[2])
+        k = [0.5 * (a + b) for a, b in zip(k1, k2)]
+    new_rd = k[0] if law == "hopf" else rd + dt * k[1]
+    return np.concatenate([r + dt * k[0], new_rd, np.mod(th + dt * k[2], 2 * np.pi), k[2]])
+
+
+@pytest.mark.parametrize("law, target", [("second_order", "mu"), ("second_order", "sqrt_mu"),
+                                         ("hopf", "sqrt_mu")])
+@pytest.mark.parametrize("integrator", cpg.INTEGRATORS)
+@pytest.mark.parametrize("gait", ["walk", "none"])
+def test_stepper_matches_the_equations(law, target, integrator, gait):
+    rng = np.random.default_rng(7)
+    w, phi = gaits.coupling_weights(gait, 1.3), gaits.phase_biases(gait)
+    osc = cpg.Oscillators(w, phi, alpha=60.0, dt=DT, law=law, target_mode=target,
+                          integrator=integrator)
+    state = np.concatenate([rng.uniform(0, 2, 4), rng.uniform(-1, 1, 4),
+                            rng.uniform(0, 2 * np.pi, 4), np.zeros(4)])
+    for _ in range(50):
+        mu, omega = rng.uniform(0.5, 4, 4), rng.uniform(0, 40, 4)
+        expected = reference_step(state, mu, omega, w, phi, 60.0, DT, law, target, integrator)
+        state = osc.step(state, mu, omega)
+        np.testing.assert_allclose(state, expected, rtol=1e-11, atol=1e-11)

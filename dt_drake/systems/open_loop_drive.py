@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
@@ -32,17 +34,21 @@ class OpenLoopDrive(LeafSystem):
         config.validate()
         self._mu = np.array(config.mu, dtype=float)
         self._x_offset = np.array(config.x_offset, dtype=float)
-        self._omega_swing = np.array(config.omega_swing, dtype=float)
-        self._omega_stance = np.array(config.omega_stance, dtype=float)
+        self._omegas = list(zip(config.omega_swing, config.omega_stance))
         self._cpg = self.DeclareVectorInputPort("cpg_state", 16)
         constant = {self.nothing_ticket()}
         self.DeclareVectorOutputPort("mu", 4, lambda c, o: o.SetFromVector(self._mu),
                                      prerequisites_of_calc=constant)
-        self.DeclareVectorOutputPort("omega", 4, self._calc_omega,
-                                     prerequisites_of_calc={self.input_port_ticket(self._cpg.get_index())})
+        # A constant omega (swing = stance) depends on nothing; otherwise on the phases.
+        constant_omega = config.omega_swing == config.omega_stance
+        self.DeclareVectorOutputPort(
+            "omega", 4, self._calc_omega,
+            prerequisites_of_calc=constant if constant_omega else
+            {self.input_port_ticket(self._cpg.get_index())})
         self.DeclareVectorOutputPort("x_offset", 4, lambda c, o: o.SetFromVector(self._x_offset),
                                      prerequisites_of_calc=constant)
 
     def _calc_omega(self, context, output):
-        swing = cpg.in_swing(self._cpg.Eval(context))
-        output.SetFromVector(np.where(swing, self._omega_swing, self._omega_stance))
+        theta = self._cpg.Eval(context)[cpg.THETA].tolist()
+        output.SetFromVector([swing if math.sin(t) > 0.0 else stance
+                              for t, (swing, stance) in zip(theta, self._omegas)])

@@ -34,6 +34,9 @@ class OscillatorNetwork(LeafSystem):
         self.time_step = time_step
         self.weights = gaits.coupling_weights(config.gait, config.coupling_strength)
         self.biases = gaits.phase_biases(config.gait)
+        self.oscillators = cpg.Oscillators(
+            self.weights, self.biases, alpha=config.alpha, dt=time_step, law=config.amplitude_law,
+            target_mode=config.amplitude_target, integrator=config.integrator)
         # `none` has no pattern of its own: start from the trot phases as the official code does.
         phases = gaits.gait_phases("trot" if config.gait == "none" else config.gait)
         self.default_state = cpg.initial_state(
@@ -45,12 +48,8 @@ class OscillatorNetwork(LeafSystem):
         self.DeclareStateOutputPort("cpg_state", state)
 
     def _update(self, context, discrete_state):
-        c = self.config
-        new = cpg.oscillator_step(
-            context.get_discrete_state_vector().value(),
-            self._mu.Eval(context), self._omega.Eval(context), self.weights, self.biases,
-            alpha=c.alpha, dt=self.time_step, law=c.amplitude_law,
-            target_mode=c.amplitude_target, integrator=c.integrator)
+        new = self.oscillators.step(context.get_discrete_state_vector().value(),
+                                    self._mu.Eval(context), self._omega.Eval(context))
         discrete_state.get_mutable_vector().SetFromVector(new)
 
     def set_state(self, context, cpg_state) -> None:

@@ -9,6 +9,9 @@ from dt_drake import cpg, kinematics
 from dt_drake.config import PatternConfig
 
 
+_ZERO_VELOCITY = np.zeros(12)
+
+
 class PatternFormation(LeafSystem):
     """Paper eqs. 3-4, then inverse kinematics, feeding the plant's joint PD.
 
@@ -49,9 +52,7 @@ class PatternFormation(LeafSystem):
 
     def _calc_targets(self, context, output):
         q, _ = kinematics.leg_ik(self.feet(context))
-        value = np.zeros(24)
-        value[:12] = q.ravel()
-        output.SetFromVector(value)
+        output.SetFromVector(np.concatenate([q.ravel(), _ZERO_VELOCITY]))
 
     def _calc_reachable(self, context, output):
         _, reachable = kinematics.leg_ik(self.feet(context))
