@@ -1,0 +1,532 @@
+"""The gymnasium environments: a policy at 100 Hz driving the CPG of the locomotion Diagram.
+
+Written directly on a `Simulator` (not pydrake.gym.DrakeGymEnv, which drops `info`, loses
+initialization events on reset and reports the time limit as `terminated`).
+
+One `step(a)`:
+  1. a (clipped to [-1, 1]; non-finite entries -> 0 and info["action_nonfinite"], or ValueError
+     with action.nonfinite = "raise") is scaled to mu, omega, x_off (dt_drake.envs.actions) and
+     written into the Diagram's fixed input ports (after `randomisation.action_latency_steps`);
+  2. one `Simulator.AdvanceTo(t + 0.01)`: 10 physics / CPG / PD steps of 1 ms;
+  3. the Diagram's output ports are read once; observation, reward terms, termination and info
+     are computed from those values in numpy.
+
+Episode ends: `terminated` on a fall (base below episode.fall_height, or trunk normal contact force
+above episode.trunk_contact_threshold); `truncated` at the time limit (episode.duration), on a
+physics failure (a RuntimeError from the Simulator: info["termination_reason"] = "physics_error",
+info["physics_error"] = the message; the observation is the last valid one and the reward 0), or on
+a non-finite robot state ("nonfinite_state").  The final step's info carries
+info["episode_metrics"] (dt_drake.analysis.metrics.episode_metrics of the episode's 100 Hz buffers).
+Calling step() after the end raises RuntimeError: call reset().
+
+Reset: `reset(seed=s)` reseeds the env's RNG; every random draw of an episode (terrain seed, v_des,
+initial CPG amplitudes, randomisation) comes from child generators of one draw of that RNG, each
+draw in its own stream, so the same seed gives the same terrain, initial state and -- for the same
+actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int).
+
+Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
+terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the
+terrain seed (episode.terrain_cache_size); episode.terrain_pool = 0 draws a fresh seed every reset
+(the paper's per-episode width randomisation, one rebuild per episode), N > 0 cycles through N
+terrains (no rebuild once cached).  Flat terrain is built once.
+"""
+
+from __future__ import annotations
+
+import collections
+import copy
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import yaml
+from gymnasium import spaces
+
+from dt_drake import a1, cpg, gaits, robot_state
+from dt_drake.config import ConfigError
+from dt_drake.envs import observations as obs_mod
+from dt_drake.envs.actions import ActionMap
+from dt_drake.envs.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
+                                  omega_upper_bound)
+from dt_drake.envs.rewards import RewardSignals, compute_reward
+from dt_drake.scenario import apply_override, check_schema, load_scenario
+
+SUBSTEPS = 10
+# Ports every step reads besides the observation's.
+_BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
+               "trunk_contact_force")
+_RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push")
+
+
+# ------------------------------------------------------------------------------------------ config
+
+def _yaml_text(value) -> str:
+    """A value as one line of YAML flow text (floats keep a '.': PyYAML reads 1e-05 as a string)."""
+    text = yaml.safe_dump(value, default_flow_style=True, width=10**9)
+    return text.removesuffix("\n").removesuffix("\n...").strip()
+
+
+def settings_to_overrides(settings: dict) -> list[str]:
+    """gym.make keyword settings -> `key.path=value` overrides ("__" separates keys too)."""
+    return [f"{key.replace('__', '.')}={_yaml_text(value)}" for key, value in settings.items()]
+
+
+def load_env_config(schema=EnvConfig, config=None, overrides=(), settings=None):
+    """The env config: `config` is None (the schema's defaults), a YAML path, a mapping or an
+    EnvConfig instance; then `overrides` ("key.path=value") and keyword `settings` on top."""
+    overrides = list(overrides) + settings_to_overrides(settings or {})
+    if config is None or isinstance(config, (str, Path)):
+        return load_scenario(config, overrides, schema=schema)
+    if isinstance(config, EnvConfig):
+        from pydrake.common.yaml import yaml_dump_typed
+
+        data = yaml.safe_load(yaml_dump_typed(config))
+    elif isinstance(config, dict):
+        data = copy.deepcopy(config)
+    else:
+        raise ConfigError(f"config: expected a path, a mapping or an EnvConfig, got {config!r}")
+    from pydrake.common.yaml import yaml_load_typed
+
+    for assignment in overrides:
+        apply_override(data, assignment)
+    check_schema(data, schema)
+    try:
+        cfg = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
+    except (RuntimeError, ValueError, TypeError) as e:
+        raise ConfigError(f"env config: {e}") from None
+    cfg.validate()
+    return cfg
+
+
+# ------------------------------------------------------------------------------------- simulation
+
+class _Sim:
+    """One built Diagram with its Simulator, context and port handles."""
+
+    def __init__(self, scenario, ports):
+        from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+
+        from dt_drake.diagram import build_locomotion_diagram
+
+        self.locomotion = d = build_locomotion_diagram(scenario, drive="external")
+        self.diagram = d.diagram
+        self.simulator = Simulator(d.diagram)
+        ApplySimulatorConfig(scenario.simulator_config, self.simulator)
+        self.context = self.simulator.get_mutable_context()
+        # A pristine context to reset from: Diagram.SetDefaultContext leaves the plant's sampled
+        # output memory (contact results of the last step) in place, copying this does not.
+        self.default_context = self.diagram.CreateDefaultContext()
+        self.plant_context = d.plant.GetMyMutableContextFromRoot(self.context)
+        self.inputs = {name: self.diagram.GetInputPort(name).FixValue(self.context, np.zeros(4))
+                       for name in ("mu", "omega", "x_offset")}
+        self.ports = {name: self.diagram.GetOutputPort(name) for name in ports}
+        self.trunk = d.plant.GetBodyByName(a1.BASE_LINK)
+        self.default_inertia = self.trunk.default_spatial_inertia()
+        self.gaps = d.terrain.gaps
+        self.gap_ends = np.asarray(d.terrain.gap_ends, dtype=float)
+        self.feature_sizes = {k: self.diagram.GetOutputPort(k).size()
+                              for k in ("lidar", "height_scan")}
+        self.default_gains = [(d.plant.get_joint_actuator(i).get_controller_gains().p,
+                               d.plant.get_joint_actuator(i).get_controller_gains().d)
+                              for i in d.plant.GetJointActuatorIndices()]
+
+    def read(self) -> dict:
+        ctx = self.context
+        return {name: port.Eval(ctx) for name, port in self.ports.items()}
+
+    def set_drive(self, mu, omega, x_offset) -> None:
+        for name, value in (("mu", mu), ("omega", omega), ("x_offset", x_offset)):
+            self.inputs[name].GetMutableData().get_mutable_value().SetFromVector(value)
+
+    # -- randomisation helpers (context-level, undone by the reset's context copy) --
+
+    def set_friction(self, mu: float) -> None:
+        from pydrake.geometry import ProximityProperties, Role, RoleAssign
+        from pydrake.multibody.plant import CoulombFriction
+
+        sg = self.locomotion.scene_graph
+        sg_context = sg.GetMyMutableContextFromRoot(self.context)
+        inspector = sg.get_query_output_port().Eval(sg_context).inspector()
+        source = self.locomotion.plant.get_source_id()
+        for gid in inspector.GetAllGeometryIds(Role.kProximity):
+            props = ProximityProperties(inspector.GetProximityProperties(gid))
+            props.UpdateProperty("material", "coulomb_friction", CoulombFriction(mu, mu))
+            sg.AssignRole(sg_context, source, gid, props, RoleAssign.kReplace)
+
+    def set_trunk_inertia(self, added_mass: float, com_offset) -> None:
+        from pydrake.multibody.tree import SpatialInertia
+
+        M0 = self.default_inertia
+        m0, c0 = M0.get_mass(), np.asarray(M0.get_com())
+        central = M0.CalcRotationalInertia().ShiftToCenterOfMass(m0, c0)
+        m = m0 + added_mass
+        if m <= 0:
+            raise ConfigError(f"randomisation.added_base_mass: trunk mass {m} kg is not positive")
+        M = SpatialInertia.MakeFromCentralInertia(m, c0 + np.asarray(com_offset),
+                                                  central * (m / m0))
+        self.trunk.SetSpatialInertiaInBodyFrame(self.plant_context, M)
+
+    def set_gain_scale(self, scale: float) -> None:
+        """Scale Kp, Kd of every joint (model-level gains, re-set at every reset)."""
+        from pydrake.multibody.tree import PdControllerGains
+
+        plant = self.locomotion.plant
+        for i, (p, d) in zip(plant.GetJointActuatorIndices(), self.default_gains):
+            plant.get_mutable_joint_actuator(i).set_controller_gains(
+                PdControllerGains(p=p * scale, d=d * scale))
+
+    def set_push(self, force_xy) -> None:
+        from pydrake.multibody.math import SpatialForce
+        from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+
+        forces = []
+        if force_xy is not None:
+            f = ExternallyAppliedSpatialForce()
+            f.body_index = self.trunk.index()
+            f.p_BoBq_B = np.zeros(3)
+            f.F_Bq_W = SpatialForce(np.zeros(3), np.array([force_xy[0], force_xy[1], 0.0]))
+            forces.append(f)
+        self.locomotion.plant.get_applied_spatial_force_input_port().FixValue(
+            self.plant_context, forces)
+
+
+# ------------------------------------------------------------------------------------------- env
+
+class LocomotionEnv(gym.Env):
+    """Base class of dt_drake/GapCrossing-v0 and dt_drake/FlatTerrain-v0 (see the module doc).
+
+    gym.make(id, config=None | path | mapping | EnvConfig, overrides=["key.path=value", ...],
+             **settings)  -- settings are more overrides, e.g. episode__duration=5.0 or
+             **{"reward.power_mode": "paper_formula"}.
+    """
+
+    metadata = {"render_modes": [], "render_fps": int(round(1 / CONTROL_DT))}
+    config_schema = EnvConfig
+
+    def __init__(self, config=None, overrides=(), render_mode=None, **settings):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported (use dt-drake "
+                             "simulate --html for replays)")
+        self.render_mode = None
+        self.config = cfg = load_env_config(self._schema(settings), config, overrides, settings)
+        self.groups = obs_mod.resolve_groups(cfg.observation.groups)
+        ports = set(_BASE_PORTS) | set(obs_mod.required_ports(self.groups))
+        if cfg.episode.metrics_dcm:
+            ports.add("dcm_offset")
+        self._port_names = tuple(sorted(ports))
+        self._cache: collections.OrderedDict = collections.OrderedDict()
+        self._flat = cfg.scenario.terrain.kind == "flat"
+        self._sim = self._get_sim(None if self._flat else cfg.scenario.terrain.seed)
+        self._feature_sizes = self._sim.feature_sizes
+        self.actions = ActionMap(cfg.action)
+        n_act = cfg.action.size
+        n_obs = obs_mod.observation_size(self.groups, n_act, self._feature_sizes)
+        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
+        self._slices = obs_mod.group_slices(self.groups, n_act, self._feature_sizes)
+        self._noise_std = np.zeros(n_obs)
+        for name, std in cfg.randomisation.observation_noise.items():
+            if name not in self._slices:
+                raise ConfigError(f"randomisation.observation_noise.{name}: not an observation "
+                                  f"group of this env ({', '.join(self._slices)})")
+            self._noise_std[self._slices[name]] = std
+        self._has_noise = bool(self._noise_std.any())
+        self._n_steps = int(round(cfg.episode.duration / CONTROL_DT))
+        self._phases = gaits.gait_phases("trot" if cfg.scenario.cpg.gait == "none"
+                                         else cfg.scenario.cpg.gait)
+        self._done = True
+        self.v_des = float(cfg.episode.v_des_range[0])
+
+    def _schema(self, settings):
+        return self.config_schema
+
+    # --------------------------------------------------------------------------- public handles
+
+    @property
+    def locomotion(self):
+        """The current episode's LocomotionDiagram (dt_drake.diagram)."""
+        return self._sim.locomotion
+
+    @property
+    def simulator(self):
+        return self._sim.simulator
+
+    @property
+    def context(self):
+        return self._sim.context
+
+    @property
+    def terrain(self):
+        return self._sim.locomotion.terrain
+
+    @property
+    def observation_slices(self) -> dict[str, slice]:
+        return dict(self._slices)
+
+    def set_robot_state(self, x: np.ndarray) -> None:
+        """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging)."""
+        self._sim.locomotion.set_robot_state(self._sim.context, np.asarray(x, dtype=float))
+
+    # ------------------------------------------------------------------------------ internals
+
+    def _get_sim(self, terrain_seed) -> _Sim:
+        key = terrain_seed
+        sim = self._cache.get(key)
+        if sim is not None:
+            self._cache.move_to_end(key)
+            return sim
+        scenario = self.config.scenario
+        if terrain_seed is not None:
+            scenario = copy.deepcopy(scenario)
+            scenario.terrain.seed = int(terrain_seed)
+        sim = _Sim(scenario, self._port_names)
+        self._cache[key] = sim
+        while len(self._cache) > self.config.episode.terrain_cache_size:
+            self._cache.popitem(last=False)
+        return sim
+
+    def _terrain_seed(self, rng, options):
+        if self._flat:
+            return None
+        if "terrain_seed" in options:
+            return int(options["terrain_seed"])
+        pool = self.config.episode.terrain_pool
+        if pool == 0:
+            return int(rng.integers(0, 2**31 - 1))
+        return self.config.scenario.terrain.seed + int(rng.integers(0, pool))
+
+    def _observe(self, signals) -> np.ndarray:
+        obs = obs_mod.assemble_observation(self.groups, signals, self._prev_action, self.v_des)
+        if self._has_noise:
+            obs = obs + self._rng["noise"].normal(0.0, 1.0, obs.shape) * self._noise_std
+            obs = obs.astype(np.float32)
+        return obs
+
+    def _record(self, t, signals) -> None:
+        if not self.config.episode.metrics:
+            return
+        b = self._buffers
+        b["t"].append(t)
+        b["robot_state"].append(signals["robot_state"])
+        b["applied_torques"].append(signals["applied_torques"])
+        b["contact_forces"].append(signals["contact_forces"])
+        if "dcm_offset" in signals:
+            b["dcm_offset"].append(signals["dcm_offset"])
+
+    def episode_metrics(self, fell: bool) -> dict | None:
+        """Metrics of the episode so far (dt_drake.analysis.metrics.episode_metrics)."""
+        if not self.config.episode.metrics:
+            return None
+        from dt_drake.analysis import metrics
+        from dt_drake.analysis.report import signals_from_logs
+
+        logs = {k: np.asarray(v, dtype=float) for k, v in self._buffers.items() if len(v)}
+        mass = self._sim.locomotion.plant.CalcTotalMass(self._sim.plant_context)
+        signals = signals_from_logs(logs, mass)
+        return metrics.episode_metrics(signals, gaps=self._sim.gaps,
+                                       fall_height=self.config.episode.fall_height, fell=fell)
+
+    def _randomise(self, sim: _Sim) -> dict:
+        r = self.config.randomisation
+        rng = self._rng["dynamics"]
+        drawn = {}
+        if r.friction:
+            drawn["friction"] = float(rng.uniform(*r.friction))
+            sim.set_friction(drawn["friction"])
+        if r.added_base_mass or r.base_com_offset:
+            dm = float(rng.uniform(*r.added_base_mass)) if r.added_base_mass else 0.0
+            dc = rng.uniform(-1.0, 1.0, 3) * np.asarray(r.base_com_offset) \
+                if r.base_com_offset else np.zeros(3)
+            sim.set_trunk_inertia(dm, dc)
+            drawn["added_base_mass"], drawn["base_com_offset"] = dm, dc
+        return drawn
+
+    # ----------------------------------------------------------------------------- gym API
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        options = options or {}
+        cfg = self.config
+        seq = np.random.SeedSequence(int(self.np_random.integers(0, 2**63 - 1)))
+        self._rng = {name: np.random.default_rng(s)
+                     for name, s in zip(_RNG_STREAMS, seq.spawn(len(_RNG_STREAMS)))}
+        sim = self._sim = self._get_sim(self._terrain_seed(self._rng["terrain"], options))
+
+        lo, hi = cfg.episode.v_des_range
+        v_des = float(self._rng["v_des"].uniform(lo, hi))
+        self.v_des = float(options.get("v_des", v_des))
+        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des,
+                                                     cfg.episode.v_des_range))
+        r = cfg.randomisation
+        gain_scale = 1.0
+        if r.pd_gain_scale:
+            gain_scale = float(self._rng["dynamics"].uniform(*r.pd_gain_scale))
+            sim.set_gain_scale(gain_scale)  # model-level: before the context reset below
+
+        ctx = sim.context
+        ctx.SetTimeStateAndParametersFrom(sim.default_context)  # t = 0, default state and params
+        cpg0 = cpg.initial_state(self._phases, cfg.scenario.cpg.initial_amplitude_max,
+                                 self._rng["cpg"])
+        sim.locomotion.set_cpg_state(ctx, cpg0)
+        sim.locomotion.set_robot_state(ctx, sim.locomotion.initial_robot_state(cpg0))
+        drawn = self._randomise(sim)
+        if r.pd_gain_scale:
+            drawn["pd_gain_scale"] = gain_scale
+
+        n_act = cfg.action.size
+        self._prev_action = np.zeros(n_act)
+        latency = int(self._rng["latency"].integers(r.action_latency_steps[0],
+                                                    r.action_latency_steps[1] + 1)) \
+            if r.action_latency_steps else 0
+        self._latency = latency
+        self._queue = collections.deque([np.zeros(n_act)] * latency)
+        self._push_steps_left = 0
+        self._push = None
+        if r.push_force:
+            sim.set_push(None)
+            self._next_push = float(self._rng["push"].uniform(*r.push_interval))
+        drive = self.actions.drive(np.zeros(n_act))
+        sim.set_drive(*drive)
+        sim.simulator.Initialize()
+
+        signals = sim.read()
+        self._step = 0
+        self._done = False
+        self._x_prev = signals["robot_state"].copy()
+        self._max_x = float(self._x_prev[robot_state.POS][0])
+        self._buffers = collections.defaultdict(list)
+        self._record(0.0, signals)
+        obs = self._observe(signals)
+        self._last_obs = obs
+        info = {"v_des": self.v_des, "terrain_seed": sim.locomotion.terrain.seed
+                if not self._flat else None, "gaps": [list(g) for g in sim.gaps],
+                "omega_max": self.actions.omega_max, "action_latency_steps": latency,
+                "randomisation": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
+                                  for k, v in drawn.items()}}
+        return obs, info
+
+    def _end_info(self, info: dict, reason: str, fell: bool) -> None:
+        self._done = True
+        info["termination_reason"] = reason
+        info["episode_metrics"] = self.episode_metrics(fell)
+
+    def step(self, action):
+        if self._done:
+            raise RuntimeError("the episode has ended (or reset() was never called): call reset()")
+        cfg = self.config
+        sim = self._sim
+        a, nonfinite = self.actions.sanitize(action)
+        if self._latency:
+            self._queue.append(a)
+            applied = self._queue.popleft()
+        else:
+            applied = a
+        mu, omega, x_off = self.actions.drive(applied)
+        sim.set_drive(mu, omega, x_off)
+        self._update_push(sim)
+
+        t_next = (self._step + 1) * CONTROL_DT
+        info = {"t": t_next, "action_nonfinite": nonfinite}
+        try:
+            sim.simulator.AdvanceTo(t_next)
+        except RuntimeError as e:
+            info["physics_error"] = f"simulation failed at t = {sim.context.get_time():.3f} s: {e}"
+            self._end_info(info, "physics_error", fell=False)
+            return self._last_obs, 0.0, False, True, info
+        self._step += 1
+        signals = sim.read()
+        x = signals["robot_state"]
+        if not np.all(np.isfinite(x)):
+            info["physics_error"] = f"non-finite robot state at t = {t_next:.3f} s"
+            self._end_info(info, "nonfinite_state", fell=False)
+            return self._last_obs, 0.0, False, True, info
+
+        base = x[robot_state.POS]
+        dx = float(base[0] - self._x_prev[robot_state.POS][0])
+        rpy = obs_mod.rpy_from_rotation(robot_state.quat_to_rotation(x[robot_state.QUAT]))
+        v_cap = cfg.reward.v_max if cfg.reward.v_max > 0 else self.v_des
+        rs = RewardSignals(dx=dx, dt=CONTROL_DT, v_des=self.v_des, d_max=v_cap * CONTROL_DT,
+                           joint_torque=signals["applied_torques"],
+                           joint_vel=x[robot_state.JOINT_V],
+                           prev_joint_vel=self._x_prev[robot_state.JOINT_V],
+                           contact_forces=signals["contact_forces"], roll_pitch=rpy[:2])
+        reward, terms = compute_reward(cfg.reward.weights, rs, cfg.reward)
+        self._x_prev = x
+        self._prev_action = a
+        self._max_x = max(self._max_x, float(base[0]))
+        self._record(t_next, signals)
+
+        height = float(base[2])
+        trunk_force = float(signals["trunk_contact_force"][0])
+        fell_height = height < cfg.episode.fall_height
+        fell_trunk = 0 <= cfg.episode.trunk_contact_threshold < trunk_force
+        terminated = bool(fell_height or fell_trunk)
+        truncated = (not terminated) and self._step >= self._n_steps
+
+        obs = self._observe(signals)
+        self._last_obs = obs
+        gap_index = int(self._sim.locomotion.terrain.gap_index(base[0])) if not self._flat else -1
+        info.update({
+            "reward_terms": terms,
+            "v_x": dx / CONTROL_DT,
+            "v_des": self.v_des,
+            "base_height": height,
+            "base_x": float(base[0]),
+            "trunk_contact_force": trunk_force,
+            "gap_index": gap_index,
+            "gaps_crossed": int(np.searchsorted(self._sim.gap_ends, self._max_x, side="left")),
+            "mu": mu.copy(), "omega": omega.copy(), "x_offset": x_off.copy(),
+        })
+        if self._push is not None:
+            info["push_force"] = self._push.copy()
+        if terminated:
+            self._end_info(info, "fall" if fell_height else "trunk_contact", fell=True)
+        elif truncated:
+            self._end_info(info, "time_limit", fell=False)
+        return obs, float(reward), terminated, bool(truncated), info
+
+    def _update_push(self, sim: _Sim) -> None:
+        r = self.config.randomisation
+        if not r.push_force:
+            return
+        t = self._step * CONTROL_DT
+        if self._push is not None:
+            self._push_steps_left -= 1
+            if self._push_steps_left <= 0:
+                self._push = None
+                sim.set_push(None)
+        if self._push is None and t + 1e-9 >= self._next_push:
+            rng = self._rng["push"]
+            magnitude = float(rng.uniform(*r.push_force))
+            angle = float(rng.uniform(0.0, 2 * math.pi))
+            self._push = magnitude * np.array([math.cos(angle), math.sin(angle)])
+            self._push_steps_left = max(1, int(round(r.push_duration / CONTROL_DT)))
+            self._next_push = t + float(rng.uniform(*r.push_interval))
+            sim.set_push(self._push)
+
+    def close(self):
+        self._cache.clear()
+        super().close()
+
+
+class GapCrossingEnv(LocomotionEnv):
+    """dt_drake/GapCrossing-v0: defaults = dt_drake.envs.config.EnvConfig."""
+
+    config_schema = EnvConfig
+
+
+class FlatTerrainEnv(LocomotionEnv):
+    """dt_drake/FlatTerrain-v0: defaults = FlatTerrainEnvConfig (trot); gym.make(...,
+    gait="walk") starts from FlatWalkEnvConfig instead."""
+
+    config_schema = FlatTerrainEnvConfig
+
+    def __init__(self, config=None, overrides=(), render_mode=None, gait="trot", **settings):
+        if gait not in ("trot", "walk"):
+            raise ConfigError(f"gait: expected 'trot' or 'walk', got {gait!r}")
+        self._gait = gait
+        super().__init__(config, overrides, render_mode, **settings)
+
+    def _schema(self, settings):
+        return FlatWalkEnvConfig if self._gait == "walk" else FlatTerrainEnvConfig

@@ -1,0 +1,94 @@
+"""Reward terms of Supplementary S.2 (r1 flat terrain, r2 gap crossing) as small named functions.
+
+reward = sum_k weight_k * term_k(signals), over the terms with a non-zero weight
+(`EnvConfig.reward.weights`).  Every term is evaluated once per 100 Hz control step from the
+signals sampled at its end (and the step's base displacement):
+
+    forward_progress    min(dx, d_max): base x displacement over the control step, clipped at
+                        d_max = v_max * dt_control (v_max = reward.v_max, or v_des when 0)
+    velocity_tracking   exp(-|v_des - v|^2 / 0.25), v = dx / dt_control (mean forward velocity of
+                        the control step, world x)
+    power               reward.power_mode: "power" |tau . q_dot| (default), "abs_power"
+                        sum_j |tau_j q_dot_j|, "paper_formula" |tau . (q_dot^t - q_dot^(t-1))|
+                        (tau = applied joint torques, q_dot joint velocities at control steps)
+    peak_contact_force  sum_i max(0, F_i - F_c,max), F_i the feet's normal forces, F_c,max = 180 N
+    base_orientation    ||o_base - o_zero||: Euclidean norm of (roll, pitch), o_zero = 0
+
+Weights carry the sign (penalties are negative in Table S.2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+
+
+@dataclass
+class RewardSignals:
+    """What the terms need from one control step."""
+
+    dx: float  # base x displacement over the control step, m
+    dt: float  # control step, s
+    v_des: float  # m/s
+    d_max: float  # forward-progress clip, m
+    joint_torque: np.ndarray  # (12,) applied torques, N m
+    joint_vel: np.ndarray  # (12,) at the end of the step, rad/s
+    prev_joint_vel: np.ndarray  # (12,) at the end of the previous step
+    contact_forces: np.ndarray  # (4,) feet normal forces, N
+    roll_pitch: np.ndarray  # (2,) base roll and pitch, rad
+
+
+def forward_progress(s: RewardSignals, cfg) -> float:
+    return min(s.dx, s.d_max)
+
+
+def velocity_tracking(s: RewardSignals, cfg) -> float:
+    v = s.dx / s.dt
+    return math.exp(-((s.v_des - v) ** 2) / cfg.velocity_tracking_scale)
+
+
+def power(s: RewardSignals, cfg) -> float:
+    tau = s.joint_torque
+    mode = cfg.power_mode
+    if mode == "power":
+        return abs(float(np.dot(tau, s.joint_vel)))
+    if mode == "abs_power":
+        return float(np.abs(tau * s.joint_vel).sum())
+    return abs(float(np.dot(tau, s.joint_vel - s.prev_joint_vel)))
+
+
+def peak_contact_force(s: RewardSignals, cfg) -> float:
+    return float(np.maximum(0.0, s.contact_forces - cfg.contact_force_threshold).sum())
+
+
+def base_orientation(s: RewardSignals, cfg) -> float:
+    return float(math.hypot(s.roll_pitch[0], s.roll_pitch[1]))
+
+
+TERMS: dict[str, Callable[[RewardSignals, object], float]] = {
+    "forward_progress": forward_progress,
+    "velocity_tracking": velocity_tracking,
+    "power": power,
+    "peak_contact_force": peak_contact_force,
+    "base_orientation": base_orientation,
+}
+
+
+def compute_reward(weights: Mapping[str, float], signals: RewardSignals, cfg
+                   ) -> tuple[float, dict[str, float]]:
+    """(total, {term: weight * value}) over the terms with a non-zero weight."""
+    terms = {}
+    total = 0.0
+    for name, w in weights.items():
+        if w == 0.0:
+            continue
+        value = w * TERMS[name](signals, cfg)
+        terms[name] = value
+        total += value
+    return total, terms
+
+
+__all__ = ["RewardSignals", "TERMS", "compute_reward", *TERMS]

@@ -1,0 +1,87 @@
+"""Episode semantics: falls terminate, the time limit and physics failures truncate, metrics at the end."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from dt_drake import robot_state
+
+
+def fallen_state(env):
+    x = env.unwrapped.locomotion.initial_robot_state()
+    x[robot_state.POS] = (0.0, 0.0, 0.05)  # trunk on the ground
+    return x
+
+
+def test_trunk_on_ground_terminates(gap_env):
+    gap_env.reset(seed=0)
+    gap_env.unwrapped.set_robot_state(fallen_state(gap_env))
+    _, _, terminated, truncated, info = gap_env.step(np.zeros(12))
+    assert terminated and not truncated
+    assert info["termination_reason"] == "fall"
+    assert info["episode_metrics"]["fell"] is True
+    with pytest.raises(RuntimeError, match="reset"):
+        gap_env.step(np.zeros(12))
+
+
+def test_trunk_contact_terminates_without_height_rule():
+    env = gym.make("dt_drake/FlatTerrain-v0", episode__fall_height=0.0)
+    env.reset(seed=0)
+    env.unwrapped.set_robot_state(fallen_state(env))
+    _, _, terminated, _, info = env.step(np.zeros(8))
+    assert terminated and info["termination_reason"] == "trunk_contact"
+    assert info["trunk_contact_force"] > 1.0
+
+
+def test_time_limit_truncates_with_metrics(flat_env):
+    obs, info = flat_env.reset(seed=1)
+    steps = 0
+    while True:
+        obs, reward, terminated, truncated, info = flat_env.step(np.zeros(8))
+        steps += 1
+        if terminated or truncated:
+            break
+    assert steps == 30 and truncated and not terminated  # 0.3 s at 100 Hz
+    assert info["termination_reason"] == "time_limit"
+    m = info["episode_metrics"]
+    assert m["duration_s"] == pytest.approx(0.3) and m["fell"] is False
+    for key in ("distance_m", "cot", "gaps_crossed", "peak_force_n", "mean_angular_velocity"):
+        assert key in m
+    assert info["t"] == pytest.approx(0.3)
+
+
+def test_per_step_info(gap_env):
+    _, info = gap_env.reset(seed=5)
+    assert info["v_des"] == 1.0 and len(info["gaps"]) == 4
+    _, _, _, _, info = gap_env.step(np.zeros(12))
+    for key in ("reward_terms", "v_x", "v_des", "base_height", "base_x", "gap_index",
+                "gaps_crossed", "mu", "omega", "x_offset", "t", "action_nonfinite"):
+        assert key in info, key
+    assert info["gap_index"] == -1 and info["gaps_crossed"] == 0
+
+
+def test_physics_failure_is_truncated_with_reason(gap_env):
+    obs0, _ = gap_env.reset(seed=0)
+    obs1, *_ = gap_env.step(np.zeros(12))
+    x = gap_env.unwrapped.locomotion.initial_robot_state()
+    x[robot_state.JOINT_V] = 1e12  # the contact solver fails on this (a real RuntimeError)
+    gap_env.unwrapped.set_robot_state(x)
+    obs, reward, terminated, truncated, info = gap_env.step(np.zeros(12))
+    assert truncated and not terminated and reward == 0.0
+    assert info["termination_reason"] == "physics_error"
+    assert "simulation failed" in info["physics_error"]
+    np.testing.assert_array_equal(obs, obs1)  # the last valid observation
+    # The env recovers on reset.
+    obs2, _ = gap_env.reset(seed=0)
+    np.testing.assert_array_equal(obs2, obs0)
+    _, _, terminated, truncated, _ = gap_env.step(np.zeros(12))
+    assert not (terminated or truncated)
+
+
+def test_flat_v_des_resampled_and_option(flat_env):
+    v = {flat_env.reset(seed=s)[1]["v_des"] for s in range(5)}
+    assert len(v) == 5 and all(0.9 <= x <= 2.1 for x in v)
+    _, info = flat_env.reset(seed=0, options={"v_des": 1.5})
+    assert info["v_des"] == 1.5 and info["omega_max"] == pytest.approx(50.0)
+    _, _, _, _, step_info = flat_env.step(np.ones(8))
+    assert step_info["omega"] == pytest.approx([50.0] * 4)

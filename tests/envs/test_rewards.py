@@ -1,0 +1,94 @@
+"""Each reward term against a hand computation on crafted signals."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dt_drake.config import ConfigError
+from dt_drake.envs import rewards
+from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig, RewardConfig
+
+
+def signals(**kw):
+    base = dict(dx=0.004, dt=0.01, v_des=1.0, d_max=0.01, joint_torque=np.zeros(12),
+                joint_vel=np.zeros(12), prev_joint_vel=np.zeros(12), contact_forces=np.zeros(4),
+                roll_pitch=np.zeros(2))
+    base.update(kw)
+    return rewards.RewardSignals(**base)
+
+
+CFG = RewardConfig()
+
+
+def test_forward_progress_is_clipped():
+    assert rewards.forward_progress(signals(dx=0.004), CFG) == 0.004
+    assert rewards.forward_progress(signals(dx=0.03), CFG) == 0.01
+    assert rewards.forward_progress(signals(dx=-0.02), CFG) == -0.02
+
+
+def test_velocity_tracking():
+    # v = dx / dt = 0.5 m/s, v_des = 1: exp(-0.25 / 0.25) = e^-1
+    assert rewards.velocity_tracking(signals(dx=0.005), CFG) == pytest.approx(math.exp(-1.0))
+    assert rewards.velocity_tracking(signals(dx=0.01), CFG) == pytest.approx(1.0)
+
+
+def test_power_modes():
+    tau = np.array([2.0, -3.0] + [0.0] * 10)
+    qd = np.array([1.0, 1.0] + [0.0] * 10)
+    prev = np.array([3.0, 0.0] + [0.0] * 10)
+    s = signals(joint_torque=tau, joint_vel=qd, prev_joint_vel=prev)
+    assert rewards.power(s, RewardConfig(power_mode="power")) == pytest.approx(1.0)  # |2 - 3|
+    assert rewards.power(s, RewardConfig(power_mode="abs_power")) == pytest.approx(5.0)
+    # |2 * (1 - 3) + (-3) * (1 - 0)| = 7
+    assert rewards.power(s, RewardConfig(power_mode="paper_formula")) == pytest.approx(7.0)
+
+
+def test_peak_contact_force():
+    s = signals(contact_forces=np.array([100.0, 180.0, 200.0, 400.0]))
+    assert rewards.peak_contact_force(s, CFG) == pytest.approx(20.0 + 220.0)
+
+
+def test_base_orientation():
+    s = signals(roll_pitch=np.array([0.3, -0.4]))
+    assert rewards.base_orientation(s, CFG) == pytest.approx(0.5)
+
+
+def test_weighted_sum_and_skipped_terms():
+    s = signals(dx=0.02, contact_forces=np.array([0.0, 0.0, 0.0, 280.0]),
+                roll_pitch=np.array([0.3, 0.4]))
+    weights = {"forward_progress": 8.0, "peak_contact_force": -0.0001, "power": 0.0,
+               "base_orientation": -0.25}
+    total, terms = rewards.compute_reward(weights, s, CFG)
+    assert set(terms) == {"forward_progress", "peak_contact_force", "base_orientation"}
+    assert terms["forward_progress"] == pytest.approx(0.08)
+    assert terms["peak_contact_force"] == pytest.approx(-0.01)
+    assert terms["base_orientation"] == pytest.approx(-0.125)
+    assert total == pytest.approx(sum(terms.values()))
+
+
+def test_default_weights_are_the_papers():
+    assert EnvConfig().reward.weights == {"forward_progress": 8.0, "peak_contact_force": -0.0001,
+                                          "power": -0.00001, "base_orientation": -0.25}
+    assert FlatTerrainEnvConfig().reward.weights == {
+        "forward_progress": 0.03, "velocity_tracking": 0.03, "power": -0.00001,
+        "base_orientation": -0.02}
+
+
+def test_unknown_term_is_a_config_error():
+    with pytest.raises(ConfigError, match="unknown reward term"):
+        RewardConfig(weights={"speed": 1.0}).validate()
+
+
+def test_env_reward_matches_terms(gap_env):
+    """In the env, the step reward is the sum of info["reward_terms"], and the forward-progress
+    term is weight * min(dx, v_des * 0.01) of the base displacement."""
+    obs, info = gap_env.reset(seed=4)
+    x_prev = 0.0
+    for _ in range(5):
+        _, reward, _, _, info = gap_env.step(np.zeros(12))
+        assert reward == pytest.approx(sum(info["reward_terms"].values()))
+        dx = info["base_x"] - x_prev if x_prev else None
+        if dx is not None:
+            assert info["reward_terms"]["forward_progress"] == pytest.approx(8.0 * min(dx, 0.01))
+        x_prev = info["base_x"]

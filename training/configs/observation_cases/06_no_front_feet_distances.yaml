@@ -1,0 +1,11 @@
+# Fig. 5 case 6: case 1 minus the front feet's distances, i.e. rear feet (RR, RL) only.
+# (The paper: "the removal of front-feet distances to the gap in case 6"; removing them
+# from case 2 would leave no distances at all, which is case 10 -- so case 6 is case 1 without
+# them.)  Size 74.
+# Use: gym.make("dt_drake/GapCrossing-v0", config=<this file>); everything not set here is the
+# GapCrossing-v0 default (r2 case 19, a = [mu, omega, x_off], no oscillator coupling, 4 gaps).
+# Groups: dt_drake/envs/observations.py; "blind" = vestibular (base_rpy, base_lin_vel, base_ang_vel)
+# + proprioceptive (joint_pos, joint_vel) + foot_contact + previous_action + cpg (r, r_dot,
+# cos/sin theta, theta_dot) + v_des = 70 values.
+observation:
+  groups: [blind, rear_feet_gap_distances]
