@@ -90,7 +90,7 @@ def load_env_config(schema=EnvConfig, config=None, overrides=(), settings=None):
 
     for assignment in overrides:
         apply_override(data, assignment)
-    check_schema(data, schema)
+    data = check_schema(data, schema)  # (normalises YAML 1.1 number strings)
     try:
         cfg = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
     except (RuntimeError, ValueError, TypeError) as e:
