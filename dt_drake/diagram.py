@@ -32,7 +32,7 @@ from dt_drake.systems.oscillator_network import OscillatorNetwork
 from dt_drake.systems.pattern_formation import PatternFormation
 from dt_drake.terrain import TerrainMap, add_terrain_to_plant
 
-DRIVES = ("open_loop", "external")
+DRIVES = ("open_loop", "external", "policy")
 
 
 @dc.dataclass
@@ -118,7 +118,8 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     """Build the Diagram for `scenario`.
 
     drive: "open_loop" feeds mu, omega, x_offset from `scenario.drive`; "external" exports them as
-    the diagram's input ports (a gym env or a script fixes them).  With `meshcat`, a
+    the diagram's input ports (a gym env or a script fixes them); "policy" runs the trained policy
+    of `scenario.policy` in a PolicySystem (it adds the `action` output).  With `meshcat`, a
     MeshcatVisualizer is added (for replays).  `sensors` adds the contact/DCM/gap sensors.  With
     `log_period`, every exported output (or those named in `log_ports`) gets a VectorLogSink
     (`extra["loggers"]`, keyed by port name).
@@ -126,6 +127,14 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     if drive not in DRIVES:
         raise ConfigError(f"drive: expected one of {DRIVES}, got {drive!r}")
     scenario.validate()
+    policy = None
+    if drive == "policy":
+        from dt_drake.policy import load_policy
+
+        if not scenario.policy:
+            raise ConfigError("policy: drive 'policy' needs scenario.policy (a run or a .zip)")
+        policy = load_policy(scenario.policy)
+        scenario = with_policy_cpg(scenario, policy)
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
     model = add_a1(plant, scenario)
@@ -146,7 +155,7 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         builder.Connect(source.GetOutputPort("mu"), oscillators.GetInputPort("mu"))
         builder.Connect(source.GetOutputPort("omega"), oscillators.GetInputPort("omega"))
         builder.Connect(source.GetOutputPort("x_offset"), pattern.GetInputPort("x_offset"))
-    else:
+    elif drive == "external":
         builder.ExportInput(oscillators.GetInputPort("mu"), "mu")
         builder.ExportInput(oscillators.GetInputPort("omega"), "omega")
         builder.ExportInput(pattern.GetInputPort("x_offset"), "x_offset")
@@ -167,9 +176,12 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         from dt_drake.sensing import add_sensors
 
         outputs.update(add_sensors(builder, plant, outputs["robot_state"], terrain))
+    extra = {}
+    if drive == "policy":
+        extra["policy"] = _add_policy(builder, policy, outputs, oscillators, pattern)
+        outputs["action"] = extra["policy"].GetOutputPort("action")
     for name, port in outputs.items():
         builder.ExportOutput(port, name)
-    extra = {}
     if log_period:
         extra["loggers"] = {name: LogVectorOutput(port, builder, log_period)
                             for name, port in outputs.items()
@@ -186,6 +198,32 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
                                scenario, perm, extra)
     _set_defaults(result)
     return result
+
+
+def with_policy_cpg(scenario: Scenario, policy) -> Scenario:
+    """A copy of `scenario` with the CPG, pattern and PD its policy was trained with: a policy
+    only makes sense on the spinal layers it learned to drive (the scenario keeps its terrain,
+    duration and plant settings)."""
+    trained = policy.env_config.scenario
+    return dc.replace(scenario, cpg=dc.replace(trained.cpg, seed=scenario.cpg.seed),
+                      pattern=trained.pattern, pd=trained.pd)
+
+
+def _add_policy(builder, policy, outputs: dict, oscillators, pattern):
+    """A PolicySystem for a loaded policy, fed from the diagram's own ports."""
+    from dt_drake.systems.policy_system import PolicySystem
+
+    system = builder.AddNamedSystem("policy", PolicySystem(
+        policy, {name: port.size() for name, port in outputs.items()}))
+    for name in system.port_names:
+        if name not in outputs:
+            raise ConfigError(f"policy: its observation needs port {name!r}, which this diagram "
+                              "lacks (sensors off?)")
+        builder.Connect(outputs[name], system.GetInputPort(name))
+    builder.Connect(system.GetOutputPort("mu"), oscillators.GetInputPort("mu"))
+    builder.Connect(system.GetOutputPort("omega"), oscillators.GetInputPort("omega"))
+    builder.Connect(system.GetOutputPort("x_offset"), pattern.GetInputPort("x_offset"))
+    return system
 
 
 def _set_defaults(d: LocomotionDiagram) -> None:

@@ -57,13 +57,15 @@ def basic_report(scenario: Scenario, logs: dict, wall_s: float, sim_time: float)
     }
 
 
-def run_simulation(scenario: Scenario, *, html: bool = False, drive: str = "open_loop"
+def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None = None
                    ) -> SimulationResult:
     """Build, simulate `scenario.duration` seconds, and report.
 
+    The drive is the scenario's policy when `scenario.policy` is set, else its open-loop drive.
     A solver failure inside Drake does not escape as a traceback: the run stops there and the
     report carries `error` with what happened.
     """
+    drive = drive or ("policy" if scenario.policy else "open_loop")
     meshcat = make_meshcat() if html else None
     d = build_locomotion_diagram(scenario, drive=drive, meshcat=meshcat,
                                  log_period=scenario.log_period)

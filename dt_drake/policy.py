@@ -1,0 +1,131 @@
+"""A trained policy as plain numpy: load an SB3 PPO run once, then act without torch at 100 Hz.
+
+`load_policy(path)` accepts a run folder (uses policy.zip, or its newest checkpoint) or a policy
+.zip (a run's policy.zip or checkpoints/ppo_<n>_steps.zip); the observation normalisation and the
+env config are found beside it.  The same object drives the env-free `PolicySystem` in simulation
+and on the robot.
+"""
+
+import dataclasses as dc
+import pickle
+import re
+from pathlib import Path
+
+import numpy as np
+
+from dt_drake.config import ConfigError
+
+_ACTIVATIONS = {"Tanh": np.tanh, "ReLU": lambda x: np.maximum(x, 0.0),
+                "ELU": lambda x: np.where(x > 0, x, np.expm1(np.minimum(x, 0.0)))}
+
+
+@dc.dataclass
+class LoadedPolicy:
+    env_id: str
+    env_config: object  # the run's resolved EnvConfig (typed)
+    layers: list  # [(W, b)] of the policy MLP
+    activation: object
+    head: tuple  # (W, b) of the action mean
+    obs_mean: np.ndarray | None = None
+    obs_var: np.ndarray | None = None
+    clip_obs: float = 10.0
+    epsilon: float = 1e-8
+    source: str = ""
+
+    @property
+    def observation_size(self) -> int:
+        return self.layers[0][0].shape[1]
+
+    @property
+    def action_size(self) -> int:
+        return self.head[0].shape[0]
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        if self.obs_mean is None:
+            return obs
+        z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
+        return np.clip(z, -self.clip_obs, self.clip_obs)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic action (the Gaussian's mean) clipped to [-1, 1], as SB3's predict."""
+        obs = np.asarray(obs, dtype=np.float64)
+        if obs.shape != (self.observation_size,):
+            raise ValueError(f"observation: expected {self.observation_size} values, got "
+                             f"shape {obs.shape}")
+        h = self.normalize(obs)
+        for W, b in self.layers:
+            h = self.activation(W @ h + b)
+        W, b = self.head
+        return np.clip(W @ h + b, -1.0, 1.0)
+
+
+def _paths(path: Path):
+    """(policy zip, vecnormalize pkl or None, run folder) for a run folder or a policy zip."""
+    if path.is_dir():
+        run = path
+        policy = run / "policy.zip"
+        if not policy.exists():
+            from dt_drake.training.train import latest_checkpoint
+
+            found = latest_checkpoint(run)
+            if found is None:
+                raise ConfigError(f"policy: no policy.zip or checkpoint in {run}")
+            return found[0], found[1], run
+        stats = run / "vecnormalize.pkl"
+        return policy, stats if stats.exists() else None, run
+    if path.suffix != ".zip" or not path.is_file():
+        raise ConfigError(f"policy: expected a run folder or a policy .zip, got {path}")
+    match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)
+    if match:
+        stats = path.parent / f"ppo_vecnormalize_{match.group(1)}_steps.pkl"
+        run = path.parent.parent
+    else:
+        stats, run = path.parent / "vecnormalize.pkl", path.parent
+    return path, stats if stats.exists() else None, run
+
+
+def load_env_config(env_id: str, path):
+    """A run's resolved env.yaml, typed with the schema of its env id."""
+    from dt_drake.envs import FLAT_TERRAIN_ID
+    from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig
+    from dt_drake.scenario import load_scenario
+
+    return load_scenario(path, (), FlatTerrainEnvConfig if env_id == FLAT_TERRAIN_ID else EnvConfig)
+
+
+def load_policy(path) -> LoadedPolicy:
+    from stable_baselines3 import PPO
+
+    policy_zip, stats_path, run = _paths(Path(path))
+    if not (run / "env.yaml").is_file() or not (run / "train.yaml").is_file():
+        raise ConfigError(f"policy: {run} lacks env.yaml / train.yaml (not a dt-drake run)")
+    from dt_drake.training.config import load_train_config
+
+    train = load_train_config(run / "train.yaml")
+    env_config = load_env_config(train.env_id, run / "env.yaml")
+    try:
+        model = PPO.load(str(policy_zip), device="cpu")
+    except Exception as e:  # a truncated or foreign zip: say which file
+        raise ConfigError(f"policy: cannot load {policy_zip}: {e}") from None
+    net = model.policy
+    layers, activation = [], None
+    for module in net.mlp_extractor.policy_net:
+        name = type(module).__name__
+        if name == "Linear":
+            layers.append((module.weight.detach().numpy().astype(np.float64),
+                           module.bias.detach().numpy().astype(np.float64)))
+        elif name in _ACTIVATIONS:
+            activation = _ACTIVATIONS[name]
+        else:
+            raise ConfigError(f"policy: unsupported layer {name} in {policy_zip}")
+    head = (net.action_net.weight.detach().numpy().astype(np.float64),
+            net.action_net.bias.detach().numpy().astype(np.float64))
+    loaded = LoadedPolicy(train.env_id, env_config, layers, activation or (lambda x: x), head,
+                          source=str(policy_zip))
+    if stats_path is not None:
+        with open(stats_path, "rb") as f:
+            stats = pickle.load(f)
+        loaded.obs_mean = np.asarray(stats.obs_rms.mean, dtype=np.float64)
+        loaded.obs_var = np.asarray(stats.obs_rms.var, dtype=np.float64)
+        loaded.clip_obs, loaded.epsilon = float(stats.clip_obs), float(stats.epsilon)
+    return loaded

@@ -1,0 +1,69 @@
+"""PolicySystem: a trained supraspinal drive inside the Diagram, acting at 100 Hz."""
+
+import numpy as np
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from dt_drake.envs import observations
+from dt_drake.envs.actions import ActionMap
+from dt_drake.envs.config import CONTROL_DT, omega_upper_bound
+
+
+class PolicySystem(LeafSystem):
+    """Reads the same ports as the env, assembles the same observation, outputs mu, omega, x_offset.
+
+    @system
+    name: PolicySystem
+    input_ports:
+    - one port per Diagram output the policy's observation groups need (e.g. robot_state,
+      contact_forces, cpg_state, feet_gap_distances), same names and sizes
+    output_ports:
+    - mu (4)
+    - omega (4)
+    - x_offset (4)
+    - action (n_a): the last normalised action in [-1, 1]
+    @endsystem
+
+    State: the previous action and the drive it produced, updated every 10 ms (the paper's 100 Hz
+    policy).  Outputs are state, so the CPG sees each new drive from the next physics step on: one
+    1 ms tick later than the gym env, which fixes the inputs before stepping.  A non-finite policy
+    output is replaced by 0 (mid-range), as the env does.
+    """
+
+    def __init__(self, policy, port_sizes: dict[str, int], v_des: float | None = None):
+        super().__init__()
+        cfg = policy.env_config
+        self.policy = policy
+        self.groups = observations.resolve_groups(cfg.observation.groups)
+        self.actions = ActionMap(cfg.action)
+        lo, hi = cfg.episode.v_des_range
+        self.v_des = float((lo + hi) / 2 if v_des is None else v_des)
+        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des, cfg.episode.v_des_range))
+        n_a = self.actions.size
+        size = observations.observation_size(self.groups, n_a, port_sizes)
+        if size != policy.observation_size:
+            raise ValueError(f"policy expects {policy.observation_size} observations, the "
+                             f"diagram's ports give {size}")
+        self.port_names = observations.required_ports(self.groups)
+        self._inputs = {name: self.DeclareVectorInputPort(name, port_sizes[name])
+                        for name in self.port_names}
+        mu, omega, x_off = self.actions.drive(np.zeros(n_a))
+        self._n_a = n_a
+        state = self.DeclareDiscreteState(BasicVector(np.concatenate([np.zeros(n_a), mu, omega, x_off])))
+        self.DeclarePeriodicDiscreteUpdateEvent(CONTROL_DT, 0.0, self._update)
+        for name, start in (("mu", n_a), ("omega", n_a + 4), ("x_offset", n_a + 8)):
+            self.DeclareVectorOutputPort(
+                name, 4, lambda c, o, s=start: o.SetFromVector(c.get_discrete_state_vector().value()[s:s + 4]),
+                prerequisites_of_calc={self.xd_ticket()})
+        self.DeclareVectorOutputPort(
+            "action", n_a, lambda c, o: o.SetFromVector(c.get_discrete_state_vector().value()[:n_a]),
+            prerequisites_of_calc={self.xd_ticket()})
+        self._state_index = state
+
+    def _update(self, context, discrete_state):
+        previous = context.get_discrete_state_vector().value()[:self._n_a]
+        signals = {name: port.Eval(context) for name, port in self._inputs.items()}
+        obs = observations.assemble_observation(self.groups, signals, previous, self.v_des)
+        action = self.policy.act(obs)
+        action, _ = self.actions.sanitize(action)
+        mu, omega, x_off = self.actions.drive(action)
+        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([action, mu, omega, x_off]))

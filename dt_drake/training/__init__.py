@@ -1,0 +1,1 @@
+"""PPO training, evaluation and replay of supraspinal-drive policies (Stable-Baselines3)."""

@@ -1,0 +1,88 @@
+"""Typed training configuration: PPO with the paper's PyBullet hyper-parameters (Table S.1)."""
+
+import dataclasses as dc
+from pathlib import Path
+
+from dt_drake.config import ConfigError, require
+
+
+@dc.dataclass
+class PpoConfig:
+    """Supplementary Table S.1 (the PyBullet experiments, Stable-Baselines3-style PPO)."""
+
+    # Samples per policy update ("batch size" 4096) = n_steps per worker x n_envs.
+    batch_size: int = 4096
+    # SGD minibatch ("mini-batch size" 128) and epochs per update (10).
+    minibatch_size: int = 128
+    n_epochs: int = 10
+    learning_rate: float = 1e-4
+    clip_range: float = 0.2
+    ent_coef: float = 0.01
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    # Desired KL divergence kl* = 0.01: SB3 stops an update's epochs early past it.
+    target_kl: float = 0.01
+    # MLP [256, 256] with tanh, for both the policy and the value function.
+    hidden_layers: list[int] = dc.field(default_factory=lambda: [256, 256])
+    activation: str = "tanh"
+
+    def validate(self, prefix: str = "ppo") -> None:
+        for name in ("batch_size", "minibatch_size", "n_epochs"):
+            require(getattr(self, name) > 0, f"{prefix}.{name}", "must be > 0")
+        require(self.activation in ("tanh", "relu", "elu"), f"{prefix}.activation",
+                f"expected tanh, relu or elu, got {self.activation!r}")
+        require(all(h > 0 for h in self.hidden_layers), f"{prefix}.hidden_layers", "must be > 0")
+        require(0 < self.learning_rate < 1, f"{prefix}.learning_rate", "must lie in (0, 1)")
+
+
+@dc.dataclass
+class TrainConfig:
+    # Registered env id (dt_drake/GapCrossing-v0 or dt_drake/FlatTerrain-v0).
+    env_id: str = "dt_drake/GapCrossing-v0"
+    # Env config YAML, relative to this training config's folder; empty = the id's defaults.
+    env_config: str = ""
+    # Overrides applied to the env config (key.path=value), e.g. a reward case's weights.
+    env_overrides: list[str] = dc.field(default_factory=list)
+    # The paper trains 3.5e7 samples in PyBullet (Supplementary S.1).
+    total_timesteps: int = 35_000_000
+    # SubprocVecEnv workers, one env each.
+    n_envs: int = 2
+    seed: int = 0
+    # Checkpoint (policy + normalisation) every this many environment steps.
+    checkpoint_every: int = 100_000
+    # Observation normalisation (running mean / std), saved beside the policy.
+    normalize_observations: bool = True
+    # Where runs go; a run's folder is run_root / run_name.
+    run_root: str = "runs"
+    run_name: str = ""
+    ppo: PpoConfig = dc.field(default_factory=PpoConfig)
+
+    def validate(self) -> None:
+        import dt_drake.envs as envs
+
+        require(self.env_id in envs.ENV_IDS, "env_id",
+                f"unknown env id {self.env_id!r}; expected one of {', '.join(envs.ENV_IDS)}")
+        require(self.total_timesteps > 0, "total_timesteps", "must be > 0")
+        require(self.n_envs >= 1, "n_envs", f"must be >= 1, got {self.n_envs}")
+        require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
+        require(self.ppo.batch_size % self.n_envs == 0, "ppo.batch_size",
+                f"must be a multiple of n_envs ({self.ppo.batch_size} % {self.n_envs} != 0)")
+        require(self.ppo.batch_size >= self.ppo.minibatch_size, "ppo.minibatch_size",
+                "must be <= ppo.batch_size")
+        self.ppo.validate("ppo")
+
+
+def load_train_config(path, overrides=()) -> TrainConfig:
+    from dt_drake.scenario import load_scenario
+
+    config = load_scenario(path, overrides, schema=TrainConfig)
+    if config.env_config:
+        env_path = Path(config.env_config)
+        if not env_path.is_absolute() and path is not None:
+            env_path = Path(path).parent / env_path
+        if not env_path.is_file():
+            raise ConfigError(f"env_config: env config file not found: {env_path}")
+        config.env_config = str(env_path.resolve())
+    if not config.run_name:
+        config.run_name = Path(path).stem if path else "run"
+    return config

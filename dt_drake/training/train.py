@@ -1,0 +1,166 @@
+"""PPO training over SubprocVecEnv workers, resumable, with the run folder as the record.
+
+A run folder holds:
+    train.yaml          the resolved training config
+    env.yaml            the resolved env config (what evaluate / play / PolicySystem rebuild)
+    policy.zip          the final policy (SB3 PPO)           vecnormalize.pkl  observation stats
+    checkpoints/        ppo_<steps>_steps.zip + ppo_vecnormalize_<steps>_steps.pkl
+    tb/                 TensorBoard logs                     learning_curve.csv  per-rollout means
+"""
+
+import csv
+import re
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from dt_drake.config import ConfigError
+from dt_drake.training.config import TrainConfig
+
+ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
+
+
+def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
+    """A factory that builds the env in whichever process calls it (Simulators do not pickle)."""
+
+    def build():
+        import dt_drake.envs  # noqa: F401  (registers the ids in a fresh worker)
+        from stable_baselines3.common.monitor import Monitor
+
+        env = gym.make(env_id, config=env_config or None, overrides=list(overrides))
+        env = Monitor(env)
+        if seed is not None:
+            env.reset(seed=seed)
+        return env
+
+    return build
+
+
+def resolved_env_yaml(config: TrainConfig) -> str:
+    from pydrake.common.yaml import yaml_dump_typed
+
+    env = make_env(config.env_id, config.env_config, config.env_overrides)()
+    try:
+        return yaml_dump_typed(env.unwrapped.config)
+    finally:
+        env.close()
+
+
+class LearningCurve:
+    """SB3 callback writing one row per rollout: steps, mean episode return and forward speed."""
+
+    def __new__(cls, path: Path):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class _Curve(BaseCallback):
+            def __init__(self):
+                super().__init__()
+                self.path, self.speeds, self.returns = path, [], []
+                new = not path.exists()
+                self.file = path.open("a", newline="")
+                self.writer = csv.writer(self.file)
+                if new:
+                    self.writer.writerow(["timesteps", "episodes", "mean_return",
+                                          "mean_forward_speed_mps", "mean_episode_length"])
+
+            def _on_step(self) -> bool:
+                for info in self.locals.get("infos", []):
+                    metrics = info.get("episode_metrics")
+                    if metrics and metrics.get("mean_forward_speed_mps") is not None:
+                        self.speeds.append(metrics["mean_forward_speed_mps"])
+                return True
+
+            def _on_rollout_end(self) -> None:
+                episodes = list(self.model.ep_info_buffer)
+                if not episodes:
+                    return
+                row = [self.num_timesteps, len(self.speeds),
+                       float(np.mean([e["r"] for e in episodes])),
+                       float(np.mean(self.speeds[-len(episodes):])) if self.speeds else "",
+                       float(np.mean([e["l"] for e in episodes]))]
+                self.writer.writerow(row)
+                self.file.flush()
+                if row[3] != "":
+                    self.logger.record("dt_drake/mean_forward_speed_mps", row[3])
+
+            def _on_training_end(self) -> None:
+                self.file.close()
+
+        return _Curve()
+
+
+def latest_checkpoint(run_dir: Path):
+    """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None."""
+    found = []
+    for path in (run_dir / "checkpoints").glob("ppo_*_steps.zip"):
+        match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)
+        if match:
+            found.append((int(match.group(1)), path))
+    if not found:
+        return None
+    steps, policy = max(found)
+    stats = run_dir / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
+    return policy, stats if stats.exists() else None, steps
+
+
+def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True) -> Path:
+    """Train PPO as configured; returns the run folder.  `resume` continues from its newest
+    checkpoint (same config); without it an existing run folder with checkpoints is refused."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from pydrake.common.yaml import yaml_dump_typed
+
+    run_dir = Path(config.run_root) / config.run_name
+    checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None
+    if checkpoint and not resume:
+        raise ConfigError(f"run folder {run_dir} already has checkpoints; pass --resume to "
+                          "continue it or choose another run_name")
+    if resume and checkpoint is None:
+        raise ConfigError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    (run_dir / "train.yaml").write_text(yaml_dump_typed(config))
+    (run_dir / "env.yaml").write_text(resolved_env_yaml(config))
+
+    factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
+                 for i in range(config.n_envs)]
+    venv = SubprocVecEnv(factories) if config.n_envs > 1 else DummyVecEnv(factories)
+    venv.seed(config.seed)
+    if config.normalize_observations:
+        if checkpoint and checkpoint[1]:
+            venv = VecNormalize.load(str(checkpoint[1]), venv)
+        else:
+            venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
+
+    p = config.ppo
+    if checkpoint:
+        model = PPO.load(str(checkpoint[0]), env=venv, device="cpu",
+                         tensorboard_log=str(run_dir / "tb"))
+    else:
+        activation = getattr(torch.nn, ACTIVATIONS[p.activation])
+        model = PPO(
+            "MlpPolicy", venv, n_steps=p.batch_size // config.n_envs, batch_size=p.minibatch_size,
+            n_epochs=p.n_epochs, learning_rate=p.learning_rate, clip_range=p.clip_range,
+            ent_coef=p.ent_coef, gamma=p.gamma, gae_lambda=p.gae_lambda, target_kl=p.target_kl,
+            policy_kwargs=dict(net_arch=dict(pi=list(p.hidden_layers), vf=list(p.hidden_layers)),
+                               activation_fn=activation),
+            tensorboard_log=str(run_dir / "tb"), seed=config.seed, device="cpu", verbose=0)
+    callbacks = CallbackList([
+        CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
+                           save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
+                           save_vecnormalize=config.normalize_observations),
+        LearningCurve(run_dir / "learning_curve.csv"),
+    ])
+    remaining = config.total_timesteps - (checkpoint[2] if checkpoint else 0)
+    try:
+        if remaining > 0:
+            model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
+                        reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)
+        model.save(str(run_dir / "policy.zip"))
+        if config.normalize_observations:
+            venv.save(str(run_dir / "vecnormalize.pkl"))
+    finally:
+        venv.close()
+    return run_dir

@@ -1,0 +1,69 @@
+"""A real PPO smoke run (2 SubprocVecEnv workers), then the policy in evaluate, simulate and play."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dt_drake.cli import main
+from dt_drake.policy import load_policy
+from tests.conftest import REPO, scenario_file
+
+CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
+SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
+         "ppo.n_epochs=1", "checkpoint_every=128", "env_overrides=[episode.duration=0.5]"]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    args = ["train", str(CONFIG), "--run-root", str(root), "--run-name", "smoke", "--no-progress"]
+    for s in SMOKE:
+        args += ["--set", s]
+    assert main(args) == 0
+    return root / "smoke"
+
+
+def test_run_folder_has_everything(run_dir):
+    for name in ("policy.zip", "vecnormalize.pkl", "train.yaml", "env.yaml"):
+        assert (run_dir / name).is_file(), name
+    checkpoints = sorted(p.name for p in (run_dir / "checkpoints").glob("ppo_*_steps.zip"))
+    assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
+    assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
+
+
+def test_numpy_policy_matches_sb3(run_dir):
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecNormalize  # noqa: F401
+
+    policy = load_policy(run_dir)
+    model = PPO.load(str(run_dir / "policy.zip"), device="cpu")
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        obs = rng.normal(size=policy.observation_size)
+        expected, _ = model.predict(policy.normalize(obs).astype(np.float32), deterministic=True)
+        np.testing.assert_allclose(policy.act(obs), expected, atol=1e-5)
+
+
+def test_evaluate_and_simulate_load_the_policy(run_dir, tmp_path):
+    out = tmp_path / "eval.json"
+    assert main(["evaluate", str(run_dir), "--episodes", "2", "--json", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["summary"]["episodes"] == 2
+    assert all(e["steps"] >= 1 for e in result["episodes"])
+    assert result["summary"]["gaps_total"] == 8  # 2 episodes x 4 gaps
+    report = tmp_path / "sim.json"
+    assert main(["simulate", str(scenario_file("gaps_open_loop.yaml")), "--duration", "0.5",
+                 "--set", f"policy={run_dir}", "--json", str(report)]) == 0
+    sim = json.loads(report.read_text())
+    assert sim["duration_s"] == pytest.approx(0.5) and sim["gaps_total"] == 4
+
+
+def test_resume_continues_from_the_last_checkpoint(run_dir):
+    root, name = run_dir.parent, run_dir.name
+    args = ["train", str(CONFIG), "--run-root", str(root), "--run-name", name, "--no-progress"]
+    for s in SMOKE:
+        args += ["--set", s.replace("total_timesteps=256", "total_timesteps=384")]
+    assert main(args) == 2  # refuses to overwrite a run with checkpoints
+    assert main(args + ["--resume"]) == 0
+    assert (run_dir / "checkpoints" / "ppo_384_steps.zip").is_file()
