@@ -1,0 +1,49 @@
+"""The shipped training configs load, with the paper's PPO settings and their env configs."""
+
+import pytest
+
+from dt_drake.training.config import load_train_config
+from dt_drake.training.train import make_env
+from tests.conftest import REPO
+
+CONFIGS = REPO / "training" / "configs"
+
+
+def test_ppo_defaults_are_table_s1():
+    config = load_train_config(CONFIGS / "flat_trot.yaml")
+    p = config.ppo
+    assert (p.batch_size, p.minibatch_size, p.n_epochs) == (4096, 128, 10)
+    assert (p.learning_rate, p.clip_range, p.ent_coef, p.gamma, p.gae_lambda, p.target_kl) == \
+        (1e-4, 0.2, 0.01, 0.99, 0.95, 0.01)
+    assert p.hidden_layers == [256, 256] and p.activation == "tanh"
+    assert config.total_timesteps == 35_000_000
+
+
+@pytest.mark.parametrize("name, gait, n_act, omega_max", [
+    ("flat_trot", "trot", 8, (30.0, 70.0)), ("flat_walk", "walk", 8, (23.0, 60.0)),
+    ("gap_crossing", "none", 12, None)])
+def test_env_of_each_config(name, gait, n_act, omega_max):
+    config = load_train_config(CONFIGS / f"{name}.yaml")
+    env = make_env(config.env_id, config.env_config, config.env_overrides)().unwrapped
+    try:
+        cfg = env.config
+        assert cfg.scenario.cpg.gait == gait
+        assert env.action_space.shape == (n_act,)
+        if omega_max:
+            assert tuple(cfg.action.omega_max_schedule) == omega_max
+        else:
+            assert cfg.observation.groups == ["blind", "feet_gap_distances"]
+            assert cfg.reward.weights["forward_progress"] == 8.0  # case 19: viability high
+    finally:
+        env.close()
+
+
+def test_bad_training_config_names_the_key(tmp_path):
+    from dt_drake.config import ConfigError
+
+    with pytest.raises(ConfigError, match="env_id"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["env_id=Humanoid-v5"])
+    with pytest.raises(ConfigError, match="ppo.batch_size"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["n_envs=3"])
+    with pytest.raises(ConfigError, match="env_config"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["env_config=missing.yaml"])
