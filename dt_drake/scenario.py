@@ -6,6 +6,7 @@ system is built.  `--set key.path=value` overrides are applied to the raw YAML f
 """
 
 
+import copy
 import dataclasses as dc
 import math
 import typing
@@ -150,15 +151,22 @@ def load_scenario(path: str | Path | None = None, overrides: typing.Sequence[str
             data = yaml.safe_load(path.read_text()) or {}
         except yaml.YAMLError as e:
             raise ConfigError(f"{path}: not valid YAML: {e}") from None
+    return load_typed(data, overrides, schema, source=str(path or ""))
+
+
+def load_typed(data: dict, overrides: typing.Sequence[str] = (), schema=Scenario, source: str = ""):
+    """`data` (a raw YAML mapping, not modified) with `overrides` applied, checked against
+    `schema`, loaded with yaml_load_typed over the schema's defaults, then validated."""
+    data = copy.deepcopy(data)
     for assignment in overrides:
         apply_override(data, assignment)
     data = check_schema(data, schema)
     try:
-        scenario = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
+        loaded = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
     except (RuntimeError, ValueError, TypeError) as e:
-        raise ConfigError(f"scenario {path or ''}: {e}") from None
-    scenario.validate()
-    return scenario
+        raise ConfigError(f"{source or schema.__name__}: {e}") from None
+    loaded.validate()
+    return loaded
 
 
 def scenario_to_yaml(scenario) -> str:

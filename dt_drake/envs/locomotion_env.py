@@ -50,7 +50,7 @@ from dt_drake.envs.actions import ActionMap
 from dt_drake.envs.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
                                   omega_upper_bound)
 from dt_drake.envs.rewards import RewardSignals, compute_reward
-from dt_drake.scenario import apply_override, check_schema, load_scenario
+from dt_drake.scenario import load_scenario, load_typed
 
 SUBSTEPS = 10
 # Ports every step reads besides the observation's.
@@ -83,20 +83,10 @@ def load_env_config(schema=EnvConfig, config=None, overrides=(), settings=None):
 
         data = yaml.safe_load(yaml_dump_typed(config))
     elif isinstance(config, dict):
-        data = copy.deepcopy(config)
+        data = config
     else:
         raise ConfigError(f"config: expected a path, a mapping or an EnvConfig, got {config!r}")
-    from pydrake.common.yaml import yaml_load_typed
-
-    for assignment in overrides:
-        apply_override(data, assignment)
-    data = check_schema(data, schema)  # (normalises YAML 1.1 number strings)
-    try:
-        cfg = yaml_load_typed(schema=schema, data=yaml.safe_dump(data), defaults=schema())
-    except (RuntimeError, ValueError, TypeError) as e:
-        raise ConfigError(f"env config: {e}") from None
-    cfg.validate()
-    return cfg
+    return load_typed(data, overrides, schema, source="env config")
 
 
 # ------------------------------------------------------------------------------------- simulation

@@ -4,7 +4,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from dt_drake.config import ConfigError
 
 
 def cmd_train(args) -> int:

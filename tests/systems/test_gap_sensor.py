@@ -1,7 +1,6 @@
-import math
+"""GapSensor: the gap features as a LeafSystem, computed only when pulled."""
 
 import numpy as np
-import pytest
 
 from dt_drake import a1, kinematics, robot_state
 from dt_drake import gap_features as gf

@@ -34,7 +34,6 @@ def test_run_folder_has_everything(run_dir):
 
 def test_numpy_policy_matches_sb3(run_dir):
     from stable_baselines3 import PPO
-    from stable_baselines3.common.vec_env import VecNormalize  # noqa: F401
 
     policy = load_policy(run_dir)
     model = PPO.load(str(run_dir / "policy.zip"), device="cpu")
