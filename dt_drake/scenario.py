@@ -26,9 +26,10 @@ CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
 
 
 def default_plant_config() -> MultibodyPlantConfig:
-    # Point contact between sphere feet and the ground: the cheap model (see docs/performance.md).
+    # Point contact between sphere feet and the ground: the cheap model.  SAP rather than Drake's
+    # default "lagged": about 20 % less CPU per trotting step here, same gaits (docs/performance.md).
     return MultibodyPlantConfig(time_step=PHYSICS_DT, contact_model="point",
-                                discrete_contact_approximation="lagged")
+                                discrete_contact_approximation="sap")
 
 
 @dc.dataclass

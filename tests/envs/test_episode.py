@@ -8,8 +8,10 @@ from dt_drake import robot_state
 
 
 def fallen_state(env):
+    """On its back: rolled over (roll = pi), the trunk box resting on the ground, legs in the air."""
     x = env.unwrapped.locomotion.initial_robot_state()
-    x[robot_state.POS] = (0.0, 0.0, 0.05)  # trunk on the ground
+    x[robot_state.QUAT] = (0.0, 1.0, 0.0, 0.0)
+    x[robot_state.POS] = (0.0, 0.0, 0.05)
     return x
 
 
