@@ -34,13 +34,19 @@ def signals_from_logs(logs: dict, mass: float) -> metrics.EpisodeSignals:
         dcm_offset=logs.get("dcm_offset"), mass=mass)
 
 
+def metrics_from_logs(logs: dict, mass: float, gaps, fell: bool = False, **kwargs) -> dict:
+    """metrics.episode_metrics of logged ports (robot_state, applied_torques, contact_forces and
+    optionally dcm_offset), with this project's stride debounce; used by simulate and the envs."""
+    return metrics.episode_metrics(signals_from_logs(logs, mass), gaps=gaps, fell=fell,
+                                   min_swing=MIN_SWING_S, **kwargs)
+
+
 def add_metrics(d, logs: dict, report: dict) -> dict:
     """The metrics keys of the simulate report (needs the sensors' logged ports)."""
     if "contact_forces" not in logs:
         return {}
     mass = d.plant.CalcTotalMass(d.plant.CreateDefaultContext())
-    values = metrics.episode_metrics(signals_from_logs(logs, mass), gaps=d.terrain.gaps,
-                                     fell=report.get("fell", False), min_swing=MIN_SWING_S)
+    values = metrics_from_logs(logs, mass, d.terrain.gaps, fell=report.get("fell", False))
     # The basic report already has these from the same logs; keep one definition of each.
     for key in ("distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell", "duration_s"):
         values.pop(key, None)

@@ -308,14 +308,12 @@ class LocomotionEnv(gym.Env):
         """Metrics of the episode so far (dt_drake.analysis.metrics.episode_metrics)."""
         if not self.config.episode.metrics:
             return None
-        from dt_drake.analysis import metrics
-        from dt_drake.analysis.report import signals_from_logs
+        from dt_drake.analysis.report import metrics_from_logs
 
         logs = {k: np.asarray(v, dtype=float) for k, v in self._buffers.items() if len(v)}
         mass = self._sim.locomotion.plant.CalcTotalMass(self._sim.plant_context)
-        signals = signals_from_logs(logs, mass)
-        return metrics.episode_metrics(signals, gaps=self._sim.gaps,
-                                       fall_height=self.config.episode.fall_height, fell=fell)
+        return metrics_from_logs(logs, mass, self._sim.gaps, fell=fell,
+                                 fall_height=self.config.episode.fall_height)
 
     def _randomise(self, sim: _Sim) -> dict:
         r = self.config.randomisation
