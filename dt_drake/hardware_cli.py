@@ -1,0 +1,167 @@
+"""`dt-drake bridge | sim-robot | estop | log-metrics`: the LCM bridge to a Unitree A1 and its tools.
+
+Registered into `dt_drake.cli` through `register(subparsers)`.  Every bad argument or config is a
+ConfigError (`error: ...`, exit status 2), never a traceback.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import sys
+from pathlib import Path
+
+from dt_drake.config import ConfigError
+
+
+def _positive(text: str) -> float:
+    from dt_drake.cli import _positive as positive
+
+    return positive(text)
+
+
+def _scenario(args):
+    from dt_drake.cli import _load
+    from dt_drake.hardware import HardwareScenario
+
+    return _load(args, HardwareScenario)
+
+
+def _url(args, scenario) -> str:
+    from dt_drake.hardware import check_lcm_url
+
+    url = args.lcm_url or scenario.hardware.lcm_url
+    if not url:
+        raise ConfigError("--lcm-url is required (or set hardware.lcm_url in the scenario), e.g. "
+                          "--lcm-url udpm://239.255.76.67:7667?ttl=0 for lcm_server, memq:// "
+                          "for an in-process test")
+    return check_lcm_url(url)
+
+
+def _output(path: str | None) -> Path | None:
+    if path is None:
+        return None
+    p = Path(path)
+    if not p.parent.exists():
+        raise ConfigError(f"output folder does not exist: {p.parent}")
+    return p
+
+
+def _logging(verbose: bool) -> None:
+    logging.basicConfig(level=logging.INFO if verbose else logging.WARNING,
+                        format="%(asctime)s %(name)s %(levelname)s: %(message)s")
+
+
+def _report(summary: dict, json_path: Path | None) -> None:
+    for k, v in summary.items():
+        print(f"{k}: {v}")
+    if json_path:
+        json_path.write_text(json.dumps(summary, indent=2, default=str) + "\n")
+
+
+def cmd_bridge(args) -> int:
+    from dt_drake.hardware import run_bridge
+
+    scenario = _scenario(args)
+    url = _url(args, scenario)
+    log, js = _output(args.log), _output(args.json)
+    if args.keepalive and not args.dry_run:
+        raise ConfigError("--keepalive only applies to --dry-run")
+    _logging(not args.quiet)
+    mode = "DRY RUN (publishing nothing" + (", damping keep-alive" if args.keepalive else "") + \
+        ")" if args.dry_run else "LIVE: commanding the robot"
+    print(f"bridge on {url}: {mode}; {scenario.hardware.command_rate:g} Hz, watchdog "
+          f"{scenario.hardware.watchdog_timeout * 1e3:g} ms; Ctrl-C stops (damping)", file=sys.stderr)
+    summary = run_bridge(scenario, url, dry_run=args.dry_run, keepalive=args.keepalive,
+                         log_path=log, duration=args.duration)
+    _report(summary, js)
+    return 0
+
+
+def cmd_sim_robot(args) -> int:
+    from dt_drake.sim_robot import run_sim_robot
+
+    scenario = _scenario(args)
+    url = _url(args, scenario)
+    log, js = _output(args.log), _output(args.json)
+    _logging(not args.quiet)
+    print(f"simulated A1 on {url} (LCM_Low_Cmd in, LCM_Low_State out at "
+          f"{scenario.sim_robot.state_rate:g} Hz); Ctrl-C stops", file=sys.stderr)
+    summary = run_sim_robot(scenario, url, duration=args.duration, log_path=log,
+                            realtime_rate=args.realtime_rate)
+    _report(summary, js)
+    return 0
+
+
+def cmd_estop(args) -> int:
+    from dt_drake.hardware import HardwareConfig, check_lcm_url, make_lcm, send_safety_cmd
+
+    url = check_lcm_url(args.lcm_url)
+    lcm = make_lcm(url)
+    channel = args.channel or HardwareConfig().safety_channel
+    send_safety_cmd(lcm, channel, estop=not args.reset, reset=args.reset, reason=args.reason)
+    print(f"sent {'reset' if args.reset else 'e-stop'} on {channel} ({url})")
+    return 0
+
+
+def cmd_log_metrics(args) -> int:
+    from dt_drake.hardware import load_hardware_scenario, metrics_from_lcm_log
+
+    scenario = load_hardware_scenario(args.scenario, args.set or []) if args.scenario else None
+    js = _output(args.json)
+    out = metrics_from_lcm_log(args.log, scenario)
+    text = json.dumps(out, indent=2, allow_nan=False)
+    print(text)
+    if js:
+        js.write_text(text + "\n")
+    return 0
+
+
+def register(sub) -> None:
+    """Add the hardware subcommands to the `dt-drake` parser's subparsers."""
+    b = sub.add_parser("bridge", help="run the controller on a Unitree A1 (or sim-robot) over LCM")
+    b.add_argument("scenario", help="scenario YAML with a hardware: section "
+                                    "(e.g. diagrams/hardware_trot.yaml)")
+    b.add_argument("--lcm-url", help="LCM URL (lcm_server: udpm://239.255.76.67:7667?ttl=0)")
+    b.add_argument("--dry-run", action="store_true",
+                   help="read the state and log what would be sent; publish nothing")
+    b.add_argument("--keepalive", action="store_true",
+                   help="with --dry-run: publish damping commands (Kp = 0) so lcm_server keeps "
+                        "running")
+    b.add_argument("--log", help="write an LCM log (LowState, LowCmd, bridge_status_t, "
+                                 "policy_action_t)")
+    b.add_argument("--duration", type=_positive, help="stop after this many seconds (default: "
+                                                       "until Ctrl-C)")
+    b.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a scenario value (repeatable), e.g. hardware.command_rate=1000")
+    b.add_argument("--json", help="write the end-of-run summary as JSON")
+    b.add_argument("--quiet", action="store_true", help="warnings only")
+    b.set_defaults(func=cmd_bridge)
+
+    s = sub.add_parser("sim-robot", help="a simulated A1 behind lcm_server's LCM interface")
+    s.add_argument("scenario", help="scenario YAML (model, terrain, optional sim_robot: section)")
+    s.add_argument("--lcm-url", help="LCM URL, e.g. udpm://239.255.76.67:7667?ttl=0")
+    s.add_argument("--duration", type=_positive, help="stop after this many seconds (default: "
+                                                       "until Ctrl-C)")
+    s.add_argument("--log", help="write an LCM log of LowState / LowCmd")
+    s.add_argument("--realtime-rate", type=_positive, default=1.0,
+                   help="simulated seconds per wall second (default 1)")
+    s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a scenario value, e.g. sim_robot.state_drop_rate=0.01")
+    s.add_argument("--json", help="write the end-of-run summary as JSON")
+    s.add_argument("--quiet", action="store_true", help="warnings only")
+    s.set_defaults(func=cmd_sim_robot)
+
+    e = sub.add_parser("estop", help="send an e-stop (or --reset) safety_cmd_t to the bridge")
+    e.add_argument("--lcm-url", required=True, help="the bridge's LCM URL")
+    e.add_argument("--reset", action="store_true", help="clear a latched stop (soft start again)")
+    e.add_argument("--reason", default="operator", help="text logged by the bridge")
+    e.add_argument("--channel", help="safety channel (default DT_SAFETY_CMD)")
+    e.set_defaults(func=cmd_estop)
+
+    m = sub.add_parser("log-metrics", help="locomotion metrics from a bridge / sim-robot LCM log")
+    m.add_argument("log", help="LCM log file written with --log")
+    m.add_argument("--scenario", help="the scenario YAML of the run (terrain gaps, thresholds)")
+    m.add_argument("--set", action="append", metavar="KEY.PATH=VALUE")
+    m.add_argument("--json", help="also write the metrics as JSON")
+    m.set_defaults(func=cmd_log_metrics)

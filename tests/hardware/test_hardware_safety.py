@@ -1,0 +1,186 @@
+"""The SafetyLayer in the closed loop (watchdog, NaN, roll, e-stop, soft start) and alone."""
+
+import math
+
+import numpy as np
+import pytest
+
+from hardware_helpers import SHORT_SOFT_START
+from dt_drake import a1, robot_state
+from dt_drake.hardware import send_safety_cmd
+from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd, LowState
+from dt_drake.systems import safety_layer as sl
+
+FAST = SHORT_SOFT_START + ["hardware.command_rate=1000", "sim_robot.state_rate=1000",
+                           "hardware.state_period=0.001"]
+
+
+def commands_after(loop, t0):
+    """Decoded LowCmds the loop recorded (raw, in delivery order) since index t0."""
+    return [LowCmd.decode(d) for ch, d in loop.raw[t0:] if ch == CHANNEL_LOW_CMD]
+
+
+def assert_damping_command(cmd: LowCmd, kd: float):
+    q, dq, tau, kp, kdv = cmd.joint_targets()
+    assert (kp == 0).all() and (kdv == kd).all() and (dq == 0).all() and (tau == 0).all()
+    assert (cmd.mode[:12] == 0x0A).all() and cmd.level_flag == 0xFF
+
+
+def test_watchdog_damps_within_20_ms_of_the_state_stream_stopping(make_loop):
+    loop = make_loop(FAST, record=(CHANNEL_LOW_CMD,))
+    assert loop.advance(0.5)["mode"] == "running"
+    t_stop = 0.5
+    loop.robot.set_state_stream(loop.ctx, False)  # no LowState from t = 0.5 s on
+    n = len(loop.raw)
+    st = loop.advance(0.519)
+    assert st["mode"] == "running"  # 19 ms without state: still running
+    st = loop.advance(0.56)
+    delay = st["mode_since"] - t_stop
+    print(f"watchdog: damping {delay * 1e3:.1f} ms after the state stream stopped")
+    assert st["mode"] == "damping" and st["reason"] == "watchdog"
+    assert 0.015 < delay <= 0.020 + 1e-9
+    assert "no fresh LowState" in st["detail"]
+    cmds = commands_after(loop, n)
+    kp = np.array([c.kp[0] for c in cmds])
+    assert (kp[:19] == 100).all() and (kp[21:] == 0).all()  # servo until 20 ms, then damping
+    assert_damping_command(cmds[-1], loop.scenario.hardware.damping_kd)
+    # Latched: the stream coming back does not end damping ...
+    loop.robot.set_state_stream(loop.ctx, True)
+    assert loop.advance(0.6)["mode"] == "damping"
+    # ... an explicit reset does: waiting -> soft start -> running.
+    send_safety_cmd(loop.lcm, loop.scenario.hardware.safety_channel, reset=True, reason="test")
+    st = loop.advance(0.62)
+    assert st["mode"] == "soft_start" and st["resets"] == 1
+    assert loop.advance(1.0)["mode"] == "running"
+
+
+def test_nan_in_the_drive_damps_with_reason(make_loop):
+    loop = make_loop(FAST, drive="external", record=(CHANNEL_LOW_CMD,))
+    assert loop.advance(0.5)["mode"] == "running"
+    omega = np.full(4, 15.0)
+    omega[2] = math.nan
+    loop.set_drive(omega=omega)
+    n = len(loop.raw)
+    st = loop.advance(0.505)
+    assert st["mode"] == "damping" and st["reason"] == "non_finite"
+    assert st["detail"] == "non-finite drive"
+    assert 0.5 <= st["mode_since"] <= 0.5 + loop.period + 1e-9
+    cmds = commands_after(loop, n)
+    assert all(np.isfinite(c.floats).all() for c in cmds)
+    # cmds[0] was published at t = 0.5 s, before the NaN; the next one is damping.
+    assert (cmds[0].kp[:12] == 100).all()
+    assert_damping_command(cmds[1], loop.scenario.hardware.damping_kd)
+    ss = loop.ctrl.eval("safety_status", loop.ctx)
+    assert ss[sl.S_MODE] == sl.MODE_DAMPING and ss[sl.S_REASON] == sl.REASON_NON_FINITE
+
+
+def test_roll_beyond_the_limit_damps(make_loop):
+    loop = make_loop(FAST)
+    assert loop.advance(0.5)["mode"] == "running"
+    x = loop.robot.robot_state(loop.ctx)
+    roll = 0.8  # rad, limit 0.6
+    x[robot_state.QUAT] = (math.cos(roll / 2), math.sin(roll / 2), 0.0, 0.0)
+    loop.robot.set_robot_state(loop.ctx, x)  # the robot is knocked over
+    st = loop.advance(0.51)
+    assert st["mode"] == "damping" and st["reason"] == "roll_limit", st
+    assert st["detail"] == "roll +0.800 rad beyond +-0.600" and st["roll"] > 0.6
+    assert st["mode_since"] <= 0.5 + 3 * loop.period  # one tick each way through LCM
+    ss = loop.ctrl.eval("safety_status", loop.ctx)
+    assert ss[sl.S_REASON] == sl.REASON_ROLL
+
+
+def test_estop_message_damps_and_reset_restarts(make_loop):
+    loop = make_loop(FAST)
+    assert loop.advance(0.5)["mode"] == "running"
+    send_safety_cmd(loop.lcm, loop.scenario.hardware.safety_channel, estop=True, reason="button")
+    st = loop.advance(0.505)
+    assert st["mode"] == "damping" and st["reason"] == "estop" and st["detail"] == "estop: button"
+    assert st["estops"] == 1 and st["mode_since"] <= 0.5 + loop.period + 1e-9
+    motors = loop.robot.motor_status(loop.ctx)
+    assert motors[4] == 0  # the robot still gets commands (damping ones), no command loss
+    send_safety_cmd(loop.lcm, loop.scenario.hardware.safety_channel, reset=True)
+    st = loop.advance(0.51)
+    assert st["mode"] == "soft_start" and st["resets"] == 1
+    st = loop.advance(0.9)
+    assert st["mode"] == "running"
+
+
+def test_bad_state_payloads_never_reach_the_controller(make_loop):
+    loop = make_loop(FAST)
+    assert loop.advance(0.4)["mode"] == "running"
+    dec = loop.ctrl.decoder
+    dctx = dec.GetMyContextFromRoot(loop.ctx)
+    good = dec.GetOutputPort("measurement").Eval(dctx).copy()
+    loop.robot.set_state_stream(loop.ctx, False)
+    bad_nan = bytearray(LowState.from_joints(np.zeros(12)).encode())
+    bad_nan[63 + 1:63 + 5] = np.float32(np.nan).tobytes()  # motor 0 q
+    for k, payload in enumerate((b"\x01" * 100, bytes(bad_nan))):
+        loop.lcm.Publish(CHANNEL_LOW_STATE, payload, None)
+        loop.advance(0.4 + 0.002 * (k + 1))
+        m = dec.GetOutputPort("measurement").Eval(dctx)
+        np.testing.assert_array_equal(m, good)  # still the last valid state
+    status = dec.GetOutputPort("decoder_status").Eval(dctx)
+    assert status[1] == 2  # two rejected
+    loop.robot.set_state_stream(loop.ctx, True)
+    st = loop.advance(0.45)
+    assert st["mode"] == "running"  # 4 ms without a valid state is within the watchdog
+
+
+def test_soft_start_from_a_crouch_respects_joint_and_torque_limits(make_loop):
+    crouch = [0.0, 1.1, -2.5] * 4
+    loop = make_loop(["hardware.soft_start_duration=0.8", "hardware.soft_start_gain_ramp=0.3",
+                      f"sim_robot.initial_joint_q={crouch}"],
+                     record=(CHANNEL_LOW_STATE, CHANNEL_LOW_CMD))
+    z0 = loop.robot.base_position(loop.ctx)[2]
+    st = loop.advance(1.2)
+    assert st["mode"] == "running"
+    t_run = st["mode_since"]
+    hw = loop.scenario.hardware
+    checked, worst, state = 0, 0.0, None
+    for ch, data in loop.raw:
+        if ch == CHANNEL_LOW_STATE:
+            state = LowState.decode(data)  # the newest state the bridge had (delivery order)
+            continue
+        cmd = LowCmd.decode(data)
+        q, dq, tau, kp, kd = cmd.joint_targets()
+        if state is None or not (kp > 0).any():
+            continue  # waiting: damping
+        if state.tick * 1e-6 >= t_run - 2 * loop.period:
+            break  # running from here on
+        assert ((q >= a1.Q_MIN) & (q <= a1.Q_MAX)).all()
+        qm, dqm = state.joint_state()[:2]
+        tau_worst = np.abs(tau) + kp * np.abs(q - qm) + kd * np.abs(dq - dqm)
+        worst = max(worst, tau_worst.max())
+        assert tau_worst.max() <= hw.torque_limit, (state.tick, tau_worst)
+        checked += 1
+    print(f"soft start: {checked} commands checked, worst-case torque {worst:.2f} N m, "
+          f"torque clamps {st['torque_clamps']}, base {z0:.3f} -> "
+          f"{loop.robot.base_position(loop.ctx)[2]:.3f} m")
+    assert checked >= 0.95 * (t_run / loop.period) - 5
+    assert worst > 5.0  # the check had something to check
+    assert loop.robot.base_position(loop.ctx)[2] > 0.25  # stood up from 0.15 m
+
+
+def test_limit_command_clamps_gains_joints_jumps_and_torque():
+    lim = sl.SafetyLimits(kp_max=150.0, kd_max=5.0, torque_limit=33.5, jump_limit=0.087)
+    q_meas = np.array(a1.STANDING_Q)
+    dq_meas = np.zeros(12)
+    dq_meas[5] = 40.0  # Kd |dq| alone over the limit on joint 5
+    q_des = q_meas + 0.05
+    q_des[0] = 5.0  # beyond the hip limit
+    q_des[1] = q_meas[1] + 0.5  # a jump
+    kp, kd = [200.0] * 12, [2.0] * 12
+    q, dq, tau, kp_o, kd_o, flags, worst = sl.limit_command(
+        q_des, np.zeros(12), np.zeros(12), kp, kd, q_meas, dq_meas, q_meas, lim)
+    q, kp_o, kd_o = np.array(q), np.array(kp_o), np.array(kd_o)
+    assert flags == (True, True, True, True)
+    assert (kp_o <= 150).all() and (kd_o <= 5).all()
+    assert ((q >= a1.Q_MIN) & (q <= a1.Q_MAX)).all()
+    assert (np.abs(q - q_meas) <= 0.087 + 1e-12).all()
+    w = kp_o * np.abs(q - q_meas) + kd_o * np.abs(dq_meas)
+    assert w.max() <= 33.5 and worst == pytest.approx(w.max())
+    assert kd_o[5] == pytest.approx((33.5 - 1e-3) / 40.0) and q[5] == q_meas[5]
+    # An in-limit, small command passes untouched.
+    q2, *_, flags2, _ = sl.limit_command(q_meas + 0.01, np.zeros(12), np.zeros(12), [100.0] * 12,
+                                         [2.0] * 12, q_meas, np.zeros(12), q_meas, lim)
+    assert flags2 == (False,) * 4 and np.allclose(q2, q_meas + 0.01)
