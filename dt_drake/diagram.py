@@ -101,7 +101,10 @@ def _actuator_order(plant: MultibodyPlant) -> list[str]:
 def add_a1(plant: MultibodyPlant, scenario: Scenario):
     """Parse the A1, give every actuator the scenario's PD gains; returns the model instance."""
     path = scenario.model or str(a1.model_path())
-    (model,) = Parser(plant).AddModels(path)
+    try:
+        (model,) = Parser(plant).AddModels(path)
+    except (RuntimeError, ValueError) as e:
+        raise ConfigError(f"model: cannot load {path}: {e}") from None
     order = _actuator_order(plant)
     if order != list(a1.JOINT_NAMES):
         raise ConfigError(f"model: actuators must drive {list(a1.JOINT_NAMES)} in this order, "

@@ -83,3 +83,10 @@ def test_pd_tracks_targets_and_torques_stay_limited():
 def test_wrong_drive_name():
     with pytest.raises(ConfigError, match="drive"):
         build_locomotion_diagram(load_scenario(None), drive="policy-ish")
+
+
+def test_unreadable_model_file_names_the_key(tmp_path):
+    bad = tmp_path / "broken.urdf"
+    bad.write_text("<robot name='x'><link name='trunk'>")  # truncated XML
+    with pytest.raises(ConfigError, match=r"model: cannot load .*broken\.urdf"):
+        build_locomotion_diagram(load_scenario(None, [f"model={bad}"]))
