@@ -12,8 +12,8 @@ pd:
 drive:
   mu: [1.00, 1.00, 1.00, 1.00]
   # Stride frequency 2.5 Hz, duty factor 0.67 (as diagrams/flat_trot.yaml): omega = pi f / (1 - duty)
-  # in swing, pi f / duty in stance.  Measured through the LCM loop against sim-robot at 500 Hz with a
-  # 0.3 s soft start: 1.20 m in 5 s (1.18 m at 1 kHz).
+  # in swing, pi f / duty in stance.  Measured through the LCM loop against sim-robot with a 0.3 s
+  # soft start: 1.21 m in 5 s at 500 Hz, 1.18 m at 1 kHz (plain simulation of flat_trot: 1.18 m).
   omega_swing: [23.80, 23.80, 23.80, 23.80]
   omega_stance: [11.72, 11.72, 11.72, 11.72]
   x_offset: [0.0, 0.0, 0.0, 0.0]

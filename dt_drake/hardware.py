@@ -1,8 +1,8 @@
 """The hardware bridge: the locomotion controller Diagram talking to a Unitree A1 over LCM.
 
-    LCM_Low_State ──> LcmSubscriberSystem(GuardedLowState) ──> LowStateDecoder ──measurement──>
+    LCM_Low_State ──> LcmSubscriberSystem(ReceivedLowState) ──> LowStateDecoder ──measurement──>
         StateEstimator ──robot_state──> (GapSensor, policy) ─┐
-    drive (open loop | external | policy) ──mu, omega, x_offset──> DriveGate ──> OscillatorNetwork
+    drive (open loop | external | PolicySystem) ──mu, omega, x_offset──> DriveGate ──> OscillatorNetwork
         ──cpg_state──> PatternFormation ──joint_targets──> SafetyLayer ──motor_command──>
         LowCmdEncoder ──low_cmd──> LcmPublisherSystem(LowCmd) ──> LCM_Low_Cmd
     DT_SAFETY_CMD ──> LcmSubscriberSystem(GuardedSafetyCmd) ──> SafetyLayer
@@ -135,7 +135,8 @@ class HardwareConfig:
                 f"must be 1..10 (10 % .. 100 %), got {self.power_level}")
         require(self.watchdog_timeout >= 2 * self.command_period, f"{prefix}.watchdog_timeout",
                 f"must cover at least two command periods ({2 * self.command_period} s)")
-        require(self.jump_limit <= 0.5, f"{prefix}.jump_limit", f"must be <= 0.5 rad, got {self.jump_limit}")
+        require(self.jump_limit <= 0.5, f"{prefix}.jump_limit",
+                f"must be <= 0.5 rad, got {self.jump_limit}")
         require(self.soft_kp <= self.kp_max and self.soft_kd <= self.kd_max, f"{prefix}.soft_kp",
                 "soft gains must be within kp_max / kd_max")
         require(self.estimator in ESTIMATORS, f"{prefix}.estimator",
@@ -554,15 +555,18 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     start = time.perf_counter()
     try:
         sim.Initialize()
+        start, t0 = time.perf_counter(), ctx.get_time()
         end = math.inf if duration is None else float(duration)
         while ctx.get_time() < end - 1e-9:
             sim.AdvanceTo(min(ctx.get_time() + 0.01, end))
-            lag = (time.perf_counter() - start) * realtime_rate - ctx.get_time()
+            lag = (time.perf_counter() - start) * realtime_rate - (ctx.get_time() - t0)
             if lag > hw.max_realtime_lag and not lagged:
                 lagged = True
-                _log.error("bridge is %.0f ms behind real time: e-stop", lag * 1e3)
-                send_safety_cmd(lcm, hw.safety_channel, estop=True,
-                                reason=f"host too slow: {lag * 1e3:.0f} ms behind real time")
+                _log.error("bridge is %.0f ms behind real time%s", lag * 1e3,
+                           "" if dry_run else ": e-stop")
+                if not dry_run:  # through the bridge's own e-stop channel (and the log)
+                    send_safety_cmd(lcm, hw.safety_channel, estop=True,
+                                    reason=f"host too slow: {lag * 1e3:.0f} ms behind real time")
     except KeyboardInterrupt:
         interrupted = True
     finally:
@@ -580,6 +584,7 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     dstat = ctrl.decoder.get_output_port(2).Eval(ctrl.decoder.GetMyContextFromRoot(ctx))
     summary = {
         "simulated_s": ctx.get_time(),
+        "fell_behind_real_time": lagged,
         "wall_s": wall,
         "interrupted": interrupted,
         "dry_run": dry_run,

@@ -1,9 +1,10 @@
 """A simulated A1 behind the same LCM interface as Unitree's `lcm_server` (SDK v3.3, low level).
 
-    LCM_Low_Cmd ──> LcmSubscriberSystem(GuardedLowCmd) ──> UnitreeMotors ──actuation──> plant
+    LCM_Low_Cmd ──> LcmSubscriberSystem(ReceivedLowCmd) ──> UnitreeMotors ──actuation──> plant
     plant ──robot_state, contact──> LowStateSender ──> LCM_Low_State (and its `low_state` port)
 
-The MultibodyPlant A1 (the scenario's model and terrain) gets no in-plant PD: the motors' law runs in `UnitreeMotors` at the plant rate (1 kHz),
+The MultibodyPlant A1 (the scenario's model and terrain) gets no in-plant PD: the motors' law
+runs in `UnitreeMotors` at the plant rate (1 kHz),
 
     tau = clamp(tau_ff + Kp (q_cmd - q) + Kd (dq_cmd - dq), +-33.5 N m)
 

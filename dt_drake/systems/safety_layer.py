@@ -237,9 +237,9 @@ class SafetyLayer(LeafSystem):
         instead).  Latched: only a safety_cmd_t with `reset` leaves it (back to waiting, then
         soft start from wherever the legs are).
     Damping triggers (checked in soft_start and running, every tick): state_age >=
-    `watchdog_timeout` (watchdog: no fresh LowState for the whole timeout), |roll| / |pitch| over the limits, any non-finite value in
-    joint_targets, robot_state, drive, cpg_state or the command, and an e-stop message (also
-    from waiting).
+    `watchdog_timeout` (watchdog: no fresh LowState for the whole timeout), |roll| / |pitch|
+    over the limits, any non-finite value in joint_targets, robot_state, drive, cpg_state or the
+    command, and an e-stop message (also from waiting).  The first reason is kept while latched.
 
     Limits on every non-damping command (`limit_command`): Kp, Kd <= kp_max, kd_max; q inside
     [q_min, q_max]; |q - last q| <= jump_limit per tick; worst-case motor torque

@@ -1,5 +1,5 @@
-"""Helpers for the hardware-bridge tests (tests/hardware): the simulated robot and the bridge in ONE Diagram on
-one DrakeLcm("memq://") (never udpm: nothing leaves the process)."""
+"""Helpers for the hardware-bridge tests: the simulated robot and the bridge in ONE Diagram on one
+DrakeLcm("memq://") (never udpm: nothing leaves the process)."""
 
 from pathlib import Path
 

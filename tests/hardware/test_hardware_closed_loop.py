@@ -20,10 +20,11 @@ def test_open_loop_trot_over_lcm_walks_and_its_log_replays_into_metrics(make_loo
     distance = x[4] - x0[0]
     st = loop.status()
     print(f"closed-loop trot over LCM: {distance:.3f} m in 5 s, lateral {x[5] - x0[1]:+.3f} m, "
-          f"torque clamps {st['torque_clamps']}")
+          f"clamps: torque {st['torque_clamps']}, jump {st['jump_clamps']}, joint limit "
+          f"{st['joint_limit_clamps']} of {st['updates']} ticks")
     assert distance >= 1.0, f"walked {distance:.3f} m in 5 s"
     assert x[6] > 0.25  # never fell
-    assert st["mode"] == "running" and st["estops"] == 0 and st["joint_limit_clamps"] >= 0
+    assert st["mode"] == "running" and st["estops"] == 0 and st["jump_clamps"] == 0
     motors = loop.robot.motor_status(loop.ctx)
     assert motors[0] == 2500 and motors[1] == 0 and motors[4] == 0  # 500 Hz, none lost
     assert loop.ctrl.telemetry.sent == 2501  # t = 0 .. 5 s at 500 Hz
