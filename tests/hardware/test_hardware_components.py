@@ -211,3 +211,14 @@ def test_cli_dry_run_logs_what_it_would_send_and_sim_robot_runs(tmp_path, capsys
                      "0.05", "--quiet"]) == 0
     assert "states_published: 25" in capsys.readouterr().out
     assert cli_main(["estop", "--lcm-url", "memq://", "--reason", "test"]) == 0
+
+
+def test_policy_drive_needs_a_policy():
+    from dt_drake.config import ConfigError
+    from dt_drake.hardware import add_hardware_controller
+
+    scenario = load_hardware_scenario(HARDWARE_TROT)
+    with pytest.raises(ConfigError, match="needs scenario.policy"):
+        add_hardware_controller(DiagramBuilder(), scenario, DrakeLcm("memq://"), drive="policy")
+    with pytest.raises(ConfigError, match="policy"):
+        load_hardware_scenario(HARDWARE_TROT, ["policy=/nonexistent/run"])
