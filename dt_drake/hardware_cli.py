@@ -72,8 +72,11 @@ def cmd_bridge(args) -> int:
         ")" if args.dry_run else "LIVE: commanding the robot"
     print(f"bridge on {url}: {mode}; {scenario.hardware.command_rate:g} Hz, watchdog "
           f"{scenario.hardware.watchdog_timeout * 1e3:g} ms; Ctrl-C stops (damping)", file=sys.stderr)
+    if args.realtime_rate != 1.0:
+        print(f"warning: --realtime-rate {args.realtime_rate:g}: only for a sim-robot run at the "
+              "same rate, never for a real robot", file=sys.stderr)
     summary = run_bridge(scenario, url, dry_run=args.dry_run, keepalive=args.keepalive,
-                         log_path=log, duration=args.duration)
+                         log_path=log, duration=args.duration, realtime_rate=args.realtime_rate)
     _report(summary, js)
     return 0
 
@@ -135,6 +138,9 @@ def register(sub) -> None:
     b.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                    help="override a scenario value (repeatable), e.g. hardware.command_rate=1000")
     b.add_argument("--json", help="write the end-of-run summary as JSON")
+    b.add_argument("--realtime-rate", type=_positive, default=1.0,
+                   help="simulated seconds per wall second (default 1; < 1 only against a "
+                        "sim-robot run at the same rate on a slow machine)")
     b.add_argument("--quiet", action="store_true", help="warnings only")
     b.set_defaults(func=cmd_bridge)
 
