@@ -33,13 +33,16 @@ def _writable(path: str | None) -> Path | None:
     return path
 
 
-def _load(args, schema=None):
-    from dt_drake.scenario import Scenario, load_scenario
+def _load(args):
+    """The scenario of `args`; the hardware schema (a Scenario plus `hardware:` and `sim_robot:`)
+    so that one YAML serves simulate, sim-robot and bridge."""
+    from dt_drake.hardware import HardwareScenario
+    from dt_drake.scenario import load_scenario
 
     overrides = list(args.set or [])
     if getattr(args, "duration", None) is not None:
         overrides.append(f"duration={args.duration}")
-    return load_scenario(args.scenario, overrides, schema or Scenario)
+    return load_scenario(args.scenario, overrides, HardwareScenario)
 
 
 def cmd_simulate(args) -> int:

@@ -75,7 +75,7 @@ class LocomotionDiagram:
         self.oscillators.set_state(self.oscillators.GetMyMutableContextFromRoot(context), cpg_state)
 
 
-def _robot_state_permutation(plant: MultibodyPlant) -> np.ndarray:
+def robot_state_permutation(plant: MultibodyPlant) -> np.ndarray:
     """perm[i] = plant state index of robot_state entry i."""
     trunk = plant.GetBodyByName(a1.BASE_LINK)
     if not trunk.is_floating_base_body():
@@ -98,8 +98,10 @@ def _actuator_order(plant: MultibodyPlant) -> list[str]:
     return [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()]
 
 
-def add_a1(plant: MultibodyPlant, scenario: Scenario):
-    """Parse the A1, give every actuator the scenario's PD gains; returns the model instance."""
+def add_a1(plant: MultibodyPlant, scenario: Scenario, pd_gains: bool = True):
+    """Parse the A1 and, with `pd_gains`, give every actuator the scenario's in-plant PD gains;
+    returns the model instance.  Without gains the actuation input drives the joints (Drake
+    ignores it for PD-controlled actuators whose desired-state port is unconnected)."""
     path = scenario.model or str(a1.model_path())
     try:
         (model,) = Parser(plant).AddModels(path)
@@ -109,6 +111,8 @@ def add_a1(plant: MultibodyPlant, scenario: Scenario):
     if order != list(a1.JOINT_NAMES):
         raise ConfigError(f"model: actuators must drive {list(a1.JOINT_NAMES)} in this order, "
                           f"got {order}")
+    if not pd_gains:
+        return model
     gains = PdControllerGains(p=scenario.pd.kp, d=scenario.pd.kd)
     for i in plant.GetJointActuatorIndices():
         plant.get_mutable_joint_actuator(i).set_controller_gains(gains)
@@ -163,7 +167,7 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         builder.ExportInput(oscillators.GetInputPort("omega"), "omega")
         builder.ExportInput(pattern.GetInputPort("x_offset"), "x_offset")
 
-    perm = _robot_state_permutation(plant)
+    perm = robot_state_permutation(plant)
     to_robot_state = builder.AddNamedSystem(
         "robot_state_layout", MatrixGain(np.eye(robot_state.SIZE)[perm]))
     builder.Connect(plant.get_state_output_port(), to_robot_state.get_input_port())

@@ -22,9 +22,8 @@ def _positive(text: str) -> float:
 
 def _scenario(args):
     from dt_drake.cli import _load
-    from dt_drake.hardware import HardwareScenario
 
-    return _load(args, HardwareScenario)
+    return _load(args)
 
 
 def _url(args, scenario) -> str:

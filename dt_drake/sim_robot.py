@@ -298,23 +298,6 @@ class LowStateSender(LeafSystem):
         state.get_mutable_abstract_state(self._xa).set_value(Shared((st, queue)))
 
 
-def add_a1_torque_controlled(plant, scenario):
-    """Parse the A1 like `dt_drake.diagram.add_a1` but WITHOUT in-plant PD gains.
-
-    (Drake ignores the actuation input of PD-controlled actuators whose desired-state port is
-    left unconnected, so add_a1's gains would make the motors' torques have no effect.)
-    """
-    from pydrake.multibody.parsing import Parser
-
-    path = scenario.model or str(a1.model_path())
-    (model,) = Parser(plant).AddModels(path)
-    order = [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()]
-    if order != list(a1.JOINT_NAMES):
-        raise ConfigError(f"model: actuators must drive {list(a1.JOINT_NAMES)} in this order, "
-                          f"got {order}")
-    return model
-
-
 def initial_robot_state(scenario, config: SimRobotConfig) -> np.ndarray:
     """Standing at the CPG's first foot targets (as `LocomotionDiagram.initial_robot_state`), or
     at `config.initial_joint_q`; feet 2 mm above the ground unless `initial_base_height`."""
@@ -364,7 +347,7 @@ class SimRobot:
         from pydrake.systems.lcm import LcmSubscriberSystem
         from pydrake.systems.primitives import MatrixGain
 
-        from dt_drake.diagram import _robot_state_permutation
+        from dt_drake.diagram import add_a1, robot_state_permutation
         from dt_drake.systems.contact_sensor import ContactSensor
         from dt_drake.terrain import TerrainMap, add_terrain_to_plant
 
@@ -373,12 +356,12 @@ class SimRobot:
         scenario.validate()
         plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
         plant.set_name(prefix + "plant")
-        model = add_a1_torque_controlled(plant, scenario)
+        model = add_a1(plant, scenario, pd_gains=False)
         terrain = TerrainMap.build(scenario.terrain)
         add_terrain_to_plant(plant, terrain)
         plant.Finalize()
         dt = scenario.plant_config.time_step
-        perm = _robot_state_permutation(plant)
+        perm = robot_state_permutation(plant)
         to_rs = builder.AddNamedSystem(prefix + "state_layout",
                                        MatrixGain(np.eye(robot_state.SIZE)[perm]))
         builder.Connect(plant.get_state_output_port(), to_rs.get_input_port())

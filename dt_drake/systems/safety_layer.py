@@ -11,6 +11,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from dt_drake import a1, robot_state
+from dt_drake.lcm.dt_lcm import bridge_status_t
 from dt_drake.lcm.unitree import DAMPING_KD, NO_MESSAGE, POS_STOP_F
 from dt_drake.systems.shared_value import Shared
 from dt_drake.systems.state_estimator import roll_pitch
@@ -18,7 +19,10 @@ from dt_drake.systems.state_estimator import roll_pitch
 _log = logging.getLogger("dt_drake.safety")
 
 # Modes: the first three are bridge_status_t's MODE_* values.
-MODE_SOFT_START, MODE_RUNNING, MODE_DAMPING, MODE_WAITING = 0, 1, 2, 3
+# The modes are bridge_status_t's (one definition, in the .lcm file the status is sent with).
+MODE_SOFT_START, MODE_RUNNING, MODE_DAMPING, MODE_WAITING = (
+    bridge_status_t.MODE_SOFT_START, bridge_status_t.MODE_RUNNING, bridge_status_t.MODE_DAMPING,
+    bridge_status_t.MODE_WAITING)
 MODE_NAMES = {MODE_SOFT_START: "soft_start", MODE_RUNNING: "running", MODE_DAMPING: "damping",
               MODE_WAITING: "waiting"}
 # Reasons (why the layer is in its mode; damping reasons are latched).

@@ -22,6 +22,7 @@ class bridge_status_t(object):
     MODE_SOFT_START = 0
     MODE_RUNNING = 1
     MODE_DAMPING = 2
+    MODE_WAITING = 3
 
     def __init__(self):
         self.utime = 0
