@@ -185,8 +185,14 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         outputs.update(add_sensors(builder, plant, outputs["robot_state"], terrain))
     extra = {}
     if drive == "policy":
-        extra["policy"] = _add_policy(builder, policy, outputs, oscillators, pattern)
-        outputs["action"] = extra["policy"].GetOutputPort("action")
+        from dt_drake.systems.policy_system import add_policy_system
+
+        ports = add_policy_system(builder, policy, outputs)
+        builder.Connect(ports["mu"], oscillators.GetInputPort("mu"))
+        builder.Connect(ports["omega"], oscillators.GetInputPort("omega"))
+        builder.Connect(ports["x_offset"], pattern.GetInputPort("x_offset"))
+        extra["policy"] = ports["system"]
+        outputs["action"] = ports["system"].GetOutputPort("action")
     for name, port in outputs.items():
         builder.ExportOutput(port, name)
     if log_period:
@@ -214,23 +220,6 @@ def with_policy_cpg(scenario: Scenario, policy) -> Scenario:
     trained = policy.env_config.scenario
     return dc.replace(scenario, cpg=dc.replace(trained.cpg, seed=scenario.cpg.seed),
                       pattern=trained.pattern, pd=trained.pd)
-
-
-def _add_policy(builder, policy, outputs: dict, oscillators, pattern):
-    """A PolicySystem for a loaded policy, fed from the diagram's own ports."""
-    from dt_drake.systems.policy_system import PolicySystem
-
-    system = builder.AddNamedSystem("policy", PolicySystem(
-        policy, {name: port.size() for name, port in outputs.items()}))
-    for name in system.port_names:
-        if name not in outputs:
-            raise ConfigError(f"policy: its observation needs port {name!r}, which this diagram "
-                              "lacks (sensors off?)")
-        builder.Connect(outputs[name], system.GetInputPort(name))
-    builder.Connect(system.GetOutputPort("mu"), oscillators.GetInputPort("mu"))
-    builder.Connect(system.GetOutputPort("omega"), oscillators.GetInputPort("omega"))
-    builder.Connect(system.GetOutputPort("x_offset"), pattern.GetInputPort("x_offset"))
-    return system
 
 
 def _set_defaults(d: LocomotionDiagram) -> None:

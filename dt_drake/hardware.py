@@ -38,6 +38,7 @@ from dt_drake.config import ConfigError, require, require_finite
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, DAMPING_KD, LowCmd
 from dt_drake.scenario import Scenario, load_scenario
 from dt_drake.sim_robot import SimRobotConfig
+from dt_drake.systems.policy_system import add_policy_system  # noqa: F401  (part of this API)
 from dt_drake.systems.safety_layer import SafetyLimits
 from dt_drake.systems.state_estimator import ESTIMATORS
 
@@ -313,23 +314,6 @@ def add_state_estimation(builder: DiagramBuilder, low_state_port, hw: HardwareCo
     builder.Connect(low_state_port, decoder.GetInputPort("low_state"))
     builder.Connect(decoder.GetOutputPort("measurement"), estimator.GetInputPort("measurement"))
     return decoder, estimator
-
-
-def add_policy_system(builder: DiagramBuilder, loaded, observations: dict, *,
-                      name: str = "policy") -> dict:
-    """A `PolicySystem` for a loaded policy (dt_drake.policy.LoadedPolicy) fed from the
-    bridge's `observations`; returns {"mu", "omega", "x_offset": its ports, "system": it}.
-    Usable as the body of a `policy=` factory of `add_hardware_controller`."""
-    from dt_drake.systems.policy_system import PolicySystem
-
-    system = builder.AddNamedSystem(name, PolicySystem(
-        loaded, {k: port.size() for k, port in observations.items()}))
-    for port_name in system.port_names:
-        if port_name not in observations:
-            raise ConfigError(f"policy: its observation needs port {port_name!r}, which the "
-                              "hardware bridge does not estimate")
-        builder.Connect(observations[port_name], system.GetInputPort(port_name))
-    return {**{k: system.GetOutputPort(k) for k in ("mu", "omega", "x_offset")}, "system": system}
 
 
 def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario, lcm, *,

@@ -67,3 +67,20 @@ class PolicySystem(LeafSystem):
         action, _ = self.actions.sanitize(action)
         mu, omega, x_off = self.actions.drive(action)
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([action, mu, omega, x_off]))
+
+
+def add_policy_system(builder, loaded, observations: dict, *, name: str = "policy") -> dict:
+    """Add a PolicySystem for `loaded` (dt_drake.policy.LoadedPolicy) fed from `observations`
+    ({port name: output port}, the same names as the locomotion Diagram's); returns
+    {"mu", "omega", "x_offset": its output ports, "system": it}.  Shared by the simulation
+    Diagram and the hardware bridge."""
+    from dt_drake.config import ConfigError
+
+    system = builder.AddNamedSystem(name, PolicySystem(
+        loaded, {k: port.size() for k, port in observations.items()}))
+    for port_name in system.port_names:
+        if port_name not in observations:
+            raise ConfigError(f"policy: its observation needs port {port_name!r}, which this "
+                              "diagram does not provide")
+        builder.Connect(observations[port_name], system.GetInputPort(port_name))
+    return {**{k: system.GetOutputPort(k) for k in ("mu", "omega", "x_offset")}, "system": system}
