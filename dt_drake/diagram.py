@@ -10,6 +10,9 @@ Exported, documented ports (the stable interface for scripts, envs and analysis)
     outputs: cpg_state (16), foot_positions (12), joint_targets (24), ik_reachable (4),
              robot_state (37, layout in dt_drake.robot_state), applied_torques (12, A1 order),
              plus the sensors' ports (see dt_drake.sensing).
+    with scenario.state_source = "estimated" (and sensors): estimated_robot_state (37),
+             estimated_contact_forces (4, N), estimated_foot_contact (4) and estimated_<port>
+             for each GapSensor port (on the estimated pose), from the hardware StateEstimator.
 """
 
 from __future__ import annotations
@@ -130,6 +133,13 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     MeshcatVisualizer is added (for replays).  `sensors` adds the contact/DCM/gap sensors.  With
     `log_period`, every exported output (or those named in `log_ports`) gets a VectorLogSink
     (`extra["loggers"]`, keyed by port name).
+
+    With `scenario.state_source == "estimated"` (and `sensors`), a LowStateSender builds the
+    Unitree LowState the robot would send (IMU, joint encoders, tauEst, foot forces) from the true
+    state and feeds the hardware bridge's LowStateDecoder + StateEstimator (`add_state_estimation`)
+    and a second GapSensor on the estimated pose (odometry, as on the robot); see
+    `add_estimated_state`.  The `estimated_*` ports are exported, and a policy reads them under
+    the plain names.  The plain ports stay ground truth (metrics, DCM and analysis use them).
     """
     if drive not in DRIVES:
         raise ConfigError(f"drive: expected one of {DRIVES}, got {drive!r}")
@@ -184,10 +194,15 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
 
         outputs.update(add_sensors(builder, plant, outputs["robot_state"], terrain))
     extra = {}
+    observed = outputs  # what a policy reads
+    if sensors and scenario.state_source == "estimated":
+        estimated = add_estimated_state(builder, scenario, outputs, terrain, extra)
+        observed = {**outputs, **estimated}
+        outputs.update({f"estimated_{k}": port for k, port in estimated.items()})
     if drive == "policy":
         from dt_drake.systems.policy_system import add_policy_system
 
-        ports = add_policy_system(builder, policy, outputs)
+        ports = add_policy_system(builder, policy, observed)
         builder.Connect(ports["mu"], oscillators.GetInputPort("mu"))
         builder.Connect(ports["omega"], oscillators.GetInputPort("omega"))
         builder.Connect(ports["x_offset"], pattern.GetInputPort("x_offset"))
@@ -211,6 +226,40 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
                                scenario, perm, extra)
     _set_defaults(result)
     return result
+
+
+def add_estimated_state(builder, scenario: Scenario, outputs: dict, terrain: TerrainMap,
+                        extra: dict) -> dict:
+    """The robot's view of itself in simulation: a LowStateSender (no LCM; the scenario's
+    `sim_robot:` section, else SimRobotConfig's 1 kHz) on the true robot_state, contact_forces
+    and applied_torques, then `add_state_estimation` (the scenario's `hardware:` section, else
+    HardwareConfig(), at the plant rate) and a GapSensor on the estimated pose.  Returns
+    {plain port name: estimated port}; the systems go into `extra`.  The estimator reads each
+    LowState one step after it is built and starts on the first (sent at t = 0), so the
+    estimate lags by one plant step and is blank (zero pose) at t = 0 only; the sender's latency
+    and drop settings act on LCM publishing, not on this in-process port."""
+    from dt_drake.hardware import HardwareConfig, add_state_estimation
+    from dt_drake.sim_robot import LowStateSender, SimRobotConfig
+    from dt_drake.systems.gap_sensor import GapSensor
+
+    sender = builder.AddNamedSystem(
+        "low_state_sender", LowStateSender(None, getattr(scenario, "sim_robot", SimRobotConfig())))
+    for name, source in (("robot_state", "robot_state"), ("contact_forces", "contact_forces"),
+                         ("motor_torque", "applied_torques")):
+        builder.Connect(outputs[source], sender.GetInputPort(name))
+    # The simulated feet report newtons: a real robot's foot force calibration does not apply.
+    hw = dc.replace(getattr(scenario, "hardware", HardwareConfig()), foot_force_scale=1.0,
+                    foot_force_offset=0.0, state_period=sender.period)
+    decoder, estimator = add_state_estimation(builder, sender.GetOutputPort("low_state"), hw,
+                                              period=scenario.plant_config.time_step)
+    gap = builder.AddNamedSystem("estimated_gap_sensor", GapSensor(terrain))
+    builder.Connect(estimator.GetOutputPort("robot_state"), gap.GetInputPort("robot_state"))
+    extra.update(low_state_sender=sender, low_state_decoder=decoder, state_estimator=estimator,
+                 estimated_gap_sensor=gap)
+    return {**{k: estimator.GetOutputPort(k)
+               for k in ("robot_state", "contact_forces", "foot_contact")},
+            **{gap.get_output_port(i).get_name(): gap.get_output_port(i)
+               for i in range(gap.num_output_ports())}}
 
 
 def with_policy_cpg(scenario: Scenario, policy) -> Scenario:

@@ -23,6 +23,7 @@ from dt_drake.terrain import TerrainConfig
 
 PHYSICS_DT = 1e-3  # 1 kHz physics, CPG and PD (paper Supplementary S.1)
 CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
+STATE_SOURCES = ("ground_truth", "estimated")
 
 
 def default_plant_config() -> MultibodyPlantConfig:
@@ -48,6 +49,11 @@ class Scenario:
     terrain: TerrainConfig = dc.field(default_factory=lambda: TerrainConfig(kind="flat"))
     # A trained policy (run directory or policy .zip) that drives mu, omega, x_offset at 100 Hz.
     policy: str = ""
+    # What the policy observes: "ground_truth" (the plant's state and contacts) or "estimated"
+    # (the hardware bridge's StateEstimator on a simulated LowState: IMU, joint encoders, foot
+    # forces), to judge a policy on estimated state before it meets the robot.  "estimated" also
+    # exports the `estimated_*` ports (dt_drake.diagram).
+    state_source: str = "ground_truth"
     # Period of the inspectable-port logs written by `simulate --log` and used for the metrics.
     log_period: float = 0.01
 
@@ -61,6 +67,8 @@ class Scenario:
                 "plant_config.discrete_contact_approximation",
                 f"expected one of {CONTACT_APPROXIMATIONS} (in-plant PD needs them), got "
                 f"{pc.discrete_contact_approximation!r}")
+        require(self.state_source in STATE_SOURCES, "state_source",
+                f"expected one of {STATE_SOURCES}, got {self.state_source!r}")
         require(self.log_period >= pc.time_step, "log_period",
                 f"must be >= plant_config.time_step ({pc.time_step}), got {self.log_period}")
         if self.model:
