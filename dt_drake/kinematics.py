@@ -232,8 +232,25 @@ def leg_jacobian(q: np.ndarray) -> np.ndarray:
 
 
 def foot_positions_in_base(q12: np.ndarray) -> np.ndarray:
-    """Foot-sphere centres (4, 3) in the trunk frame for joints (12,) or (4, 3) (batched (..., 4, 3) ok)."""
-    return a1.HIP_ORIGINS + leg_fk(q12)
+    """Foot-sphere centres (4, 3) in the trunk frame for joints (12,) or (4, 3) (batched (..., 4, 3) ok).
+
+    A single pose (the sensors' case, every policy step) runs the FK formulas on floats."""
+    q12 = np.asarray(q12, dtype=float)
+    if q12.size != a1.NUM_JOINTS:
+        return a1.HIP_ORIGINS + leg_fk(q12)
+    q = q12.ravel().tolist()
+    rows = []
+    for leg, (hx, hy, hz), y0 in zip(range(4), _HIP_ORIGINS, _Y0_LIST):
+        q1, q2, q3 = q[3 * leg:3 * leg + 3]
+        s1, c1 = _sin(q1), _cos(q1)
+        xs = -_L3 * _sin(q2 + q3) - _L2 * _sin(q2)
+        zs = -_L3 * _cos(q2 + q3) - _L2 * _cos(q2)
+        rows.append((hx + xs, hy + c1 * y0 - s1 * zs, hz + s1 * y0 + c1 * zs))
+    return np.array(rows)
+
+
+_HIP_ORIGINS = a1.HIP_ORIGINS.tolist()
+_Y0_LIST = _Y0.tolist()
 
 
 def feet_in_world(base_pos: np.ndarray, base_quat_wxyz: np.ndarray, q12: np.ndarray) -> np.ndarray:

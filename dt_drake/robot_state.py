@@ -12,6 +12,8 @@ The diagram permutes the plant's state into this fixed order (a C++ MatrixGain, 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 SIZE = 37
@@ -26,7 +28,9 @@ JOINT_V = slice(25, 37)
 
 def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
     """Rotation matrix (base -> world) of a unit quaternion (w, x, y, z); normalises first."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float) / np.linalg.norm(quat_wxyz)
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
     return np.array(
         [
             [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
