@@ -21,31 +21,30 @@ def divergent_component(com_xy, com_vel_xy, omega0):
     return np.asarray(com_xy) + np.asarray(com_vel_xy) / omega0
 
 
-def center_of_pressure(points_xy, normal_forces, threshold: float = 1.0):
-    """Force-weighted mean of the contact points with force > threshold; None when airborne."""
+def center_of_pressure(points, normal_forces, threshold: float = 1.0):
+    """Force-weighted mean of the contact points (N, 2 or 3) whose force exceeds `threshold`;
+    None when nothing is loaded (airborne).  From contact results in simulation, from foot
+    kinematics and foot-force sensors on hardware logs."""
     forces = np.where(np.asarray(normal_forces) > threshold, normal_forces, 0.0)
     total = forces.sum()
     if total <= 0.0:
         return None
-    return forces @ np.asarray(points_xy) / total
+    return forces @ np.asarray(points) / total
 
 
-def dcm_state(com, com_vel, feet_world, normal_forces, ground_height_at_com: float = 0.0,
-              threshold: float = 1.0, g: float = GRAVITY):
-    """(dcm, cop, dcm_offset) in the horizontal plane from the CoM and the feet's contact.
+def dcm_state(com, com_vel, cop_point=None, ground_height_at_com: float = 0.0,
+              g: float = GRAVITY):
+    """(dcm, cop, dcm_offset), horizontal, from the CoM and the centre of pressure (x, y, z).
 
-    dz is the CoM height above the mean height of the loaded contact points.  Airborne fallback:
-    the CoP is the CoM's ground projection and dz is measured from the terrain under the CoM, so the
-    offset is then c_dot / omega0 (how far the DCM runs ahead of the body).
+    dz is the CoM height above the CoP.  Airborne (cop_point None): the CoP is the CoM's ground
+    projection and dz is measured from the terrain under the CoM, so the offset is then
+    c_dot / omega0 (how far the DCM runs ahead of the body).
     """
     com = np.asarray(com, dtype=float)
-    feet_world = np.asarray(feet_world, dtype=float)
-    loaded = np.asarray(normal_forces) > threshold
-    cop = center_of_pressure(feet_world[:, :2], normal_forces, threshold)
-    if cop is None:
-        cop, support = com[:2].copy(), ground_height_at_com
+    if cop_point is None:
+        cop, support = com[:2], ground_height_at_com
     else:
-        support = feet_world[loaded, 2].mean()
+        cop, support = np.asarray(cop_point[:2], dtype=float), float(cop_point[2])
     omega0 = natural_frequency(com[2] - support, g)
     xi = divergent_component(com[:2], np.asarray(com_vel, dtype=float)[:2], omega0)
     return xi, cop, xi - cop

@@ -17,8 +17,8 @@ def add_sensors(builder, plant, robot_state_port, terrain_map) -> dict:
     builder.Connect(plant.get_contact_results_output_port(), contact.GetInputPort("contact_results"))
     dcm = builder.AddNamedSystem("dcm_estimator", DcmEstimator(plant, terrain_map))
     builder.Connect(plant.get_state_output_port(), dcm.GetInputPort("plant_state"))
-    builder.Connect(robot_state_port, dcm.GetInputPort("robot_state"))
-    builder.Connect(contact.GetOutputPort("contact_forces"), dcm.GetInputPort("contact_forces"))
+    builder.Connect(contact.GetOutputPort("center_of_pressure"),
+                    dcm.GetInputPort("center_of_pressure"))
     gap = builder.AddNamedSystem("gap_sensor", GapSensor(terrain_map))
     builder.Connect(robot_state_port, gap.GetInputPort("robot_state"))
     ports = {}

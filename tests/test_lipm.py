@@ -19,20 +19,20 @@ def test_dcm_of_a_lipm_trajectory_matches_closed_form():
 
 
 def test_cop_is_the_force_weighted_mean_of_loaded_feet():
-    feet = np.array([[0.2, -0.1], [0.2, 0.1], [-0.2, -0.1], [-0.2, 0.1]])
+    feet = np.array([[0.2, -0.1, 0.0], [0.2, 0.1, 0.01], [-0.2, -0.1, 0.0], [-0.2, 0.1, -0.01]])
     cop = lipm.center_of_pressure(feet, np.array([30.0, 10.0, 0.5, 60.0]))  # RR below 1 N
     np.testing.assert_allclose(cop, (30 * feet[0] + 10 * feet[1] + 60 * feet[3]) / 100.0)
     assert lipm.center_of_pressure(feet, np.zeros(4)) is None
 
 
 def test_dcm_state_offsets():
-    feet = np.array([[0.2, -0.13, 0.0], [0.2, 0.13, 0.0], [-0.2, -0.13, 0.0], [-0.2, 0.13, 0.0]])
-    com, vel = np.array([0.0, 0.0, 0.3]), np.array([0.5, 0.1, 0.0])
-    xi, cop, offset = lipm.dcm_state(com, vel, feet, np.full(4, 30.0))
-    omega0 = np.sqrt(9.81 / 0.3)
-    np.testing.assert_allclose(cop, [0.0, 0.0], atol=1e-15)
-    np.testing.assert_allclose(offset, vel[:2] / omega0)
+    com, vel = np.array([0.05, 0.0, 0.3]), np.array([0.5, 0.1, 0.0])
+    xi, cop, offset = lipm.dcm_state(com, vel, np.array([0.0, 0.02, -0.02]))
+    omega0 = np.sqrt(9.81 / 0.32)
+    np.testing.assert_allclose(cop, [0.0, 0.02])
+    np.testing.assert_allclose(xi, com[:2] + vel[:2] / omega0)
+    np.testing.assert_allclose(offset, com[:2] + vel[:2] / omega0 - [0.0, 0.02])
     # Airborne: CoP falls back to the CoM's ground projection, dz from the terrain under the CoM.
-    xi, cop, offset = lipm.dcm_state(com, vel, feet, np.zeros(4), ground_height_at_com=-0.1)
+    xi, cop, offset = lipm.dcm_state(com, vel, None, ground_height_at_com=-0.1)
     np.testing.assert_allclose(cop, com[:2])
     np.testing.assert_allclose(offset, vel[:2] / np.sqrt(9.81 / 0.4))

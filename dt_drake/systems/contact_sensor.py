@@ -23,9 +23,12 @@ class ContactSensor(LeafSystem):
     - contact_forces (4): normal force on each foot, N (FR, FL, RR, RL)
     - foot_contact (4): 1 where the force exceeds 1 N
     - trunk_contact_force (1): normal force on the trunk, N (a fall on the body)
+    - center_of_pressure (4): x, y, z of the force-weighted mean contact point of the loaded feet
+      (world), then their total normal force (0 when airborne: the point is then meaningless)
     @endsystem
 
-    All outputs are computed only when pulled (e.g. at the 100 Hz policy or log rate).
+    All outputs share one pass over the contact results, made only when a port is pulled (e.g.
+    at the 100 Hz policy or log rate).
     """
 
     def __init__(self, plant, threshold: float = CONTACT_THRESHOLD):
@@ -38,8 +41,8 @@ class ContactSensor(LeafSystem):
             "contact_results", AbstractValue.Make(ContactResults()))
         inputs = {self.input_port_ticket(self._results.get_index())}
         self._forces = self.DeclareCacheEntry(
-            "normal_forces",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(5)), calc=self._calc_forces),
+            "normal forces (5) and centre of pressure (4)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(9)), calc=self._calc_forces),
             inputs)
         ticket = {self._forces.ticket()}
         self.DeclareVectorOutputPort(
@@ -50,19 +53,28 @@ class ContactSensor(LeafSystem):
             lambda c, o: o.SetFromVector((self._get(c)[:4] > self.threshold).astype(float)),
             prerequisites_of_calc=ticket)
         self.DeclareVectorOutputPort(
-            "trunk_contact_force", 1, lambda c, o: o.SetFromVector(self._get(c)[4:]),
+            "trunk_contact_force", 1, lambda c, o: o.SetFromVector(self._get(c)[4:5]),
+            prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort(
+            "center_of_pressure", 4, lambda c, o: o.SetFromVector(self._get(c)[5:9]),
             prerequisites_of_calc=ticket)
 
     def _get(self, context) -> np.ndarray:
         return self._forces.Eval(context)
 
     def _calc_forces(self, context, value):
-        value.set_value(normal_forces(self._results.Eval(context), self._body_to_slot))
+        forces, moments = normal_forces(self._results.Eval(context), self._body_to_slot)
+        feet = forces[:4]
+        loaded = feet > self.threshold
+        total = float(feet[loaded].sum())
+        cop = moments[:4][loaded].sum(axis=0) / total if total > 0.0 else np.zeros(3)
+        value.set_value(np.concatenate([forces, cop, [total]]))
 
 
-def normal_forces(results: ContactResults, body_to_slot: dict) -> np.ndarray:
-    """Sum of |f . n| per slot over the point contacts touching a body in `body_to_slot`."""
-    forces = np.zeros(5)
+def normal_forces(results: ContactResults, body_to_slot: dict):
+    """(forces (5,), moments (5, 3)): per slot, the sum of |f . n| over the point contacts touching
+    a body in `body_to_slot`, and the sum of |f . n| times the contact point (world)."""
+    forces, moments = np.zeros(5), np.zeros((5, 3))
     for k in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(k)
         magnitude = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
@@ -70,4 +82,5 @@ def normal_forces(results: ContactResults, body_to_slot: dict) -> np.ndarray:
             slot = body_to_slot.get(body)
             if slot is not None:
                 forces[slot] += magnitude
-    return forces
+                moments[slot] += magnitude * info.contact_point()
+    return forces, moments

@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from dt_drake import a1, kinematics, lipm, robot_state
+from dt_drake import lipm
 from dt_drake.systems.contact_sensor import CONTACT_THRESHOLD
 
 
@@ -17,16 +17,15 @@ class DcmEstimator(LeafSystem):
     name: DcmEstimator
     input_ports:
     - plant_state (37, the plant's own ordering)
-    - robot_state (37, dt_drake.robot_state layout)
-    - contact_forces (4): normal force per foot, N
+    - center_of_pressure (4): the ContactSensor's loaded-feet contact point and total force
     output_ports:
     - com (6): CoM position and velocity in world
     - dcm (2): xi, horizontal
-    - cop (2): force-weighted mean of the loaded feet (airborne: the CoM's ground projection)
+    - cop (2): the centre of pressure (airborne: the CoM's ground projection)
     - dcm_offset (2): xi - CoP, x and y
     @endsystem
 
-    dz is the CoM height above the loaded feet (see `dt_drake.lipm.dcm_state`).  Computed only when
+    dz is the CoM height above the CoP (see `dt_drake.lipm.dcm_state`).  Computed only when
     pulled; all outputs share one cached evaluation.
     """
 
@@ -37,8 +36,7 @@ class DcmEstimator(LeafSystem):
         self._terrain = terrain_map
         self.threshold = threshold
         self._plant_state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
-        self._robot_state = self.DeclareVectorInputPort("robot_state", robot_state.SIZE)
-        self._forces = self.DeclareVectorInputPort("contact_forces", 4)
+        self._cop = self.DeclareVectorInputPort("center_of_pressure", 4)
         self._cache = self.DeclareCacheEntry(
             "dcm", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(12)), calc=self._calc),
             {self.all_input_ports_ticket()})
@@ -55,10 +53,9 @@ class DcmEstimator(LeafSystem):
         plant.SetPositionsAndVelocities(ctx, self._plant_state.Eval(context))
         com = plant.CalcCenterOfMassPositionInWorld(ctx)
         com_vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx)
-        x = self._robot_state.Eval(context)
-        feet = kinematics.feet_in_world(x[robot_state.POS], x[robot_state.QUAT], x[robot_state.JOINT_Q])
-        feet[:, 2] -= a1.FOOT_RADIUS  # contact points at the sphere bottoms
-        ground = float(self._terrain.height_at(np.array([com[0]]), np.array([com[1]]))[0])
-        xi, cop, offset = lipm.dcm_state(com, com_vel, feet, self._forces.Eval(context), ground,
-                                         self.threshold)
+        cop = self._cop.Eval(context)
+        airborne = cop[3] <= self.threshold
+        ground = float(self._terrain.height_at(np.array([com[0]]), np.array([com[1]]))[0]) \
+            if airborne else 0.0
+        xi, cop, offset = lipm.dcm_state(com, com_vel, None if airborne else cop[:3], ground)
         value.set_value(np.concatenate([com, com_vel, xi, cop, offset]))

@@ -17,6 +17,11 @@ def test_standing_feet_carry_the_weight(standing_scenario):
     assert np.all(forces > 15.0)  # all four feet loaded
     np.testing.assert_array_equal(d.port("foot_contact").Eval(context), np.ones(4))
     assert d.port("trunk_contact_force").Eval(context)[0] == 0.0
+    cop = d.port("center_of_pressure").Eval(context)
+    assert abs(cop[2]) < 0.003  # contact points on the ground plane
+    assert cop[3] == forces.sum()
+    com = d.port("com").Eval(context)
+    np.testing.assert_allclose(cop[:2], com[:2], atol=0.01)  # statics: CoP under the CoM
 
 
 def test_feet_in_the_air_read_zero(standing_scenario):
