@@ -62,10 +62,21 @@ class GapSensor(LeafSystem):
             prerequisites_of_calc=state_ticket,
         )
         feet_ticket = {self._feet_cache.ticket()}
-        self.DeclareVectorOutputPort("feet_gap_distances", 8, self._calc_feet_distances,
-                                     prerequisites_of_calc=feet_ticket)
-        self.DeclareVectorOutputPort("front_feet_gap_distances", 4, self._calc_front_distances,
-                                     prerequisites_of_calc=feet_ticket)
+        self._distances_cache = self.DeclareCacheEntry(
+            "per-foot (start, end) distances to the next gap (4 x 2)",
+            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros((4, 2))),
+                          calc=self._calc_distances),
+            prerequisites_of_calc=feet_ticket,
+        )
+        distances_ticket = {self._distances_cache.ticket()}
+        self.DeclareVectorOutputPort(
+            "feet_gap_distances", 8,
+            lambda c, o: o.SetFromVector(self._distances_cache.Eval(c).ravel()),
+            prerequisites_of_calc=distances_ticket)
+        self.DeclareVectorOutputPort(
+            "front_feet_gap_distances", 4,
+            lambda c, o: o.SetFromVector(self._distances_cache.Eval(c)[list(gf.FRONT_LEGS)].ravel()),
+            prerequisites_of_calc=distances_ticket)
         self.DeclareVectorOutputPort("base_gap_distances", 2, self._calc_base_distances,
                                      prerequisites_of_calc=state_ticket)
         self.DeclareVectorOutputPort("feet_in_gap", 4, self._calc_feet_in_gap,
@@ -97,13 +108,9 @@ class GapSensor(LeafSystem):
     def _feet(self, context) -> np.ndarray:
         return self._feet_cache.Eval(context)
 
-    def _calc_feet_distances(self, context, output: BasicVector) -> None:
-        d = gf.feet_gap_distances(self._feet(context), self._terrain, self._clip)
-        output.SetFromVector(d.ravel())
-
-    def _calc_front_distances(self, context, output: BasicVector) -> None:
-        d = gf.front_feet_gap_distances(self._feet(context), self._terrain, self._clip)
-        output.SetFromVector(d.ravel())
+    def _calc_distances(self, context, abstract_value) -> None:
+        abstract_value.set_value(gf.feet_gap_distances(self._feet(context), self._terrain,
+                                                       self._clip))
 
     def _calc_base_distances(self, context, output: BasicVector) -> None:
         x = self._state(context)

@@ -132,17 +132,19 @@ def test_outputs_depend_on_robot_state_only(monkeypatch):
     sensor, context = sensor_and_context(state)
     assert calls == {}  # nothing computed until pulled
     first = {name: sensor.GetOutputPort(name).Eval(context).copy() for name in PORTS}
-    assert calls == {name: 1 for name in PORTS} | {"fk": 1}  # FK shared through the cache
+    # FK is shared through a cache, and the front feet's distances are rows of all feet's.
+    once = {name: 1 for name in PORTS if name != "front_feet_gap_distances"}
+    assert calls == once | {"fk": 1}
     # Time changes invalidate nothing: the outputs are served from the cache.
     context.SetTime(12.5)
     for name in PORTS:
         np.testing.assert_array_equal(sensor.GetOutputPort(name).Eval(context), first[name])
-    assert calls == {name: 1 for name in PORTS} | {"fk": 1}
+    assert calls == once | {"fk": 1}
     # A new robot_state recomputes.
     sensor.get_input_port(0).FixValue(context, a_state(x=3.0))
     for name in PORTS:
         sensor.GetOutputPort(name).Eval(context)
-    assert calls == {name: 2 for name in PORTS} | {"fk": 2}
+    assert calls == {name: 2 for name in once} | {"fk": 2}
     for name in PORTS:
         assert sensor.HasDirectFeedthrough(0, sensor.GetOutputPort(name).get_index())
 
