@@ -66,3 +66,10 @@ def test_resume_continues_from_the_last_checkpoint(run_dir):
     assert main(args) == 2  # refuses to overwrite a run with checkpoints
     assert main(args + ["--resume"]) == 0
     assert (run_dir / "checkpoints" / "ppo_384_steps.zip").is_file()
+
+
+def test_play_writes_a_replay(run_dir, tmp_path):
+    page = tmp_path / "play.html"
+    assert main(["play", str(run_dir), "--html", str(page), "--duration", "0.3"]) == 0
+    text = page.read_text()
+    assert "meshcat" in text.lower() and len(text) > 100_000
