@@ -64,23 +64,33 @@ class ContactSensor(LeafSystem):
 
     def _calc_forces(self, context, value):
         forces, moments = normal_forces(self._results.Eval(context), self._body_to_slot)
-        feet = forces[:4]
-        loaded = feet > self.threshold
-        total = float(feet[loaded].sum())
-        cop = moments[:4][loaded].sum(axis=0) / total if total > 0.0 else np.zeros(3)
-        value.set_value(np.concatenate([forces, cop, [total]]))
+        loaded = [i for i in range(4) if forces[i] > self.threshold]
+        total = sum(forces[i] for i in loaded)
+        cop = [sum(moments[i][k] for i in loaded) / total if total > 0.0 else 0.0
+               for k in range(3)]
+        value.set_value(np.array(forces + cop + [total]))
 
 
 def normal_forces(results: ContactResults, body_to_slot: dict):
-    """(forces (5,), moments (5, 3)): per slot, the sum of |f . n| over the point contacts touching
-    a body in `body_to_slot`, and the sum of |f . n| times the contact point (world)."""
-    forces, moments = np.zeros(5), np.zeros((5, 3))
+    """(forces [5], moments [5][3]): per slot, the sum of |f . n| over the point contacts touching
+    a body in `body_to_slot`, and the sum of |f . n| times the contact point (world).
+
+    Plain floats: a handful of contacts, read at the policy rate."""
+    forces, moments = [0.0] * 5, [[0.0, 0.0, 0.0] for _ in range(5)]
     for k in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(k)
-        magnitude = abs(float(np.dot(info.contact_force(), info.point_pair().nhat_BA_W)))
-        for body in (info.bodyA_index(), info.bodyB_index()):
-            slot = body_to_slot.get(body)
-            if slot is not None:
-                forces[slot] += magnitude
-                moments[slot] += magnitude * info.contact_point()
+        slot = body_to_slot.get(info.bodyA_index())
+        if slot is None:
+            slot = body_to_slot.get(info.bodyB_index())
+            if slot is None:
+                continue
+        fx, fy, fz = info.contact_force().tolist()
+        nx, ny, nz = info.point_pair().nhat_BA_W.tolist()
+        magnitude = abs(fx * nx + fy * ny + fz * nz)
+        px, py, pz = info.contact_point().tolist()
+        forces[slot] += magnitude
+        m = moments[slot]
+        m[0] += magnitude * px
+        m[1] += magnitude * py
+        m[2] += magnitude * pz
     return forces, moments
