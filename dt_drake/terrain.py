@@ -316,17 +316,27 @@ def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
     floor_color = np.array([0.25, 0.25, 0.28, 1.0])
     out = {"collision": [], "visual": [], "names": []}
 
-    def register(X, shape, name, color):
+    def register(X, shape, name, color, X_visual=None, visual=None):
         out["collision"].append(plant.RegisterCollisionGeometry(world, X, shape, name, friction))
-        out["visual"].append(plant.RegisterVisualGeometry(world, X, shape, name + "_visual", color))
+        out["visual"].append(plant.RegisterVisualGeometry(
+            world, X_visual or X, visual or shape, name + "_visual", color))
         out["names"].append(name)
+
+    def register_plane(z, name, color):
+        # Meshcat does not draw half-spaces: show a large thin slab whose top is the plane.
+        slab = RigidTransform([_SLAB_CENTER_X, 0.0, z - _SLAB_SIZE[2] / 2])
+        register(RigidTransform([0.0, 0.0, z]), HalfSpace(), name, color, slab, DrakeBox(*_SLAB_SIZE))
 
     for i, box in enumerate(terrain_map.platforms):
         register(RigidTransform(np.asarray(box.center)), DrakeBox(*box.size),
                  f"terrain_platform_{i}", platform_color)
     if terrain_map.kind == "flat":
-        register(RigidTransform(), HalfSpace(), "ground", platform_color)
+        register_plane(0.0, "ground", platform_color)
     else:
-        register(RigidTransform([0.0, 0.0, terrain_map.floor_z]), HalfSpace(), "terrain_floor",
-                 floor_color)
+        register_plane(terrain_map.floor_z, "terrain_floor", floor_color)
     return out
+
+
+# Visual stand-in for a half-space: 100 m x 20 m, from 10 m behind the start.
+_SLAB_SIZE = (100.0, 20.0, 0.02)
+_SLAB_CENTER_X = 40.0
