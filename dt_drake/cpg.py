@@ -21,17 +21,6 @@ INTEGRATORS = ("trapezoidal", "euler")
 R, R_DOT, THETA, THETA_DOT = (slice(0, 4), slice(4, 8), slice(8, 12), slice(12, 16))
 
 
-def phase_velocity(theta, r, omega, weights, biases):
-    """Eq. 1: theta_dot_i = omega_i + sum_j r_j w_ij sin(theta_j - theta_i - phi_ij)."""
-    diff = theta[None, :] - theta[:, None] - biases
-    return omega + (weights * np.sin(diff)) @ r
-
-
-def amplitude_target(mu, mode):
-    """The amplitude r converges to: mu (paper) or sqrt(mu) (official code)."""
-    return mu if mode == "mu" else np.sqrt(np.maximum(mu, 0.0))
-
-
 class Oscillators:
     """One integration step of the four oscillators (eqs. 1-2), set up once per configuration.
 
@@ -141,7 +130,3 @@ def foot_targets(cpg_state, x_offset, *, step_length, height, clearance, penetra
 
 _FOOT_Y = (a1.LEG_SIDE * a1.L_HIP).tolist()
 
-
-def in_swing(cpg_state):
-    """Swing when sin(theta) > 0, stance otherwise."""
-    return np.sin(cpg_state[THETA]) > 0.0

@@ -176,10 +176,3 @@ def load_typed(data: dict, overrides: typing.Sequence[str] = (), schema=Scenario
         raise ConfigError(f"{source or schema.__name__}: {e}") from None
     loaded.validate()
     return loaded
-
-
-def scenario_to_yaml(scenario) -> str:
-    """The resolved scenario as YAML (written beside results so a run can be reproduced)."""
-    from pydrake.common.yaml import yaml_dump_typed
-
-    return yaml_dump_typed(scenario)
