@@ -5,7 +5,8 @@ Cases, each simulated for `--seconds` after a fresh Initialize:
   plant_trot   the plant alone replaying the trot diagram's joint targets (a C++ trajectory source):
                the physics cost of the same stepping, without any of our systems
   diagram      the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
-  sensors      the same, with every sensor port pulled at 100 Hz (as a policy's observation would)
+  sensors      the same, with every sensor port pulled at 100 Hz by one consumer (as a policy's
+               observation would be)
 Runs are interleaved (case A, B, C, D, A, B, ...) so drifting machine load hits every case alike;
 medians are reported, with ratios against `plant` and `plant_trot`.
 """
@@ -20,7 +21,8 @@ import numpy as np
 from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
+from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, Multiplexer,
+                                         TrajectorySource)
 from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
@@ -71,12 +73,23 @@ def plant_alone(scenario: Scenario, targets: PiecewisePolynomial | None = None):
 
 
 def full_diagram(scenario: Scenario, pull_sensors: bool):
-    """The trot diagram; with `pull_sensors`, loggers pull every sensor port at 100 Hz."""
-    if pull_sensors:
-        d = build_locomotion_diagram(scenario, log_period=0.01, log_ports=SENSOR_PORTS)
-    else:
-        d = build_locomotion_diagram(scenario)
-    return d.diagram, d.diagram.CreateDefaultContext()
+    """The trot diagram; with `pull_sensors`, one consumer pulls every sensor port at 100 Hz.
+
+    The consumer is a Multiplexer of all SENSOR_PORTS feeding one VectorLogSink, i.e. one reader
+    of the whole observation as a policy is (nine loggers would add nine periodic events, about
+    1 us per event per physics step, to what is measured)."""
+    d = build_locomotion_diagram(scenario)
+    if not pull_sensors:
+        return d.diagram, d.diagram.CreateDefaultContext()
+    builder = DiagramBuilder()
+    locomotion = builder.AddSystem(d.diagram)
+    ports = [locomotion.GetOutputPort(name) for name in SENSOR_PORTS]
+    mux = builder.AddSystem(Multiplexer([port.size() for port in ports]))
+    for i, port in enumerate(ports):
+        builder.Connect(port, mux.get_input_port(i))
+    LogVectorOutput(mux.get_output_port(), builder, 0.01)
+    diagram = builder.Build()
+    return diagram, diagram.CreateDefaultContext()
 
 
 def time_once(make, seconds: float, dt: float) -> float:

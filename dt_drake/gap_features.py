@@ -38,7 +38,8 @@ DEFAULT_DISTANCE_CLIP = (-1.0, 1.0)
 # A foot is "in a gap" when it is over a gap and its lowest point (centre z - FOOT_RADIUS) is more
 # than this below the platform top, i.e. it has dropped past the edge.
 IN_GAP_MARGIN = 0.005
-_EPS_DIR = 1e-12
+# Up to this many points, the distance queries run on Python floats (cheaper than numpy).
+_FLOAT_PATH_MAX = 8
 
 
 
@@ -152,13 +153,28 @@ class GapFeaturesConfig:
 def gap_edge_distances(x, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
     """(..., 2): (x_start - x, x_end - x) of the next gap ahead of each x, clipped to `clip`.
 
-    With no gap ahead both entries are clip[1].
+    With no gap ahead both entries are clip[1].  A handful of points (the sensor's feet, every
+    policy step) go through `edge_distances` on Python floats; longer arrays (logs) are
+    vectorised.
     """
     x = np.asarray(x, dtype=float)
+    if x.size <= _FLOAT_PATH_MAX:
+        pairs = [edge_distances(v, terrain_map, clip) for v in x.ravel().tolist()]
+        return np.array(pairs).reshape(x.shape + (2,))
+    lo, hi = clip
     start, end, valid = terrain_map.next_gap_edges(x)
     d = np.stack([start - x, end - x], axis=-1)
-    d = np.where(valid[..., None], d, clip[1])
-    return np.clip(d, clip[0], clip[1])
+    d = np.where(valid[..., None], d, hi)
+    return np.clip(d, lo, hi)
+
+
+def edge_distances(x: float, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> tuple[float, float]:
+    """`gap_edge_distances` of one point, on Python floats."""
+    lo, hi = clip
+    gap = terrain_map.next_gap(x)
+    if gap is None:
+        return hi, hi
+    return min(max(gap[0] - x, lo), hi), min(max(gap[1] - x, lo), hi)
 
 
 def feet_gap_distances(foot_pos, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
@@ -189,10 +205,16 @@ def feet_in_gap(foot_pos, terrain_map, margin: float = IN_GAP_MARGIN,
     foot_pos (4, 3) are the foot sphere centres in world; "over no platform" means the terrain
     height under the centre is below the platform top (a gap, or off a stepping stone).
     """
-    foot_pos = np.asarray(foot_pos, dtype=float)
-    over_gap = terrain_map.height_at(foot_pos[:, 0], foot_pos[:, 1]) < terrain_map.surface_top
-    below = foot_pos[:, 2] - foot_radius < terrain_map.surface_top - margin
-    return np.asarray(over_gap & below, dtype=bool)
+    return np.array([in_gap(foot, terrain_map, margin, foot_radius)
+                     for foot in np.asarray(foot_pos, dtype=float).tolist()], dtype=bool)
+
+
+def in_gap(foot, terrain_map, margin: float = IN_GAP_MARGIN,
+           foot_radius: float = a1.FOOT_RADIUS) -> bool:
+    """`feet_in_gap` of one foot centre (x, y, z), on Python floats."""
+    x, y, z = foot
+    top = terrain_map.surface_top
+    return z - foot_radius < top - margin and terrain_map.height_at_point(x, y) < top
 
 
 # -------------------------------------------------------------------------------------- lidar
@@ -201,45 +223,38 @@ def feet_in_gap(foot_pos, terrain_map, margin: float = IN_GAP_MARGIN,
 def cast_rays(origins, directions, terrain_map, max_range: float) -> np.ndarray:
     """(N,) distance along each ray to the first terrain surface, at most max_range.
 
-    origins (N, 3) or (3,), directions (N, 3) unit vectors, world frame.  The terrain is its boxes
-    (slab test) plus the floor plane z = floor_z (the half-space); a ray starting inside solid reads
-    0.
+    origins (N, 3) or (3,), directions (N, 3) unit vectors, world frame; each ray is
+    `TerrainMap.ray_distance` (a ray starting inside solid reads 0).
     """
-    d = np.atleast_2d(np.asarray(directions, dtype=float))
-    o = np.broadcast_to(np.asarray(origins, dtype=float), d.shape)
-    d_safe = np.where(np.abs(d) < _EPS_DIR, _EPS_DIR, d)
-    inv = 1.0 / d_safe
-    ranges = np.full(len(d), float(max_range))
-    # Floor plane.
-    floor_z = terrain_map.floor_z
-    below = o[:, 2] <= floor_z
-    t_floor = np.where(d[:, 2] < 0, (floor_z - o[:, 2]) * inv[:, 2], np.inf)
-    ranges = np.minimum(ranges, np.where(below, 0.0, t_floor))
-    # Boxes: (N, P, 3) slabs.
-    if len(terrain_map.box_lo):
-        t1 = (terrain_map.box_lo[None] - o[:, None]) * inv[:, None]
-        t2 = (terrain_map.box_hi[None] - o[:, None]) * inv[:, None]
-        t_near = np.minimum(t1, t2).max(axis=-1)
-        t_far = np.maximum(t1, t2).min(axis=-1)
-        hit = (t_near <= t_far) & (t_far >= 0)
-        t_box = np.where(hit, np.maximum(t_near, 0.0), np.inf).min(axis=-1)
-        ranges = np.minimum(ranges, t_box)
-    return ranges
+    directions = np.atleast_2d(np.asarray(directions, dtype=float)).tolist()
+    origins = np.asarray(origins, dtype=float)
+    origins = origins.tolist() if origins.ndim == 2 else [origins.tolist()] * len(directions)
+    max_range = float(max_range)
+    return np.array([terrain_map.ray_distance(o, d, max_range)
+                     for o, d in zip(origins, directions)])
 
 
 def lidar(base_pos, base_rot, terrain_map, config: LidarConfig | None = None,
           directions_base: np.ndarray | None = None) -> np.ndarray:
     """(num_rays,) depth readings of the front LiDAR (see `LidarConfig`), metres.
 
-    base_pos (3,) and base_rot (3, 3) (base -> world) are the trunk pose; `directions_base` lets a
-    caller pass `config.directions_base()` precomputed.
+    base_pos (3,) and base_rot (3, 3) (base -> world, array or nested rows) are the trunk pose;
+    `directions_base` lets a caller pass `config.directions_base()` precomputed.  One pose, so
+    the rays are rotated and cast on Python floats.
     """
     config = config or LidarConfig()
     if directions_base is None:
         directions_base = config.directions_base()
-    base_rot = np.asarray(base_rot, dtype=float)
-    origin = np.asarray(base_pos, dtype=float) + base_rot @ np.asarray(config.mount_xyz, float)
-    return cast_rays(origin, directions_base @ base_rot.T, terrain_map, config.max_range)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(base_rot, dtype=float).tolist()
+    px, py, pz = (float(v) for v in base_pos)
+    mx, my, mz = config.mount_xyz
+    origin = (px + r00 * mx + r01 * my + r02 * mz, py + r10 * mx + r11 * my + r12 * mz,
+              pz + r20 * mx + r21 * my + r22 * mz)
+    max_range = float(config.max_range)
+    return np.array([
+        terrain_map.ray_distance(origin, (r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
+                                          r20 * x + r21 * y + r22 * z), max_range)
+        for x, y, z in np.asarray(directions_base, dtype=float).tolist()])
 
 
 # --------------------------------------------------------------------------------- height scan
@@ -255,9 +270,11 @@ def height_scan(base_pos, base_yaw: float, terrain_map, config: HeightScanConfig
     config = config or HeightScanConfig()
     if points_base is None:
         points_base = config.points_base()
-    base_pos = np.asarray(base_pos, dtype=float)
+    x, y, z = (float(v) for v in base_pos)
     c, s = math.cos(base_yaw), math.sin(base_yaw)
-    px = base_pos[0] + c * points_base[:, 0] - s * points_base[:, 1]
-    py = base_pos[1] + s * points_base[:, 0] + c * points_base[:, 1]
-    h = np.asarray(terrain_map.height_at(px, py), dtype=float)
-    return h - base_pos[2] if config.relative_to_base else h
+    # Elementwise rather than a (60 x 2) @ (2 x 2) product: a BLAS call costs more at this size.
+    grid_xy = np.empty_like(points_base)
+    grid_xy[:, 0] = x + c * points_base[:, 0] - s * points_base[:, 1]
+    grid_xy[:, 1] = y + s * points_base[:, 0] + c * points_base[:, 1]
+    h = terrain_map.height_at_xy(grid_xy)
+    return h - z if config.relative_to_base else h

@@ -35,7 +35,7 @@ from math import sqrt as _sqrt
 import numpy as np
 
 from dt_drake import a1
-from dt_drake.robot_state import quat_to_rotation
+from dt_drake.robot_state import quat_to_rotation, rotation_rows
 
 _L1, _L2, _L3 = a1.L_HIP, a1.L_THIGH, a1.L_CALF
 _SIDE = np.asarray(a1.LEG_SIDE, dtype=float)  # (4,)
@@ -238,7 +238,11 @@ def foot_positions_in_base(q12: np.ndarray) -> np.ndarray:
     q12 = np.asarray(q12, dtype=float)
     if q12.size != a1.NUM_JOINTS:
         return a1.HIP_ORIGINS + leg_fk(q12)
-    q = q12.ravel().tolist()
+    return np.array(_feet_in_base_rows(q12.ravel().tolist()))
+
+
+def _feet_in_base_rows(q: list) -> list:
+    """The four foot-sphere centres in the trunk frame, as (x, y, z) float tuples."""
     rows = []
     for leg, (hx, hy, hz), y0 in zip(range(4), _HIP_ORIGINS, _Y0_LIST):
         q1, q2, q3 = q[3 * leg:3 * leg + 3]
@@ -246,7 +250,7 @@ def foot_positions_in_base(q12: np.ndarray) -> np.ndarray:
         xs = -_L3 * _sin(q2 + q3) - _L2 * _sin(q2)
         zs = -_L3 * _cos(q2 + q3) - _L2 * _cos(q2)
         rows.append((hx + xs, hy + c1 * y0 - s1 * zs, hz + s1 * y0 + c1 * zs))
-    return np.array(rows)
+    return rows
 
 
 _HIP_ORIGINS = a1.HIP_ORIGINS.tolist()
@@ -255,5 +259,14 @@ _Y0_LIST = _Y0.tolist()
 
 def feet_in_world(base_pos: np.ndarray, base_quat_wxyz: np.ndarray, q12: np.ndarray) -> np.ndarray:
     """Foot-sphere centres (4, 3) in world for a base pose (position, unit quaternion w, x, y, z)."""
-    R = quat_to_rotation(base_quat_wxyz)
-    return np.asarray(base_pos, dtype=float) + foot_positions_in_base(q12) @ R.T
+    return np.array(feet_in_world_rows(base_pos, base_quat_wxyz, q12))
+
+
+def feet_in_world_rows(base_pos, base_quat_wxyz, q12) -> list:
+    """`feet_in_world` as four (x, y, z) float tuples: one pose, on Python floats (the gap sensor
+    calls it every policy step).  Accepts arrays or sequences."""
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_rows(base_quat_wxyz)
+    px, py, pz = (float(v) for v in base_pos)
+    return [(px + r00 * x + r01 * y + r02 * z, py + r10 * x + r11 * y + r12 * z,
+             pz + r20 * x + r21 * y + r22 * z)
+            for x, y, z in _feet_in_base_rows(np.asarray(q12, dtype=float).ravel().tolist())]

@@ -5,6 +5,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 GRAVITY = 9.81
@@ -33,18 +35,21 @@ def center_of_pressure(points, normal_forces, threshold: float = 1.0):
 
 
 def dcm_state(com, com_vel, cop_point=None, ground_height_at_com: float = 0.0,
-              g: float = GRAVITY):
-    """(dcm, cop, dcm_offset), horizontal, from the CoM and the centre of pressure (x, y, z).
+              g: float = GRAVITY) -> tuple[list, list, list]:
+    """(dcm, cop, dcm_offset), horizontal [x, y] lists, from the CoM and the centre of pressure
+    (x, y, z).
 
     dz is the CoM height above the CoP.  Airborne (cop_point None): the CoP is the CoM's ground
     projection and dz is measured from the terrain under the CoM, so the offset is then
-    c_dot / omega0 (how far the DCM runs ahead of the body).
+    c_dot / omega0 (how far the DCM runs ahead of the body).  One sample, on Python floats (the
+    estimator calls it at the policy rate).
     """
-    com = np.asarray(com, dtype=float)
+    cx, cy, cz = (float(v) for v in com[:3])
+    vx, vy = float(com_vel[0]), float(com_vel[1])
     if cop_point is None:
-        cop, support = com[:2], ground_height_at_com
+        px, py, support = cx, cy, float(ground_height_at_com)
     else:
-        cop, support = np.asarray(cop_point[:2], dtype=float), float(cop_point[2])
-    omega0 = natural_frequency(com[2] - support, g)
-    xi = divergent_component(com[:2], np.asarray(com_vel, dtype=float)[:2], omega0)
-    return xi, cop, xi - cop
+        px, py, support = (float(v) for v in cop_point[:3])
+    omega0 = math.sqrt(g / max(cz - support, MIN_HEIGHT))
+    xi_x, xi_y = cx + vx / omega0, cy + vy / omega0
+    return [xi_x, xi_y], [px, py], [xi_x - px, xi_y - py]

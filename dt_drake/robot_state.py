@@ -28,15 +28,18 @@ JOINT_V = slice(25, 37)
 
 def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
     """Rotation matrix (base -> world) of a unit quaternion (w, x, y, z); normalises first."""
+    return np.array(rotation_rows(quat_wxyz))
+
+
+def rotation_rows(quat_wxyz) -> tuple:
+    """`quat_to_rotation` as three row tuples of Python floats (for per-step float math)."""
     w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
     n = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
+    return (
+        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
+        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
+        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
     )
 
 
@@ -47,6 +50,13 @@ def roll_pitch_yaw(quat_wxyz: np.ndarray) -> np.ndarray:
     roll = np.arctan2(R[2, 1], R[2, 2])
     yaw = np.arctan2(R[1, 0], R[0, 0])
     return np.array([roll, pitch, yaw])
+
+
+def yaw(quat_wxyz: np.ndarray) -> float:
+    """The yaw of `roll_pitch_yaw`, on floats (the height scan needs only this, every policy step)."""
+    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    # atan2(R[1, 0], R[0, 0]) with both entries scaled by the squared norm, so no normalisation.
+    return math.atan2(2 * (x * y + w * z), w * w + x * x - y * y - z * z)
 
 
 def standing_state(base_height: float, joint_q: np.ndarray) -> np.ndarray:

@@ -25,6 +25,7 @@ floor height (-depth) elsewhere, including beyond the terrain's ends and outside
 """
 
 
+import bisect
 import dataclasses as dc
 import math
 from typing import NamedTuple, Optional
@@ -211,8 +212,17 @@ class TerrainMap:
         else:
             self.box_lo = np.zeros((0, 3))
             self.box_hi = np.zeros((0, 3))
-        # Exact x/y bounds (without the centre/size round trip) for height_at.
-        self._xy_bounds = np.asarray(self._bounds, dtype=float).reshape(-1, 4)
+        # Exact x/y bounds (without the centre/size round trip) for height_at; Python lists too, for
+        # the single-point queries the sensors make every policy step.
+        xy_bounds = np.asarray(self._bounds, dtype=float).reshape(-1, 4)
+        self._xy_lo, self._xy_hi = xy_bounds[:, [0, 2]], xy_bounds[:, [1, 3]]
+        self._box_x_lo = [b[0] for b in self._bounds]
+        self._box_x_hi = [b[1] for b in self._bounds]
+        self._gap_starts_list = self.gap_starts.tolist()
+        self._gap_ends_list = self.gap_ends.tolist()
+        # The x index of the point queries relies on the travel-order layout: platforms sorted by
+        # x_lo, and a box's x interval never reaching past a later one's.
+        assert all(a[0] <= b[0] and a[1] <= b[1] for a, b in zip(self._bounds, self._bounds[1:]))
 
     @classmethod
     def build(cls, config: TerrainConfig, seed: Optional[int] = None) -> "TerrainMap":
@@ -254,14 +264,85 @@ class TerrainMap:
 
     def height_at(self, x, y):
         """Terrain height at (x, y): 0 on a platform, floor_z elsewhere; arrays broadcast."""
-        x, y = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
-        if self.kind == "flat":
-            return np.zeros(x.shape) if x.ndim else 0.0
-        b = self._xy_bounds
-        xe, ye = x[..., None], y[..., None]
-        on = ((xe >= b[:, 0]) & (xe <= b[:, 1]) & (ye >= b[:, 2]) & (ye <= b[:, 3])).any(axis=-1)
-        h = np.where(on, SURFACE_TOP, self.floor_z)
+        if isinstance(x, float) and isinstance(y, float):
+            return self.height_at_point(x, y)
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        if x.shape != y.shape:
+            x, y = np.broadcast_arrays(x, y)
+        h = self.height_at_xy(np.stack([x, y], axis=-1))
         return h if h.ndim else float(h)
+
+    def height_at_xy(self, xy: np.ndarray) -> np.ndarray:
+        """`height_at` for points xy (..., 2) in one array (the height scan's grid)."""
+        if self.kind == "flat":
+            return np.zeros(xy.shape[:-1])
+        p = xy[..., None, :]  # against every platform's (P, 2) bounds
+        on = ((p >= self._xy_lo) & (p <= self._xy_hi)).all(axis=-1).any(axis=-1)
+        return np.where(on, SURFACE_TOP, self.floor_z)
+
+    def height_at_point(self, x: float, y: float) -> float:
+        """`height_at` for one point, on Python floats (no array overhead)."""
+        if self.kind == "flat":
+            return SURFACE_TOP
+        for _, _, y0, y1 in self._boxes_spanning(x, x):
+            if y0 <= y <= y1:
+                return SURFACE_TOP
+        return self.floor_z
+
+    def _boxes_spanning(self, x_min: float, x_max: float) -> list:
+        """The platform bounds (x0, x1, y0, y1) whose x interval meets [x_min, x_max]: those with
+        x1 >= x_min up to those with x0 <= x_max (both sorted, see the constructor)."""
+        return self._bounds[bisect.bisect_left(self._box_x_hi, x_min):
+                            bisect.bisect_right(self._box_x_lo, x_max)]
+
+    def ray_distance(self, origin, direction, max_range: float) -> float:
+        """Distance along a ray (origin, unit direction: float triples, world) to the first solid,
+        at most max_range; 0 from inside solid.  Python floats (the LiDAR casts 15 of these per
+        policy step).
+
+        The terrain is a height field: every platform spans [floor_z, 0] in z over its rectangle,
+        and the floor fills z <= floor_z.  So a ray from above first meets z = 0, where it hits a
+        platform top or enters a gap; in a gap it ends on the floor, through the top, or on the
+        first platform side wall its xy path enters.
+        """
+        ox, oy, oz = origin
+        dx, dy, dz = direction
+        top, floor = SURFACE_TOP, self.floor_z
+        if oz <= floor:
+            return 0.0
+        if self.kind == "flat":
+            return min((top - oz) / dz, max_range) if dz < 0.0 else max_range  # the ground
+        if oz > top:
+            if dz >= 0.0:
+                return max_range
+            t0 = (top - oz) / dz
+            if t0 >= max_range or self.height_at_point(ox + t0 * dx, oy + t0 * dy) == top:
+                return min(t0, max_range)
+        elif self.height_at_point(ox, oy) == top:
+            return 0.0  # inside a platform
+        else:
+            t0 = 0.0  # already in a gap
+        # In the gap from t0 until the floor (a hit) or the top (beyond it nothing can be hit).
+        if dz < 0.0:
+            t_end = min((floor - oz) / dz, max_range)
+            best = t_end
+        else:
+            t_end = min((top - oz) / dz, max_range) if dz > 0.0 else max_range
+            best = max_range
+        x_a, x_b = ox + t0 * dx, ox + t_end * dx
+        for x0, x1, y0, y1 in self._boxes_spanning(min(x_a, x_b), max(x_a, x_b)):
+            t_in, t_out = t0, t_end  # the part of [t0, t_end] inside this rectangle
+            for o, d, lo, hi in ((ox, dx, x0, x1), (oy, dy, y0, y1)):
+                if d == 0.0:
+                    if not lo <= o <= hi:
+                        t_in, t_out = 1.0, 0.0
+                        break
+                    continue
+                a, b = (lo - o) / d, (hi - o) / d
+                t_in, t_out = max(t_in, min(a, b)), min(t_out, max(a, b))
+            if t_in <= t_out and t_in < best:
+                best = t_in
+        return best
 
     def gap_index(self, x):
         """Index of the gap containing x (open interval), -1 if none; vectorised."""
@@ -292,9 +373,13 @@ class TerrainMap:
         return start, end, valid
 
     def next_gap(self, x: float) -> Optional[tuple[float, float]]:
-        """(x_start, x_end) of the first gap whose far edge is ahead of x, or None."""
-        start, end, valid = self.next_gap_edges(float(x))
-        return (float(start), float(end)) if bool(valid) else None
+        """(x_start, x_end) of the first gap whose far edge is ahead of x, or None.
+
+        One point on Python floats (a bisection), as `next_gap_edges` is for arrays."""
+        i = bisect.bisect_right(self._gap_ends_list, float(x))  # first gap with end > x
+        if i == len(self._gap_ends_list):
+            return None
+        return self._gap_starts_list[i], self._gap_ends_list[i]
 
 
 def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:

@@ -195,3 +195,13 @@ def test_config_yaml_and_validation():
         gf.GapFeaturesConfig(lidar=gf.LidarConfig(max_range=0.0)).validate()
     with pytest.raises(ValueError, match=r"gap_features\.height_scan\.x_min"):
         gf.GapFeaturesConfig(height_scan=gf.HeightScanConfig(x_min=1.0, x_max=0.0)).validate()
+
+
+def test_float_and_vectorised_distances_agree():
+    tm = TerrainMap.build(TerrainConfig(kind="gaps", seed=5))
+    x = np.random.default_rng(1).uniform(-1.0, tm.x_max + 1.0, size=400)
+    x[:4] = tm.gap_starts[0], tm.gap_ends[0], tm.gap_ends[-1], tm.gap_starts[1] - 1e-9  # edges
+    vectorised = gf.gap_edge_distances(x, tm)  # many points: the numpy path
+    one_by_one = np.concatenate([gf.gap_edge_distances(x[i:i + 4], tm) for i in range(0, 400, 4)])
+    np.testing.assert_array_equal(one_by_one, vectorised)
+    assert gf.gap_edge_distances(x[0], tm).shape == (2,)

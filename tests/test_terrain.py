@@ -247,3 +247,45 @@ def test_box_helpers():
     b = Box((1.0, 0.0, -0.25), (4.0, 2.0, 0.5))
     np.testing.assert_allclose(b.lo, [-1.0, -1.0, -0.5])
     np.testing.assert_allclose(b.hi, [3.0, 1.0, 0.0])
+
+
+# ------------------------------------------------- the float point queries against brute force
+
+def _slab_reference(tm, origin, direction, max_range):
+    """Brute-force ray cast: slab test against every platform box and the floor as a box."""
+    lo = np.vstack([tm.box_lo, [-np.inf, -np.inf, -np.inf]])
+    hi = np.vstack([tm.box_hi, [np.inf, np.inf, tm.floor_z]])
+    best = max_range
+    for a, b in zip(lo, hi):
+        t_in, t_out = 0.0, np.inf
+        for k in range(3):
+            if direction[k] == 0.0:
+                if not a[k] <= origin[k] <= b[k]:
+                    t_in, t_out = 1.0, 0.0
+                continue
+            t1, t2 = (a[k] - origin[k]) / direction[k], (b[k] - origin[k]) / direction[k]
+            t_in, t_out = max(t_in, min(t1, t2)), min(t_out, max(t1, t2))
+        if t_in <= t_out:
+            best = min(best, t_in)
+    return best
+
+
+@pytest.mark.parametrize("kind", ["flat", "gaps", "stepping_stones"])
+def test_point_queries_match_brute_force(kind):
+    tm = TerrainMap.build(TerrainConfig(kind=kind, seed=3))
+    rng = np.random.default_rng(7)
+    x_hi = 5.0 if kind == "flat" else tm.x_max + 0.5
+    for i in range(2000):
+        # Origins above, in and below the platforms (the gaps start at x = 3).
+        o = rng.uniform([-0.7, -0.7, -0.6], [x_hi, 0.7, 0.6])
+        d = rng.normal(size=3)
+        if i % 4 == 0:
+            d[rng.integers(3)] = 0.0  # axis-parallel rays
+        d /= np.linalg.norm(d)
+        o, d = o.tolist(), d.tolist()
+        assert tm.ray_distance(o, d, 2.0) == pytest.approx(_slab_reference(tm, o, d, 2.0),
+                                                           abs=1e-12)
+        assert tm.height_at_point(o[0], o[1]) == tm.height_at(np.array([o[0]]), np.array([o[1]]))[0]
+        gap = tm.next_gap(o[0])
+        start, end, valid = tm.next_gap_edges(np.array([o[0]]))
+        assert gap == ((start[0], end[0]) if valid[0] else None)

@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from dt_drake import a1
+from dt_drake.systems.packed_outputs import PackedOutputs
 
 CONTACT_THRESHOLD = 1.0  # N; a foot is in contact above this (official code: force > 1 N)
 
 
-class ContactSensor(LeafSystem):
+class ContactSensor(PackedOutputs):
     """Normal contact forces of the four feet (and of the trunk) from point contact results.
 
     @system
@@ -27,11 +27,21 @@ class ContactSensor(LeafSystem):
       (world), then their total normal force (0 when airborne: the point is then meaningless)
     @endsystem
 
-    All outputs share one pass over the contact results, made only when a port is pulled (e.g.
-    at the 100 Hz policy or log rate).
+    All outputs are slices of one pass over the contact results (`normal_forces`, then
+    `readings`), made only when a port is pulled (e.g. at the 100 Hz policy or log rate).
     """
 
     def __init__(self, plant, threshold: float = CONTACT_THRESHOLD):
+        slices = {"contact_forces": slice(0, 4), "foot_contact": slice(4, 8),
+                  "trunk_contact_force": slice(8, 9), "center_of_pressure": slice(9, 13)}
+        super().__init__(_ContactReadings(plant, threshold), "readings", slices, list(slices))
+        self.threshold = threshold
+
+
+class _ContactReadings(LeafSystem):
+    """The packed `readings` (13) of `ContactSensor`."""
+
+    def __init__(self, plant, threshold: float):
         super().__init__()
         self.threshold = threshold
         self._body_to_slot = {plant.GetBodyByName(name).index(): i
@@ -39,36 +49,25 @@ class ContactSensor(LeafSystem):
         self._body_to_slot[plant.GetBodyByName(a1.BASE_LINK).index()] = 4
         self._results = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
-        inputs = {self.input_port_ticket(self._results.get_index())}
-        self._forces = self.DeclareCacheEntry(
-            "normal forces (5) and centre of pressure (4)",
-            ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(9)), calc=self._calc_forces),
-            inputs)
-        ticket = {self._forces.ticket()}
         self.DeclareVectorOutputPort(
-            "contact_forces", 4, lambda c, o: o.SetFromVector(self._get(c)[:4]),
-            prerequisites_of_calc=ticket)
-        self.DeclareVectorOutputPort(
-            "foot_contact", 4,
-            lambda c, o: o.SetFromVector((self._get(c)[:4] > self.threshold).astype(float)),
-            prerequisites_of_calc=ticket)
-        self.DeclareVectorOutputPort(
-            "trunk_contact_force", 1, lambda c, o: o.SetFromVector(self._get(c)[4:5]),
-            prerequisites_of_calc=ticket)
-        self.DeclareVectorOutputPort(
-            "center_of_pressure", 4, lambda c, o: o.SetFromVector(self._get(c)[5:9]),
-            prerequisites_of_calc=ticket)
+            "readings", 13, self._calc_readings,
+            prerequisites_of_calc={self.input_port_ticket(self._results.get_index())})
 
-    def _get(self, context) -> np.ndarray:
-        return self._forces.Eval(context)
-
-    def _calc_forces(self, context, value):
+    def _calc_readings(self, context, output):
         forces, moments = normal_forces(self._results.Eval(context), self._body_to_slot)
-        loaded = [i for i in range(4) if forces[i] > self.threshold]
-        total = sum(forces[i] for i in loaded)
-        cop = [sum(moments[i][k] for i in loaded) / total if total > 0.0 else 0.0
-               for k in range(3)]
-        value.set_value(np.array(forces + cop + [total]))
+        output.SetFromVector(readings(forces, moments, self.threshold))
+
+
+def readings(forces, moments, threshold: float = CONTACT_THRESHOLD) -> list:
+    """The sensor's 13 outputs from `normal_forces`' per-slot sums (plain floats): the four foot
+    forces, their contact flags, the trunk force, and the centre of pressure of the loaded feet
+    (x, y, z, then their total force; zeros when airborne)."""
+    feet = forces[:4]
+    flags = [1.0 if f > threshold else 0.0 for f in feet]
+    total = sum(f for f, loaded in zip(feet, flags) if loaded)
+    cop = [sum(m[k] for m, loaded in zip(moments, flags) if loaded) / total if total > 0.0
+           else 0.0 for k in range(3)]
+    return feet + flags + [forces[4]] + cop + [total]
 
 
 def normal_forces(results: ContactResults, body_to_slot: dict):

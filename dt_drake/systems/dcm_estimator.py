@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem, ValueProducer
+from pydrake.systems.framework import LeafSystem
 
 from dt_drake import lipm
 from dt_drake.systems.contact_sensor import CONTACT_THRESHOLD
+from dt_drake.systems.packed_outputs import PackedOutputs
 
 
-class DcmEstimator(LeafSystem):
+class DcmEstimator(PackedOutputs):
     """CoM from the plant's kinematics, omega0 = sqrt(g / dz), xi = c + c_dot / omega0.
 
     @system
@@ -26,10 +25,20 @@ class DcmEstimator(LeafSystem):
     @endsystem
 
     dz is the CoM height above the CoP (see `dt_drake.lipm.dcm_state`).  Computed only when
-    pulled; all outputs share one cached evaluation.
+    pulled; all outputs are slices of one evaluation.
     """
 
     def __init__(self, plant, terrain_map, threshold: float = CONTACT_THRESHOLD):
+        slices = {"com": slice(0, 6), "dcm": slice(6, 8), "cop": slice(8, 10),
+                  "dcm_offset": slice(10, 12)}
+        super().__init__(_DcmEstimate(plant, terrain_map, threshold), "estimate", slices,
+                         list(slices))
+
+
+class _DcmEstimate(LeafSystem):
+    """The packed `estimate` (12) of `DcmEstimator`: com, dcm, cop, dcm_offset."""
+
+    def __init__(self, plant, terrain_map, threshold: float):
         super().__init__()
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
@@ -37,25 +46,18 @@ class DcmEstimator(LeafSystem):
         self.threshold = threshold
         self._plant_state = self.DeclareVectorInputPort("plant_state", plant.num_multibody_states())
         self._cop = self.DeclareVectorInputPort("center_of_pressure", 4)
-        self._cache = self.DeclareCacheEntry(
-            "dcm", ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(12)), calc=self._calc),
-            {self.all_input_ports_ticket()})
-        ticket = {self._cache.ticket()}
-        for name, part in (("com", slice(0, 6)), ("dcm", slice(6, 8)), ("cop", slice(8, 10)),
-                           ("dcm_offset", slice(10, 12))):
-            self.DeclareVectorOutputPort(
-                name, part.stop - part.start,
-                lambda c, o, part=part: o.SetFromVector(self._cache.Eval(c)[part]),
-                prerequisites_of_calc=ticket)
+        self.DeclareVectorOutputPort("estimate", 12, self._calc,
+                                     prerequisites_of_calc={self.all_input_ports_ticket()})
 
-    def _calc(self, context, value):
+    def _calc(self, context, output):
         plant, ctx = self._plant, self._plant_context
         plant.SetPositionsAndVelocities(ctx, self._plant_state.Eval(context))
-        com = plant.CalcCenterOfMassPositionInWorld(ctx)
-        com_vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx)
-        cop = self._cop.Eval(context)
-        airborne = cop[3] <= self.threshold
-        ground = float(self._terrain.height_at(np.array([com[0]]), np.array([com[1]]))[0]) \
-            if airborne else 0.0
-        xi, cop, offset = lipm.dcm_state(com, com_vel, None if airborne else cop[:3], ground)
-        value.set_value(np.concatenate([com, com_vel, xi, cop, offset]))
+        com = plant.CalcCenterOfMassPositionInWorld(ctx).tolist()
+        com_vel = plant.CalcCenterOfMassTranslationalVelocityInWorld(ctx).tolist()
+        cop = self._cop.Eval(context).tolist()
+        if cop[3] > self.threshold:
+            xi, cop, offset = lipm.dcm_state(com, com_vel, cop[:3])
+        else:  # airborne: measured from the terrain under the CoM
+            xi, cop, offset = lipm.dcm_state(
+                com, com_vel, None, self._terrain.height_at_point(com[0], com[1]))
+        output.SetFromVector(com + com_vel + xi + cop + offset)

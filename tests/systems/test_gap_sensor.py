@@ -122,29 +122,29 @@ def test_outputs_depend_on_robot_state_only(monkeypatch):
             return fn(*args, **kwargs)
         return wrapped
 
-    for name in ("feet_gap_distances", "front_feet_gap_distances", "base_gap_distances",
-                 "feet_in_gap", "lidar", "height_scan"):
+    for name in ("edge_distances", "in_gap", "lidar", "height_scan"):
         monkeypatch.setattr(gap_sensor_module.gf, name, counting(name, getattr(gf, name)))
-    monkeypatch.setattr(gap_sensor_module.kinematics, "feet_in_world",
-                        counting("fk", kinematics.feet_in_world))
+    monkeypatch.setattr(gap_sensor_module.kinematics, "feet_in_world_rows",
+                        counting("fk", kinematics.feet_in_world_rows))
 
     state = a_state()
     sensor, context = sensor_and_context(state)
     assert calls == {}  # nothing computed until pulled
     first = {name: sensor.GetOutputPort(name).Eval(context).copy() for name in PORTS}
-    # FK is shared through a cache, and the front feet's distances are rows of all feet's.
-    once = {name: 1 for name in PORTS if name != "front_feet_gap_distances"}
-    assert calls == once | {"fk": 1}
+    # One pass serves the four distance / in-gap ports: FK once, a distance pair for each foot
+    # and the base, an in-gap flag for each foot.
+    once = {"fk": 1, "edge_distances": 5, "in_gap": 4, "lidar": 1, "height_scan": 1}
+    assert calls == once
     # Time changes invalidate nothing: the outputs are served from the cache.
     context.SetTime(12.5)
     for name in PORTS:
         np.testing.assert_array_equal(sensor.GetOutputPort(name).Eval(context), first[name])
-    assert calls == once | {"fk": 1}
+    assert calls == once
     # A new robot_state recomputes.
     sensor.get_input_port(0).FixValue(context, a_state(x=3.0))
     for name in PORTS:
         sensor.GetOutputPort(name).Eval(context)
-    assert calls == {name: 2 for name in once} | {"fk": 2}
+    assert calls == {name: 2 * n for name, n in once.items()}
     for name in PORTS:
         assert sensor.HasDirectFeedthrough(0, sensor.GetOutputPort(name).get_index())
 
