@@ -8,7 +8,9 @@ Cases, each simulated for `--seconds` after a fresh Initialize:
   sensors      the same, with every sensor port pulled at 100 Hz by one consumer (as a policy's
                observation would be)
 Runs are interleaved (case A, B, C, D, A, B, ...) so drifting machine load hits every case alike;
-medians are reported, with ratios against `plant` and `plant_trot`.
+medians are reported, with ratios against `plant` and `plant_trot`.  What the sensors add to the
+diagram is measured apart, from paired short chunks (`sensor_overhead`), because whole-run ratios
+drift by more than the effect.
 """
 
 from __future__ import annotations
@@ -101,6 +103,70 @@ def time_once(make, seconds: float, dt: float) -> float:
     return (time.perf_counter() - start) / (seconds / dt) * 1e6
 
 
+def sensor_overhead(scenario: Scenario, seconds: float, chunk: float = 0.05) -> dict:
+    """What pulling the sensors adds to the diagram's step, from paired short chunks.
+
+    The `diagram` and `sensors` simulations advance side by side in chunks of `chunk` simulated
+    seconds, alternating which goes first (ABBA), so both see the same machine load within a
+    fraction of a second; whole-run ratios on this VM drift by +-10 % from run to run.  Both
+    follow the same open-loop trajectory (the sensors feed nothing back), so each pair of chunks
+    steps through the same physics."""
+    simulators = []
+    for pull in (False, True):
+        simulator = Simulator(*full_diagram(scenario, pull_sensors=pull))
+        simulator.Initialize()
+        simulators.append(simulator)
+    spent = [[], []]
+    n = max(int(round(seconds / chunk)), 2)
+    for k in range(n):
+        t = (k + 1) * chunk
+        for i in ((0, 1) if k % 2 == 0 else (1, 0)):
+            start = time.perf_counter()
+            simulators[i].AdvanceTo(t)
+            spent[i].append(time.perf_counter() - start)
+    ratios = sorted(s / d - 1.0 for d, s in zip(*spent))
+    return {"added": sum(spent[1]) / sum(spent[0]) - 1.0, "chunks": n, "chunk_s": chunk,
+            "seconds": n * chunk, "quartiles": (ratios[n // 4], ratios[(3 * n) // 4])}
+
+
+def pull_breakdown(scenario: Scenario, seconds: float) -> dict:
+    """Median microseconds inside each sensor computation, timed in the `sensors` run itself
+    (pulled at 100 Hz between physics steps, so with the caches as the real run leaves them).
+
+    Wraps the computations of the sensor LeafSystems with timers for one run, then restores
+    them; the time outside them (the simulator's calls into Python, the C++ slices) is not
+    included."""
+    from dt_drake.systems import contact_sensor, dcm_estimator, gap_sensor
+    targets = [(contact_sensor._ContactReadings, "_calc_readings", "contact"),
+               (dcm_estimator._DcmEstimate, "_calc", "dcm"),
+               (gap_sensor._GapFeatures, "_calc_distances_and_flags", "gap distances and flags"),
+               (gap_sensor._GapFeatures, "_calc_lidar", "lidar"),
+               (gap_sensor._GapFeatures, "_calc_height_scan", "height_scan")]
+    times = {label: [] for _, _, label in targets}
+
+    def timed(fn, label):
+        def wrapper(*args):
+            start = time.perf_counter()
+            fn(*args)
+            times[label].append(time.perf_counter() - start)
+        return wrapper
+
+    originals = [(cls, name, getattr(cls, name)) for cls, name, _ in targets]
+    try:
+        for (cls, name, label), (_, _, fn) in zip(targets, originals):
+            setattr(cls, name, timed(fn, label))
+        time_once(lambda: full_diagram(scenario, pull_sensors=True), seconds,
+                  scenario.plant_config.time_step)
+    finally:
+        for cls, name, fn in originals:
+            setattr(cls, name, fn)
+    medians = {label: statistics.median(v) * 1e6 for label, v in times.items()}
+    print("inside each sensor computation, us per pull (median): " +
+          ", ".join(f"{label} {us:.0f}" for label, us in medians.items()) +
+          f"; sum {sum(medians.values()):.0f}")
+    return medians
+
+
 def main(args) -> int:
     scenario = load_scenario(args.scenario) if getattr(args, "scenario", None) else \
         load_scenario(None, TROT)
@@ -126,8 +192,16 @@ def main(args) -> int:
                  realtime_factor=dt * 1e6 / us)
         print(f"{name:12s} {us:9.1f} {us / plant:8.3f} {us / trot:13.3f} "
               f"{r['realtime_factor']:11.2f}")
+    overhead = sensor_overhead(scenario, args.runs * args.seconds)
+    results["sensor_overhead"] = overhead
+    print(f"sensors add {overhead['added']:+.1%} to the diagram's step ({overhead['chunks']} "
+          f"paired {overhead['chunk_s'] * 1e3:g} ms chunks over {overhead['seconds']:g} s; "
+          f"the middle half of the chunks' ratios lies in {overhead['quartiles'][0]:+.1%} to "
+          f"{overhead['quartiles'][1]:+.1%})")
     print(f"(median of {args.runs} interleaved runs x {args.seconds} s simulated, "
           f"{dt * 1e3:g} ms steps, open-loop trot of diagrams/flat_trot.yaml's drive)")
+    if getattr(args, "breakdown", False):
+        results["pull_breakdown_us"] = pull_breakdown(scenario, args.seconds)
     if getattr(args, "json", None):
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

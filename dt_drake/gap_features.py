@@ -220,61 +220,52 @@ def in_gap(foot, terrain_map, margin: float = IN_GAP_MARGIN,
 # -------------------------------------------------------------------------------------- lidar
 
 
-def cast_rays(origins, directions, terrain_map, max_range: float) -> np.ndarray:
-    """(N,) distance along each ray to the first terrain surface, at most max_range.
-
-    origins (N, 3) or (3,), directions (N, 3) unit vectors, world frame; each ray is
-    `TerrainMap.ray_distance` (a ray starting inside solid reads 0).
-    """
-    directions = np.atleast_2d(np.asarray(directions, dtype=float)).tolist()
-    origins = np.asarray(origins, dtype=float)
-    origins = origins.tolist() if origins.ndim == 2 else [origins.tolist()] * len(directions)
-    max_range = float(max_range)
-    return np.array([terrain_map.ray_distance(o, d, max_range)
-                     for o, d in zip(origins, directions)])
-
-
 def lidar(base_pos, base_rot, terrain_map, config: LidarConfig | None = None,
-          directions_base: np.ndarray | None = None) -> np.ndarray:
+          directions_base=None) -> np.ndarray:
     """(num_rays,) depth readings of the front LiDAR (see `LidarConfig`), metres.
 
     base_pos (3,) and base_rot (3, 3) (base -> world, array or nested rows) are the trunk pose;
-    `directions_base` lets a caller pass `config.directions_base()` precomputed.  One pose, so
-    the rays are rotated and cast on Python floats.
+    `directions_base` lets a caller pass `config.directions_base()` precomputed (an (N, 3) array
+    or a list of triples).  One pose, so the rays are rotated and cast on Python floats.
     """
     config = config or LidarConfig()
     if directions_base is None:
         directions_base = config.directions_base()
-    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(base_rot, dtype=float).tolist()
+    if isinstance(directions_base, np.ndarray):
+        directions_base = directions_base.tolist()
+    if isinstance(base_rot, np.ndarray):
+        base_rot = base_rot.tolist()
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = base_rot
     px, py, pz = (float(v) for v in base_pos)
     mx, my, mz = config.mount_xyz
     origin = (px + r00 * mx + r01 * my + r02 * mz, py + r10 * mx + r11 * my + r12 * mz,
               pz + r20 * mx + r21 * my + r22 * mz)
     max_range = float(config.max_range)
-    return np.array([
-        terrain_map.ray_distance(origin, (r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
-                                          r20 * x + r21 * y + r22 * z), max_range)
-        for x, y, z in np.asarray(directions_base, dtype=float).tolist()])
+    return np.array(terrain_map.ray_distances(
+        origin, [(r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
+                  r20 * x + r21 * y + r22 * z) for x, y, z in directions_base], max_range))
 
 
 # --------------------------------------------------------------------------------- height scan
 
 
 def height_scan(base_pos, base_yaw: float, terrain_map, config: HeightScanConfig | None = None,
-                points_base: np.ndarray | None = None) -> np.ndarray:
+                points_base=None) -> np.ndarray:
     """(nx * ny,) terrain heights on the grid in front of the robot (see `HeightScanConfig`).
 
     The grid is in the yaw-aligned base frame (rotated by base_yaw only, so roll/pitch do not tilt
-    it).  Relative to base z by default: terrain height - base_pos[2].
+    it).  Relative to base z by default: terrain height - base_pos[2].  `points_base` lets a
+    caller pass `config.points_base()` precomputed (an (N, 2) array or a list of pairs).  One
+    pose, so each point is a float `TerrainMap.height_at_point` query.
     """
     config = config or HeightScanConfig()
     if points_base is None:
         points_base = config.points_base()
+    if isinstance(points_base, np.ndarray):
+        points_base = points_base.tolist()
     x, y, z = (float(v) for v in base_pos)
     c, s = math.cos(base_yaw), math.sin(base_yaw)
-    # Elementwise rather than a (60 x 2) @ (2 x 2) product: a BLAS call costs more at this size.
-    grid_xy = np.empty_like(points_base)
-    grid_xy[:, 0] = x + c * points_base[:, 0] - s * points_base[:, 1]
-    grid_xy[:, 1] = y + s * points_base[:, 0] + c * points_base[:, 1]
-    h = terrain_map.height_at_xy(grid_xy)
-    return h - z if config.relative_to_base else h
+    offset = z if config.relative_to_base else 0.0
+    height = terrain_map.height_at_point
+    return np.array([height(x + c * u - s * v, y + s * u + c * v) - offset
+                     for u, v in points_base])

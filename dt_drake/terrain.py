@@ -269,16 +269,13 @@ class TerrainMap:
         x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
         if x.shape != y.shape:
             x, y = np.broadcast_arrays(x, y)
-        h = self.height_at_xy(np.stack([x, y], axis=-1))
-        return h if h.ndim else float(h)
-
-    def height_at_xy(self, xy: np.ndarray) -> np.ndarray:
-        """`height_at` for points xy (..., 2) in one array (the height scan's grid)."""
         if self.kind == "flat":
-            return np.zeros(xy.shape[:-1])
-        p = xy[..., None, :]  # against every platform's (P, 2) bounds
-        on = ((p >= self._xy_lo) & (p <= self._xy_hi)).all(axis=-1).any(axis=-1)
-        return np.where(on, SURFACE_TOP, self.floor_z)
+            h = np.zeros(x.shape)
+        else:
+            p = np.stack([x, y], axis=-1)[..., None, :]  # against every platform's (P, 2) bounds
+            on = ((p >= self._xy_lo) & (p <= self._xy_hi)).all(axis=-1).any(axis=-1)
+            h = np.where(on, SURFACE_TOP, self.floor_z)
+        return h if h.ndim else float(h)
 
     def height_at_point(self, x: float, y: float) -> float:
         """`height_at` for one point, on Python floats (no array overhead)."""
@@ -294,6 +291,14 @@ class TerrainMap:
         x1 >= x_min up to those with x0 <= x_max (both sorted, see the constructor)."""
         return self._bounds[bisect.bisect_left(self._box_x_hi, x_min):
                             bisect.bisect_right(self._box_x_lo, x_max)]
+
+    def ray_distances(self, origin, directions, max_range: float) -> list:
+        """`ray_distance` of many rays from one origin (the LiDAR's 15 per policy step)."""
+        ox, oy, oz = origin
+        if self.kind == "flat" and oz > SURFACE_TOP:  # the ground plane only: closed form
+            return [min((SURFACE_TOP - oz) / dz, max_range) if dz < 0.0 else max_range
+                    for _, _, dz in directions]
+        return [self.ray_distance(origin, d, max_range) for d in directions]
 
     def ray_distance(self, origin, direction, max_range: float) -> float:
         """Distance along a ray (origin, unit direction: float triples, world) to the first solid,

@@ -62,12 +62,15 @@ def readings(forces, moments, threshold: float = CONTACT_THRESHOLD) -> list:
     """The sensor's 13 outputs from `normal_forces`' per-slot sums (plain floats): the four foot
     forces, their contact flags, the trunk force, and the centre of pressure of the loaded feet
     (x, y, z, then their total force; zeros when airborne)."""
-    feet = forces[:4]
-    flags = [1.0 if f > threshold else 0.0 for f in feet]
-    total = sum(f for f, loaded in zip(feet, flags) if loaded)
-    cop = [sum(m[k] for m, loaded in zip(moments, flags) if loaded) / total if total > 0.0
-           else 0.0 for k in range(3)]
-    return feet + flags + [forces[4]] + cop + [total]
+    flags, total, mx, my, mz = [], 0.0, 0.0, 0.0, 0.0
+    for f, m in zip(forces[:4], moments):
+        loaded = f > threshold
+        flags.append(1.0 if loaded else 0.0)
+        if loaded:
+            total += f
+            mx, my, mz = mx + m[0], my + m[1], mz + m[2]
+    cop = [mx / total, my / total, mz / total] if total > 0.0 else [0.0, 0.0, 0.0]
+    return forces[:4] + flags + [forces[4]] + cop + [total]
 
 
 def normal_forces(results: ContactResults, body_to_slot: dict):

@@ -68,8 +68,8 @@ class _GapFeatures(LeafSystem):
         self._terrain = terrain_map
         self._config = config
         self._clip = (float(config.distance_clip[0]), float(config.distance_clip[1]))
-        self._lidar_dirs = config.lidar.directions_base()
-        self._scan_points = config.height_scan.points_base()
+        self._lidar_dirs = config.lidar.directions_base().tolist()
+        self._scan_points = config.height_scan.points_base().tolist()
         self._state_port = self.DeclareVectorInputPort("robot_state", robot_state.SIZE)
         state = {self.input_port_ticket(self._state_port.get_index())}
         self.DeclareVectorOutputPort("distances_and_flags", 14, self._calc_distances_and_flags,

@@ -4,6 +4,7 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 from dt_drake.diagram import build_locomotion_diagram
+from dt_drake.systems.contact_sensor import readings
 
 
 def test_standing_feet_carry_the_weight(standing_scenario):
@@ -33,3 +34,15 @@ def test_feet_in_the_air_read_zero(standing_scenario):
     simulator = Simulator(d.diagram, context)
     simulator.AdvanceTo(0.01)
     np.testing.assert_array_equal(d.port("contact_forces").Eval(simulator.get_context()), np.zeros(4))
+
+
+def test_readings_by_hand():
+    # Feet FR, FL loaded (10 N at x = 1, 30 N at x = 2), RR at 0.5 N (below 1 N), RL unloaded.
+    forces = [10.0, 30.0, 0.5, 0.0, 7.0]
+    moments = [[10.0, 1.0, 0.0], [60.0, -3.0, 0.3], [0.5, 0.5, 0.5], [0.0] * 3, [0.0] * 3]
+    out = readings(forces, moments)
+    assert out[:4] == forces[:4]
+    assert out[4:8] == [1.0, 1.0, 0.0, 0.0]
+    assert out[8] == 7.0  # the trunk
+    np.testing.assert_allclose(out[9:13], [70.0 / 40.0, -2.0 / 40.0, 0.3 / 40.0, 40.0])
+    assert readings([0.0] * 5, [[0.0] * 3] * 5)[9:13] == [0.0, 0.0, 0.0, 0.0]  # airborne
