@@ -1,4 +1,4 @@
-"""Exteroceptive gap features (paper Methods "Observation Space"), pure numpy.
+"""Exteroceptive gap features (paper Methods "Observation Space"), plain Python and numpy.
 
 Works on positions only (no Drake, no kinematics), so the same code serves the simulated sensor
 (`dt_drake.systems.gap_sensor.GapSensor`) and hardware logs with odometry.  Geometry comes from a
@@ -14,11 +14,15 @@ Features:
   span the terrain's full width), measured from the foot sphere centre / base origin.
 * Instantaneous (paper: "boolean indicators of stepping into a gap"): `feet_in_gap` (4).
 * Visual depth (paper: "a LiDAR sensor at the front of the robot to return depth measurements along
-  three channels"): `lidar`, analytic ray casting against the terrain boxes and floor.
+  three channels"): `lidar`, analytic ray casting against the terrain (`TerrainMap.ray_distance`).
 * Height map (paper Results, Isaac Gym; official code's 12 x 5 grid in front of the robot):
   `height_scan`.
 
-All functions are vectorised and cheap enough for the 100 Hz policy.
+The distance and in-gap features take arrays of any length (hardware logs); the sensor's single
+pose goes through the per-point functions `edge_distances` and `in_gap`, and `lidar` and
+`height_scan` work on one pose.  For one pose Python floats are cheaper than numpy here: the
+simulator calls the sensor after ~10 ms of C++ physics, when numpy's call overhead is at its worst
+(docs/performance.md).
 """
 
 
@@ -28,6 +32,7 @@ import math
 import numpy as np
 
 from dt_drake import a1
+from dt_drake.robot_state import as_floats
 from dt_drake.config import require
 
 # Legs in A1 order FR, FL, RR, RL; the front feet are rows 0 and 1.
@@ -236,7 +241,7 @@ def lidar(base_pos, base_rot, terrain_map, config: LidarConfig | None = None,
     if isinstance(base_rot, np.ndarray):
         base_rot = base_rot.tolist()
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = base_rot
-    px, py, pz = (float(v) for v in base_pos)
+    px, py, pz = as_floats(base_pos)
     mx, my, mz = config.mount_xyz
     origin = (px + r00 * mx + r01 * my + r02 * mz, py + r10 * mx + r11 * my + r12 * mz,
               pz + r20 * mx + r21 * my + r22 * mz)
@@ -263,7 +268,7 @@ def height_scan(base_pos, base_yaw: float, terrain_map, config: HeightScanConfig
         points_base = config.points_base()
     if isinstance(points_base, np.ndarray):
         points_base = points_base.tolist()
-    x, y, z = (float(v) for v in base_pos)
+    x, y, z = as_floats(base_pos)
     c, s = math.cos(base_yaw), math.sin(base_yaw)
     offset = z if config.relative_to_base else 0.0
     height = terrain_map.height_at_point

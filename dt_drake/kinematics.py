@@ -35,7 +35,7 @@ from math import sqrt as _sqrt
 import numpy as np
 
 from dt_drake import a1
-from dt_drake.robot_state import quat_to_rotation, rotation_rows
+from dt_drake.robot_state import as_floats, rotation_rows
 
 _L1, _L2, _L3 = a1.L_HIP, a1.L_THIGH, a1.L_CALF
 _SIDE = np.asarray(a1.LEG_SIDE, dtype=float)  # (4,)
@@ -266,7 +266,7 @@ def feet_in_world_rows(base_pos, base_quat_wxyz, q12) -> list:
     """`feet_in_world` as four (x, y, z) float tuples: one pose, on Python floats (the gap sensor
     calls it every policy step).  Accepts arrays or sequences."""
     (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = rotation_rows(base_quat_wxyz)
-    px, py, pz = (float(v) for v in base_pos)
+    px, py, pz = as_floats(base_pos)
     return [(px + r00 * x + r01 * y + r02 * z, py + r10 * x + r11 * y + r12 * z,
              pz + r20 * x + r21 * y + r22 * z)
-            for x, y, z in _feet_in_base_rows(np.asarray(q12, dtype=float).ravel().tolist())]
+            for x, y, z in _feet_in_base_rows(as_floats(q12))]

@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from dt_drake.robot_state import as_floats
+
 GRAVITY = 9.81
 MIN_HEIGHT = 0.05  # below this the pendulum model is meaningless; dz is clamped to it
 
@@ -44,12 +46,12 @@ def dcm_state(com, com_vel, cop_point=None, ground_height_at_com: float = 0.0,
     c_dot / omega0 (how far the DCM runs ahead of the body).  One sample, on Python floats (the
     estimator calls it at the policy rate).
     """
-    cx, cy, cz = (float(v) for v in com[:3])
-    vx, vy = float(com_vel[0]), float(com_vel[1])
+    cx, cy, cz = as_floats(com)[:3]
+    vx, vy = as_floats(com_vel)[:2]
     if cop_point is None:
         px, py, support = cx, cy, float(ground_height_at_com)
     else:
-        px, py, support = (float(v) for v in cop_point[:3])
+        px, py, support = as_floats(cop_point)[:3]
     omega0 = math.sqrt(g / max(cz - support, MIN_HEIGHT))
     xi_x, xi_y = cx + vx / omega0, cy + vy / omega0
     return [xi_x, xi_y], [px, py], [xi_x - px, xi_y - py]

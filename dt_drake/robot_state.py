@@ -26,6 +26,13 @@ LIN_VEL = slice(22, 25)
 JOINT_V = slice(25, 37)
 
 
+def as_floats(values) -> list:
+    """A flat array or sequence as a list of Python floats (for the one-pose float math)."""
+    if isinstance(values, np.ndarray):
+        return values.ravel().tolist()
+    return [float(v) for v in values]
+
+
 def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
     """Rotation matrix (base -> world) of a unit quaternion (w, x, y, z); normalises first."""
     return np.array(rotation_rows(quat_wxyz))
@@ -33,7 +40,7 @@ def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
 
 def rotation_rows(quat_wxyz) -> tuple:
     """`quat_to_rotation` as three row tuples of Python floats (for per-step float math)."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    w, x, y, z = as_floats(quat_wxyz)
     n = math.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z = w / n, x / n, y / n, z / n
     return (
@@ -54,7 +61,7 @@ def roll_pitch_yaw(quat_wxyz: np.ndarray) -> np.ndarray:
 
 def yaw(quat_wxyz: np.ndarray) -> float:
     """The yaw of `roll_pitch_yaw`, on floats (the height scan needs only this, every policy step)."""
-    w, x, y, z = np.asarray(quat_wxyz, dtype=float).tolist()
+    w, x, y, z = as_floats(quat_wxyz)
     # atan2(R[1, 0], R[0, 0]) with both entries scaled by the squared norm, so no normalisation.
     return math.atan2(2 * (x * y + w * z), w * w + x * x - y * y - z * z)
 

@@ -95,13 +95,13 @@ class _GapFeatures(LeafSystem):
         output.SetFromVector(values)
 
     def _calc_lidar(self, context, output: BasicVector) -> None:
-        x = self._state(context)
+        x = self._state(context).tolist()
         R = robot_state.rotation_rows(x[robot_state.QUAT])
         output.SetFromVector(gf.lidar(x[robot_state.POS], R, self._terrain, self._config.lidar,
                                       directions_base=self._lidar_dirs))
 
     def _calc_height_scan(self, context, output: BasicVector) -> None:
-        x = self._state(context)
+        x = self._state(context).tolist()
         yaw = robot_state.yaw(x[robot_state.QUAT])
         output.SetFromVector(gf.height_scan(x[robot_state.POS], yaw, self._terrain,
                                             self._config.height_scan,
