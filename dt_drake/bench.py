@@ -5,12 +5,12 @@ Cases, each simulated for `--seconds` after a fresh Initialize:
   plant_trot   the plant alone replaying the trot diagram's joint targets (a C++ trajectory source):
                the physics cost of the same stepping, without any of our systems
   diagram      the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
-  sensors      the same, with every sensor port pulled at 100 Hz by one consumer (as a policy's
-               observation would be)
+  sensors      the same, with every sensor port (or those of --ports) pulled at 100 Hz by one
+               consumer (as a policy's observation would be)
 Runs are interleaved (case A, B, C, D, A, B, ...) so drifting machine load hits every case alike;
 medians are reported, with ratios against `plant` and `plant_trot`.  What the sensors add to the
-diagram is measured apart, from paired short chunks (`sensor_overhead`), because whole-run ratios
-drift by more than the effect.
+diagram is also measured from paired 0.5 s chunks (`sensor_overhead`), because whole-run ratios
+drift with the machine's load.
 """
 
 from __future__ import annotations
@@ -29,6 +29,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
 from dt_drake.diagram import add_a1, build_locomotion_diagram
+from dt_drake.config import require
 from dt_drake.scenario import Scenario, load_scenario
 from dt_drake.terrain import TerrainMap, add_terrain_to_plant
 
@@ -74,18 +75,21 @@ def plant_alone(scenario: Scenario, targets: PiecewisePolynomial | None = None):
     return diagram, context
 
 
-def full_diagram(scenario: Scenario, pull_sensors: bool):
-    """The trot diagram; with `pull_sensors`, one consumer pulls every sensor port at 100 Hz.
+def full_diagram(scenario: Scenario, pulled=()):
+    """The trot diagram; with `pulled` port names, one consumer pulls those ports at 100 Hz.
 
-    The consumer is a Multiplexer of all SENSOR_PORTS feeding one VectorLogSink, i.e. one reader
-    of the whole observation as a policy is (nine loggers would add nine periodic events, about
-    1 us per event per physics step, to what is measured)."""
+    The consumer is a Multiplexer of the ports feeding one VectorLogSink, i.e. one reader of the
+    whole observation as a policy is (nine loggers would add nine periodic events, about 1 us per
+    event per physics step, to what is measured)."""
     d = build_locomotion_diagram(scenario)
-    if not pull_sensors:
+    if not pulled:
         return d.diagram, d.diagram.CreateDefaultContext()
+    unknown = [name for name in pulled if not d.diagram.HasOutputPort(name)]
+    require(not unknown, "--ports", f"unknown port(s) {', '.join(unknown)}; sensor ports: "
+            f"{', '.join(SENSOR_PORTS)}")
     builder = DiagramBuilder()
     locomotion = builder.AddSystem(d.diagram)
-    ports = [locomotion.GetOutputPort(name) for name in SENSOR_PORTS]
+    ports = [locomotion.GetOutputPort(name) for name in pulled]
     mux = builder.AddSystem(Multiplexer([port.size() for port in ports]))
     for i, port in enumerate(ports):
         builder.Connect(port, mux.get_input_port(i))
@@ -103,17 +107,19 @@ def time_once(make, seconds: float, dt: float) -> float:
     return (time.perf_counter() - start) / (seconds / dt) * 1e6
 
 
-def sensor_overhead(scenario: Scenario, seconds: float, chunk: float = 0.05) -> dict:
-    """What pulling the sensors adds to the diagram's step, from paired short chunks.
+def sensor_overhead(scenario: Scenario, seconds: float, pulled=SENSOR_PORTS,
+                    chunk: float = 0.5) -> dict:
+    """What pulling the sensors adds to the diagram's step, from paired chunks.
 
     The `diagram` and `sensors` simulations advance side by side in chunks of `chunk` simulated
     seconds, alternating which goes first (ABBA), so both see the same machine load within a
-    fraction of a second; whole-run ratios on this VM drift by +-10 % from run to run.  Both
-    follow the same open-loop trajectory (the sensors feed nothing back), so each pair of chunks
-    steps through the same physics."""
+    second; whole-run ratios on this VM drift by +-10 % from run to run.  Both follow the same
+    open-loop trajectory (the sensors feed nothing back), so each pair of chunks steps through the
+    same physics.  Each switch restarts a simulation with cold caches, which costs the larger
+    sensors diagram more: 50 ms chunks read 2-4 points higher than 0.5 s chunks, hence 0.5 s."""
     simulators = []
-    for pull in (False, True):
-        simulator = Simulator(*full_diagram(scenario, pull_sensors=pull))
+    for ports in ((), pulled):
+        simulator = Simulator(*full_diagram(scenario, ports))
         simulator.Initialize()
         simulators.append(simulator)
     spent = [[], []]
@@ -129,7 +135,7 @@ def sensor_overhead(scenario: Scenario, seconds: float, chunk: float = 0.05) -> 
             "seconds": n * chunk, "quartiles": (ratios[n // 4], ratios[(3 * n) // 4])}
 
 
-def pull_breakdown(scenario: Scenario, seconds: float) -> dict:
+def pull_breakdown(scenario: Scenario, seconds: float, pulled=SENSOR_PORTS) -> dict:
     """Median microseconds inside each sensor computation, timed in the `sensors` run itself
     (pulled at 100 Hz between physics steps, so with the caches as the real run leaves them).
 
@@ -155,12 +161,12 @@ def pull_breakdown(scenario: Scenario, seconds: float) -> dict:
     try:
         for (cls, name, label), (_, _, fn) in zip(targets, originals):
             setattr(cls, name, timed(fn, label))
-        time_once(lambda: full_diagram(scenario, pull_sensors=True), seconds,
+        time_once(lambda: full_diagram(scenario, pulled), seconds,
                   scenario.plant_config.time_step)
     finally:
         for cls, name, fn in originals:
             setattr(cls, name, fn)
-    medians = {label: statistics.median(v) * 1e6 for label, v in times.items()}
+    medians = {label: statistics.median(v) * 1e6 for label, v in times.items() if v}
     print("inside each sensor computation, us per pull (median): " +
           ", ".join(f"{label} {us:.0f}" for label, us in medians.items()) +
           f"; sum {sum(medians.values()):.0f}")
@@ -171,12 +177,14 @@ def main(args) -> int:
     scenario = load_scenario(args.scenario) if getattr(args, "scenario", None) else \
         load_scenario(None, TROT)
     dt = scenario.plant_config.time_step
+    pulled = tuple(args.ports.split(",")) if getattr(args, "ports", None) else SENSOR_PORTS
+    full_diagram(scenario, pulled)  # a bad --ports fails here, before any timing
     targets = trot_targets(scenario, args.seconds)
     cases = {
         "plant": lambda: plant_alone(scenario),
         "plant_trot": lambda: plant_alone(scenario, targets),
-        "diagram": lambda: full_diagram(scenario, pull_sensors=False),
-        "sensors": lambda: full_diagram(scenario, pull_sensors=True),
+        "diagram": lambda: full_diagram(scenario),
+        "sensors": lambda: full_diagram(scenario, pulled),
     }
     samples = {name: [] for name in cases}
     for _ in range(args.runs):
@@ -192,7 +200,7 @@ def main(args) -> int:
                  realtime_factor=dt * 1e6 / us)
         print(f"{name:12s} {us:9.1f} {us / plant:8.3f} {us / trot:13.3f} "
               f"{r['realtime_factor']:11.2f}")
-    overhead = sensor_overhead(scenario, args.runs * args.seconds)
+    overhead = sensor_overhead(scenario, args.runs * args.seconds, pulled)
     results["sensor_overhead"] = overhead
     print(f"sensors add {overhead['added']:+.1%} to the diagram's step ({overhead['chunks']} "
           f"paired {overhead['chunk_s'] * 1e3:g} ms chunks over {overhead['seconds']:g} s; "
@@ -201,7 +209,7 @@ def main(args) -> int:
     print(f"(median of {args.runs} interleaved runs x {args.seconds} s simulated, "
           f"{dt * 1e3:g} ms steps, open-loop trot of diagrams/flat_trot.yaml's drive)")
     if getattr(args, "breakdown", False):
-        results["pull_breakdown_us"] = pull_breakdown(scenario, args.seconds)
+        results["pull_breakdown_us"] = pull_breakdown(scenario, args.seconds, pulled)
     if getattr(args, "json", None):
         with open(args.json, "w") as f:
             json.dump(results, f, indent=2)

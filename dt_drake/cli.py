@@ -98,6 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--runs", type=int, default=5, help="runs per case (median reported)")
     bench.add_argument("--scenario", help="scenario YAML to time (default: the open-loop trot)")
     bench.add_argument("--json", help="write the figures as JSON")
+    bench.add_argument("--ports", help="comma-separated ports the sensors case pulls "
+                       "(default: all nine sensor ports)")
     bench.add_argument("--breakdown", action="store_true",
                        help="also time each sensor computation inside one extra sensors run")
     bench.set_defaults(func=cmd_bench)
