@@ -613,7 +613,8 @@ def metrics_from_lcm_log(path, scenario: HardwareScenario | None = None, *,
     advances an `EstimatorCore` (the live estimator's math with the scenario's hardware
     settings); samples every `period` s give base position (odometry), body angular velocity
     (gyro), joint torques (tauEst), joint velocities, foot forces (contact by the hardware
-    threshold) and feet in world.  Gaps come from the scenario's terrain (or `terrain`).  A
+    threshold), feet in world, and the DCM offset (`dt_drake.analysis.dcm`: the model's CoM, the
+    CoP of the loaded feet).  Gaps come from the scenario's terrain (or `terrain`).  A
     touchdown needs `min_swing` s of swing before it (foot-force chatter around the threshold is
     not a stride; 0 counts every rising edge as simulation's report does).
     Returns the metrics dict plus `low_state_messages`, `low_state_rejected`, `low_cmd_messages`,
@@ -621,6 +622,7 @@ def metrics_from_lcm_log(path, scenario: HardwareScenario | None = None, *,
     """
     from dt_drake import kinematics
     from dt_drake.analysis import metrics
+    from dt_drake.analysis.dcm import dcm_offsets
     from dt_drake.lcm.unitree import LowState, PayloadError
     from dt_drake.systems.low_state_decoder import measurement_from_low_state
 
@@ -686,10 +688,12 @@ def metrics_from_lcm_log(path, scenario: HardwareScenario | None = None, *,
     x = np.stack([r[1] for r in rows])
     feet = np.stack([kinematics.feet_in_world(r[robot_state.POS], r[robot_state.QUAT],
                                               r[robot_state.JOINT_Q]) for r in x])
+    forces = np.stack([r[4] for r in rows])
     signals = metrics.EpisodeSignals(
         t=t, base_pos=x[:, robot_state.POS], base_ang_vel=np.stack([r[2] for r in rows]),
         joint_torque=np.stack([r[3] for r in rows]), joint_vel=x[:, robot_state.JOINT_V],
-        contact_force=np.stack([r[4] for r in rows]), foot_pos=feet)
+        contact_force=forces, foot_pos=feet,
+        dcm_offset=dcm_offsets(x, feet, forces, hw.contact_force_threshold, terrain))
     gaps = terrain.gaps if terrain is not None else ()
     out = metrics.episode_metrics(signals, gaps=gaps, contact_threshold=hw.contact_force_threshold,
                                   min_swing=min_swing)

@@ -57,6 +57,10 @@ def test_open_loop_trot_over_lcm_walks_and_its_log_replays_into_metrics(make_loo
     assert 10 <= len(labels) <= 14  # 2.5 Hz for 4.7 s
     assert labels.count("trot") >= 4 and set(labels) <= {"trot", "other"}
     assert not m["fell"] and m["damping_status_messages"] == 0
+    # The lateral DCM offset from the log (CoM of the estimated state, CoP of the LowState foot
+    # forces): measured 0.043 m; the same drive in plain simulation reads 0.036 m from the
+    # DcmEstimator over 5 s.
+    assert 0.025 < m["mean_abs_dcm_offset_y"] < 0.06
     assert np.isfinite(x[robot_state.JOINT_Q]).all()
 
 
