@@ -28,8 +28,8 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
-from dt_drake.diagram import add_a1, build_locomotion_diagram
 from dt_drake.config import require
+from dt_drake.diagram import add_a1, build_locomotion_diagram
 from dt_drake.scenario import Scenario, load_scenario
 from dt_drake.terrain import TerrainMap, add_terrain_to_plant
 

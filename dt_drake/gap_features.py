@@ -32,8 +32,8 @@ import math
 import numpy as np
 
 from dt_drake import a1
-from dt_drake.robot_state import as_floats
 from dt_drake.config import require
+from dt_drake.robot_state import as_floats
 
 # Legs in A1 order FR, FL, RR, RL; the front feet are rows 0 and 1.
 FRONT_LEGS = (0, 1)

@@ -16,7 +16,10 @@ MIN_HEIGHT = 0.05  # below this the pendulum model is meaningless; dz is clamped
 
 
 def natural_frequency(dz, g: float = GRAVITY):
-    """omega0 = sqrt(g / dz) with dz the CoM height above the support (clamped to >= 5 cm)."""
+    """omega0 = sqrt(g / dz) with dz the CoM height above the support (clamped to >= 5 cm);
+    a float for a float dz, else an array."""
+    if isinstance(dz, float):
+        return math.sqrt(g / max(dz, MIN_HEIGHT))
     return np.sqrt(g / np.maximum(dz, MIN_HEIGHT))
 
 
@@ -52,6 +55,6 @@ def dcm_state(com, com_vel, cop_point=None, ground_height_at_com: float = 0.0,
         px, py, support = cx, cy, float(ground_height_at_com)
     else:
         px, py, support = as_floats(cop_point)[:3]
-    omega0 = math.sqrt(g / max(cz - support, MIN_HEIGHT))
+    omega0 = natural_frequency(cz - support, g)
     xi_x, xi_y = cx + vx / omega0, cy + vy / omega0
     return [xi_x, xi_y], [px, py], [xi_x - px, xi_y - py]

@@ -19,11 +19,11 @@ class GapSensor(PackedOutputs):
     """Gap distances, in-gap booleans, LiDAR depths and a height scan from the robot state.
 
     The math lives in `dt_drake.gap_features`; this system unpacks `robot_state` (layout in
-    `dt_drake.robot_state`), computes the foot-sphere centres with `dt_drake.kinematics.feet_in_world`
-    and calls it.  The four distance and in-gap outputs are slices of one pass (cheap float
-    queries once the feet are known); LiDAR and height scan are computed apart.  Every output depends on the
-    `robot_state` input only (not on time, state or parameters), and nothing is computed unless the
-    port is evaluated, i.e. at the policy rate.
+    `dt_drake.robot_state`), computes the foot-sphere centres with `dt_drake.kinematics` and calls
+    it.  The four distance and in-gap outputs are slices of one pass (cheap float queries once the
+    feet are known); LiDAR and height scan are computed apart.  Every output depends on the
+    `robot_state` input only (not on time, state or parameters), and nothing is computed unless
+    the port is evaluated, i.e. at the policy rate.
 
     @system
     name: GapSensor
