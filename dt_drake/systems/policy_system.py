@@ -24,9 +24,11 @@ class PolicySystem(LeafSystem):
     @endsystem
 
     State: the previous action and the drive it produced, updated every 10 ms (the paper's 100 Hz
-    policy).  Outputs are state, so the CPG sees each new drive from the next physics step on: one
-    1 ms tick later than the gym env, which fixes the inputs before stepping.  A non-finite policy
-    output is replaced by 0 (mid-range), as the env does.
+    policy) by an unrestricted update, which Drake applies before the same tick's discrete
+    updates.  So the CPG steps with the new drive from that tick on, as in the gym env, which
+    fixes its inputs before stepping: with float64 actions a Diagram rollout repeats the env's to
+    the bit (tests/systems/test_policy_system.py).  A non-finite policy output is replaced by 0
+    (mid-range), as the env does.
     """
 
     def __init__(self, policy, port_sizes: dict[str, int], v_des: float | None = None):
@@ -49,7 +51,9 @@ class PolicySystem(LeafSystem):
         mu, omega, x_off = self.actions.drive(np.zeros(n_a))
         self._n_a = n_a
         state = self.DeclareDiscreteState(BasicVector(np.concatenate([np.zeros(n_a), mu, omega, x_off])))
-        self.DeclarePeriodicDiscreteUpdateEvent(CONTROL_DT, 0.0, self._update)
+        # An unrestricted update: at each 10 ms tick Drake applies it before the tick's discrete
+        # updates (oscillators, plant), so the new drive acts from that physics step on.
+        self.DeclarePeriodicUnrestrictedUpdateEvent(CONTROL_DT, 0.0, self._update)
         for name, start in (("mu", n_a), ("omega", n_a + 4), ("x_offset", n_a + 8)):
             self.DeclareVectorOutputPort(
                 name, 4, lambda c, o, s=start: o.SetFromVector(c.get_discrete_state_vector().value()[s:s + 4]),
@@ -59,14 +63,15 @@ class PolicySystem(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self._state_index = state
 
-    def _update(self, context, discrete_state):
+    def _update(self, context, state):
         previous = context.get_discrete_state_vector().value()[:self._n_a]
         signals = {name: port.Eval(context) for name, port in self._inputs.items()}
         obs = observations.assemble_observation(self.groups, signals, previous, self.v_des)
         action = self.policy.act(obs)
         action, _ = self.actions.sanitize(action)
         mu, omega, x_off = self.actions.drive(action)
-        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([action, mu, omega, x_off]))
+        state.get_mutable_discrete_state().get_mutable_vector().SetFromVector(
+            np.concatenate([action, mu, omega, x_off]))
 
 
 def add_policy_system(builder, loaded, observations: dict, *, name: str = "policy") -> dict:
