@@ -12,7 +12,7 @@ def test_trained_policy_trots_in_the_diagram():
     result = run_simulation(scenario)
     report = result.report
     # The PolicySystem asks for the middle of the trained range, v_des = 1.5 m/s; the open-loop
-    # trot of the same scenario manages 0.25 m/s.  Measured: 4.66 m in 3 s.
+    # trot of the same scenario manages 0.25 m/s.  Measured: 4.61 m in 3 s.
     assert result.diagram.extra["policy"].v_des == 1.5
     assert not report["fell"]
     assert report["mean_forward_speed_mps"] > 1.0
