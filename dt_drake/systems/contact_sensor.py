@@ -35,7 +35,6 @@ class ContactSensor(PackedOutputs):
         slices = {"contact_forces": slice(0, 4), "foot_contact": slice(4, 8),
                   "trunk_contact_force": slice(8, 9), "center_of_pressure": slice(9, 13)}
         super().__init__(_ContactReadings(plant, threshold), "readings", slices, list(slices))
-        self.threshold = threshold
 
 
 class _ContactReadings(LeafSystem):
