@@ -46,6 +46,7 @@ _NoState = shared_copies(guarded(LowState))  # default-constructed: valid False,
 
 GRAVITY = 9.81
 _MASK_SIZE = 1 << 16
+_NOISE_ROWS = 1 << 14  # the sensor noise repeats after this many LowStates (16 s at 1 kHz)
 
 
 @dc.dataclass
@@ -72,6 +73,13 @@ class SimRobotConfig:
     initial_joint_q: list[float] = dc.field(default_factory=list)
     # Initial base height, m; 0: the feet 2 mm above the ground.
     initial_base_height: float = 0.0
+    # Sensor errors of the LowState (none by default): white noise per sample (std) and a constant
+    # bias, in the IMU's body frame; encoder noise on the joint angles.  Deterministic given `seed`.
+    gyro_noise_std: float = 0.0  # rad/s
+    gyro_bias: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad/s
+    accel_noise_std: float = 0.0  # m/s^2
+    accel_bias: list[float] = dc.field(default_factory=lambda: [0.0, 0.0, 0.0])  # m/s^2
+    encoder_noise_std: float = 0.0  # rad
 
     def validate(self, prefix: str = "sim_robot") -> None:
         for name in ("state_rate", "command_timeout", "damping_kd", "torque_limit"):
@@ -87,6 +95,14 @@ class SimRobotConfig:
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")
             require(0 <= v < 1, f"{prefix}.{name}", f"must be in [0, 1), got {v}")
+        for name in ("gyro_noise_std", "accel_noise_std", "encoder_noise_std"):
+            v = getattr(self, name)
+            require_finite(v, f"{prefix}.{name}")
+            require(v >= 0, f"{prefix}.{name}", f"must be >= 0, got {v}")
+        for name in ("gyro_bias", "accel_bias"):
+            v = list(getattr(self, name))
+            require(len(v) == 3, f"{prefix}.{name}", f"needs 3 values (x, y, z), got {len(v)}")
+            require_finite(v, f"{prefix}.{name}")
         if self.initial_joint_q:
             require(len(self.initial_joint_q) == 12, f"{prefix}.initial_joint_q",
                     f"needs 12 values (A1 joint order), got {len(self.initial_joint_q)}")
@@ -100,6 +116,17 @@ def _drop_mask(rate: float, seed: int, stream: int) -> np.ndarray:
     if rate <= 0:
         return np.zeros(_MASK_SIZE, bool)
     return np.random.default_rng([seed, stream]).random(_MASK_SIZE) < rate
+
+
+def _sensor_errors(config: SimRobotConfig) -> np.ndarray | None:
+    """(_NOISE_ROWS, 18) per-sample errors (gyro 3, accelerometer 3, encoders 12), bias included,
+    or None when the config has none; row k % _NOISE_ROWS goes into the k-th LowState built."""
+    std = np.repeat([config.gyro_noise_std, config.accel_noise_std, config.encoder_noise_std],
+                    [3, 3, 12])
+    bias = np.concatenate([config.gyro_bias, config.accel_bias, np.zeros(12)])
+    if not std.any() and not bias.any():
+        return None
+    return bias + std * np.random.default_rng([config.seed, 3]).standard_normal((_NOISE_ROWS, 18))
 
 
 def motor_law(cmd: LowCmd, q: np.ndarray, dq: np.ndarray, damping_kd: float,
@@ -221,8 +248,10 @@ class LowStateSender(LeafSystem):
 
     A periodic unrestricted update every 1 / `state_rate` s builds the LowState from the inputs
     (accelerometer: finite difference of the base velocity over the period, minus gravity,
-    rotated into the body frame), publishes the one built `state_latency` earlier unless it is
-    dropped or publishing is disabled (`publish_state`, or `set_enabled` at run time).
+    rotated into the body frame; plus the config's gyro / accelerometer / encoder errors),
+    publishes the one built `state_latency` earlier unless it is dropped or publishing is
+    disabled (`publish_state`, or `set_enabled` at run time).  The quaternion and rpy are exact
+    (the A1's own IMU filter output).
     """
 
     def __init__(self, lcm, config: SimRobotConfig, channel: str = CHANNEL_LOW_STATE):
@@ -233,6 +262,7 @@ class LowStateSender(LeafSystem):
         self.period = 1.0 / config.state_rate
         self._delay = int(round(config.state_latency / self.period))
         self._drops = _drop_mask(config.state_drop_rate, config.seed, 2)
+        self._errors = _sensor_errors(config)
         self._state = self.DeclareVectorInputPort("robot_state", robot_state.SIZE)
         self._forces = self.DeclareVectorInputPort("contact_forces", 4)
         self._torque = self.DeclareVectorInputPort("motor_torque", 12)
@@ -270,9 +300,13 @@ class LowStateSender(LeafSystem):
         a[2] += GRAVITY
         forces = np.clip(np.rint(self._forces.Eval(context)), -32768, 32767)
         roll, pitch = roll_pitch(*quat)
+        gyro, accel, q = x[robot_state.ANG_VEL] @ R, a @ R, x[robot_state.JOINT_Q]
+        if self._errors is not None:
+            e = self._errors[int(x_prev[4]) % _NOISE_ROWS]
+            gyro, accel, q = gyro + e[0:3], accel + e[3:6], q + e[6:18]
         st = SentLowState.from_joints(
-            x[robot_state.JOINT_Q], x[robot_state.JOINT_V], self._torque.Eval(context),
-            quaternion=quat, gyroscope=x[robot_state.ANG_VEL] @ R, accelerometer=a @ R,
+            q, x[robot_state.JOINT_V], self._torque.Eval(context),
+            quaternion=quat, gyroscope=gyro, accelerometer=accel,
             rpy=(roll, pitch, yaw(*quat)), foot_force=forces,
             tick=int(round(context.get_time() * 1e6)))
         return st, v

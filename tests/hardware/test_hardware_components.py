@@ -15,6 +15,7 @@ from pydrake.systems.primitives import ConstantValueSource
 
 from dt_drake import a1, robot_state
 from dt_drake.cli import main as cli_main
+from dt_drake.config import ConfigError
 from dt_drake.hardware import (HardwareConfig, add_state_estimation, check_lcm_url,
                                load_hardware_scenario, read_lcm_log)
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd, LowState
@@ -97,6 +98,43 @@ def test_sim_robot_latency_and_drops_are_seeded():
     received, rejected, dropped = counts[0]
     assert counts[0] == counts[1] and received == 199 and rejected == 0
     assert 0.15 < dropped / received < 0.35
+
+
+def test_sim_robot_imu_and_encoder_errors_are_seeded():
+    def standing_states(overrides):
+        scenario, lcm, robot, sim = robot_alone(["sim_robot.state_rate=1000", *overrides])
+        states = []
+        lcm.Subscribe(CHANNEL_LOW_STATE, lambda data: states.append(LowState.decode(data)))
+        ctx = sim.get_mutable_context()
+        stand = LowCmd.from_joints(robot.robot_state(ctx)[robot_state.JOINT_Q], 0.0, 0.0, 100.0,
+                                   2.0).encode()
+        sim.Initialize()
+        for k in range(1, 501):
+            lcm.Publish(CHANNEL_LOW_CMD, stand, None)
+            sim.AdvanceTo(k * 1e-3)
+        gyro = np.array([st.imu.gyroscope for st in states[100:]])
+        accel = np.array([st.imu.accelerometer for st in states[100:]])
+        q = np.array([st.joint_state()[0] for st in states[100:]])
+        return gyro, accel, q
+
+    clean = standing_states([])
+    errors = ["sim_robot.gyro_noise_std=0.02", "sim_robot.gyro_bias=[0.01, -0.02, 0.03]",
+              "sim_robot.accel_noise_std=0.1", "sim_robot.accel_bias=[0.2, 0.0, -0.1]",
+              "sim_robot.encoder_noise_std=0.001", "sim_robot.seed=5"]
+    noisy = standing_states(errors)
+    gyro, accel, q = (n - c for n, c in zip(noisy, clean))  # the same physics: commands are fixed
+    np.testing.assert_allclose(gyro.mean(axis=0), [0.01, -0.02, 0.03], atol=0.004)
+    np.testing.assert_allclose(gyro.std(axis=0), 0.02, rtol=0.15)
+    np.testing.assert_allclose(accel.mean(axis=0), [0.2, 0.0, -0.1], atol=0.02)
+    np.testing.assert_allclose(accel.std(axis=0), 0.1, rtol=0.15)
+    np.testing.assert_allclose(q.std(axis=0), 0.001, rtol=0.2)  # LowState floats: ~1e-7 rounding
+    again = standing_states(errors)
+    for a, b in zip(noisy, again):
+        np.testing.assert_array_equal(a, b)  # seeded
+    with pytest.raises(ConfigError, match="sim_robot.gyro_bias"):
+        load_hardware_scenario(HARDWARE_TROT, ["sim_robot.gyro_bias=[0.1]"])
+    with pytest.raises(ConfigError, match="sim_robot.accel_noise_std"):
+        load_hardware_scenario(HARDWARE_TROT, ["sim_robot.accel_noise_std=-1"])
 
 
 def test_decoder_rejects_bad_payloads_flags_stale_ticks_and_counts_gaps():
