@@ -250,8 +250,8 @@ class LowStateSender(LeafSystem):
     (accelerometer: finite difference of the base velocity over the period, minus gravity,
     rotated into the body frame; plus the config's gyro / accelerometer / encoder errors),
     publishes the one built `state_latency` earlier unless it is dropped or publishing is
-    disabled (`publish_state`, or `set_enabled` at run time).  The quaternion and rpy are exact
-    (the A1's own IMU filter output).
+    disabled (`publish_state`, or `set_enabled` at run time).  The quaternion and rpy stay exact:
+    the A1's own attitude filter is not modelled.
     """
 
     def __init__(self, lcm, config: SimRobotConfig, channel: str = CHANNEL_LOW_STATE):
