@@ -64,6 +64,21 @@ def test_open_loop_trot_over_lcm_walks_and_its_log_replays_into_metrics(make_loo
     assert np.isfinite(x[robot_state.JOINT_Q]).all()
 
 
+def test_the_trot_over_lcm_tolerates_imu_and_encoder_noise(make_loop):
+    noise = ["sim_robot.gyro_noise_std=0.02", "sim_robot.gyro_bias=[0.005, -0.005, 0.01]",
+             "sim_robot.accel_noise_std=0.2", "sim_robot.encoder_noise_std=0.001",
+             "sim_robot.seed=2"]
+    loop = make_loop(SHORT_SOFT_START + noise)
+    x0 = loop.robot.base_position(loop.ctx).copy()
+    st = loop.advance(3.0)
+    x = loop.robot.robot_state(loop.ctx)
+    est = loop.ctrl.eval("robot_state", loop.ctx)
+    # Measured: 0.593 m in 3 s (0.597 m without the errors), odometry 7 mm off.
+    assert x[4] - x0[0] > 0.5 and x[6] > 0.25
+    assert st["mode"] == "running" and st["jump_clamps"] == 0
+    assert abs(est[4] - x[4]) < 0.05
+
+
 def test_a_policy_system_drives_the_cpg_on_the_estimated_state(make_loop, tmp_path):
     """The policy hook: a PolicySystem (here a constant-output network) fed by the bridge's
     estimated observations; its drive reaches the CPG and the policy_action_t log."""
