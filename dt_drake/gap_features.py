@@ -43,8 +43,6 @@ DEFAULT_DISTANCE_CLIP = (-1.0, 1.0)
 # A foot is "in a gap" when it is over a gap and its lowest point (centre z - FOOT_RADIUS) is more
 # than this below the platform top, i.e. it has dropped past the edge.
 IN_GAP_MARGIN = 0.005
-# Up to this many points, the distance queries run on Python floats (cheaper than numpy).
-_FLOAT_PATH_MAX = 8
 
 
 
@@ -158,14 +156,10 @@ class GapFeaturesConfig:
 def gap_edge_distances(x, terrain_map, clip=DEFAULT_DISTANCE_CLIP) -> np.ndarray:
     """(..., 2): (x_start - x, x_end - x) of the next gap ahead of each x, clipped to `clip`.
 
-    With no gap ahead both entries are clip[1].  A handful of points (the sensor's feet, every
-    policy step) go through `edge_distances` on Python floats; longer arrays (logs) are
-    vectorised.
+    With no gap ahead both entries are clip[1].  Vectorised (logs); `edge_distances` is the same
+    for one point on Python floats (the sensor, every policy step).
     """
     x = np.asarray(x, dtype=float)
-    if x.size <= _FLOAT_PATH_MAX:
-        pairs = [edge_distances(v, terrain_map, clip) for v in x.ravel().tolist()]
-        return np.array(pairs).reshape(x.shape + (2,))
     lo, hi = clip
     start, end, valid = terrain_map.next_gap_edges(x)
     d = np.stack([start - x, end - x], axis=-1)
@@ -246,9 +240,10 @@ def lidar(base_pos, base_rot, terrain_map, config: LidarConfig | None = None,
     origin = (px + r00 * mx + r01 * my + r02 * mz, py + r10 * mx + r11 * my + r12 * mz,
               pz + r20 * mx + r21 * my + r22 * mz)
     max_range = float(config.max_range)
-    return np.array(terrain_map.ray_distances(
-        origin, [(r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
-                  r20 * x + r21 * y + r22 * z) for x, y, z in directions_base], max_range))
+    cast = terrain_map.ray_distance
+    return np.array([cast(origin, (r00 * x + r01 * y + r02 * z, r10 * x + r11 * y + r12 * z,
+                                   r20 * x + r21 * y + r22 * z), max_range)
+                     for x, y, z in directions_base])
 
 
 # --------------------------------------------------------------------------------- height scan

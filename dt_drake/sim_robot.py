@@ -87,7 +87,8 @@ class SimRobotConfig:
             require_finite(v, f"{prefix}.{name}")
             require(v > 0, f"{prefix}.{name}", f"must be > 0, got {v}")
         require(self.state_rate <= 1000.0, f"{prefix}.state_rate", "must be <= 1000 Hz")
-        for name in ("command_latency", "state_latency", "initial_base_height"):
+        for name in ("command_latency", "state_latency", "initial_base_height", "gyro_noise_std",
+                     "accel_noise_std", "encoder_noise_std"):
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")
             require(v >= 0, f"{prefix}.{name}", f"must be >= 0, got {v}")
@@ -95,10 +96,6 @@ class SimRobotConfig:
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")
             require(0 <= v < 1, f"{prefix}.{name}", f"must be in [0, 1), got {v}")
-        for name in ("gyro_noise_std", "accel_noise_std", "encoder_noise_std"):
-            v = getattr(self, name)
-            require_finite(v, f"{prefix}.{name}")
-            require(v >= 0, f"{prefix}.{name}", f"must be >= 0, got {v}")
         for name in ("gyro_bias", "accel_bias"):
             v = list(getattr(self, name))
             require(len(v) == 3, f"{prefix}.{name}", f"needs 3 values (x, y, z), got {len(v)}")

@@ -292,14 +292,6 @@ class TerrainMap:
         return self._bounds[bisect.bisect_left(self._box_x_hi, x_min):
                             bisect.bisect_right(self._box_x_lo, x_max)]
 
-    def ray_distances(self, origin, directions, max_range: float) -> list:
-        """`ray_distance` of many rays from one origin (the LiDAR's 15 per policy step)."""
-        ox, oy, oz = origin
-        if self.kind == "flat" and oz > SURFACE_TOP:  # the ground plane only: closed form
-            return [min((SURFACE_TOP - oz) / dz, max_range) if dz < 0.0 else max_range
-                    for _, _, dz in directions]
-        return [self.ray_distance(origin, d, max_range) for d in directions]
-
     def ray_distance(self, origin, direction, max_range: float) -> float:
         """Distance along a ray (origin, unit direction: float triples, world) to the first solid,
         at most max_range; 0 from inside solid.  Python floats (the LiDAR casts 15 of these per

@@ -201,7 +201,7 @@ def test_float_and_vectorised_distances_agree():
     tm = TerrainMap.build(TerrainConfig(kind="gaps", seed=5))
     x = np.random.default_rng(1).uniform(-1.0, tm.x_max + 1.0, size=400)
     x[:4] = tm.gap_starts[0], tm.gap_ends[0], tm.gap_ends[-1], tm.gap_starts[1] - 1e-9  # edges
-    vectorised = gf.gap_edge_distances(x, tm)  # many points: the numpy path
-    one_by_one = np.concatenate([gf.gap_edge_distances(x[i:i + 4], tm) for i in range(0, 400, 4)])
+    vectorised = gf.gap_edge_distances(x, tm)
+    one_by_one = np.array([gf.edge_distances(float(v), tm) for v in x])
     np.testing.assert_array_equal(one_by_one, vectorised)
     assert gf.gap_edge_distances(x[0], tm).shape == (2,)

@@ -285,8 +285,6 @@ def test_point_queries_match_brute_force(kind):
         o, d = o.tolist(), d.tolist()
         assert tm.ray_distance(o, d, 2.0) == pytest.approx(_slab_reference(tm, o, d, 2.0),
                                                            abs=1e-12)
-        assert tm.ray_distances(o, [d, [-v for v in d]], 2.0) == [
-            tm.ray_distance(o, d, 2.0), tm.ray_distance(o, [-v for v in d], 2.0)]
         assert tm.height_at_point(o[0], o[1]) == tm.height_at(np.array([o[0]]), np.array([o[1]]))[0]
         gap = tm.next_gap(o[0])
         start, end, valid = tm.next_gap_edges(np.array([o[0]]))
