@@ -54,6 +54,9 @@ class Oscillators:
         else:
             M, N = np.eye(2) + dt * A, dt * b
         self.M, self.N = M.tolist(), N.tolist()
+        # Uncoupled second-order amplitudes have a closed form over a held drive (trajectory()).
+        self.closed_form = law == "second_order" and not any(self.pairs)
+        self._powers = {}  # n -> (M^k, sum_{j<k} M^j N) for k = 0..n
 
     def phase_rates(self, theta, r, omega):
         sin = math.sin
@@ -94,6 +97,56 @@ class Oscillators:
         return np.array(new_r + new_r_dot + new_theta + d_theta)
 
 
+    def trajectory(self, state, mu, omega, n: int) -> np.ndarray:
+        """The states after 0, 1, ..., n steps with mu and omega held: (n + 1, 16), row 0 = state.
+
+        Uncoupled second-order oscillators (gap crossing) use the closed form: amplitudes from
+        the precomputed powers of the step's 2 x 2 map, phases advanced by omega dt per step (the
+        amplitudes and phases match `step`'s to rounding).  Other configurations repeat `step`."""
+        state = np.asarray(state, dtype=float)
+        mu, omega = np.asarray(mu, dtype=float), np.asarray(omega, dtype=float)
+        out = np.empty((n + 1, 16))
+        out[0] = state
+        if not self.closed_form:
+            for k in range(n):
+                out[k + 1] = self.step(out[k], mu, omega)
+            return out
+        powers, sums = self._power_tables(n)
+        target = np.sqrt(np.maximum(mu, 0.0)) if self.sqrt_target else mu
+        r0, v0 = state[R], state[R_DOT]
+        out[1:, R] = powers[1:, 0, 0, None] * r0 + powers[1:, 0, 1, None] * v0 \
+            + sums[1:, 0, None] * target
+        out[1:, R_DOT] = powers[1:, 1, 0, None] * r0 + powers[1:, 1, 1, None] * v0 \
+            + sums[1:, 1, None] * target
+        out[1:, THETA] = np.remainder(state[THETA] + self._steps(n) * (self.dt * omega), TWO_PI)
+        out[1:, THETA_DOT] = omega
+        return out
+
+    @staticmethod
+    def _steps(n: int) -> np.ndarray:
+        return np.arange(1.0, n + 1.0)[:, None]
+
+    def _power_tables(self, n: int):
+        if n not in self._powers:
+            M, N = np.array(self.M), np.array(self.N)
+            powers, sums = [np.eye(2)], [np.zeros(2)]
+            for _ in range(n):
+                sums.append(sums[-1] + powers[-1] @ N)
+                powers.append(M @ powers[-1])
+            self._powers[n] = (np.array(powers), np.array(sums))
+        return self._powers[n]
+
+
+def sample_index(t: float, t_start: float, dt: float, n: int) -> int:
+    """Which of the states s_0..s_n of a trajectory started at `t_start` holds at time `t`.
+
+    Drake's discrete-state semantics: the state s_(k+1) computed by the update at t_k holds over
+    (t_k, t_(k+1)], and at t_k itself (before the update) s_k; so a PD stepping at 2.5 ms sees
+    at 2.5 ms the oscillators' state after their update at 2 ms, s_3."""
+    k = math.ceil((t - t_start) / dt - 1e-6)
+    return min(max(k, 0), n)
+
+
 def oscillator_step(state, mu, omega, weights, biases, *, alpha, dt, law="second_order",
                     target_mode="mu", integrator="trapezoidal"):
     """One step of `Oscillators` (convenience for scripts and logs; systems keep an instance)."""
@@ -112,12 +165,22 @@ def initial_state(phases, amplitude_max=0.1, rng=None):
 
 
 def foot_targets(cpg_state, x_offset, *, step_length, height, clearance, penetration):
-    """Eqs. 3-4: desired foot positions (4, 3) in each leg's hip frame.
+    """Eqs. 3-4: desired foot positions (4, 3) in each leg's hip frame, or (m, 4, 3) for a batch of
+    m cpg states (m, 16).
 
     x = x_off - L_step r cos(theta), with L_step(r) = step_length * r;
     z = -h + L_clrnc sin(theta) in swing (sin > 0), -h + L_pntr sin(theta) in stance;
-    y = side * l1 (the foot stays under the thigh).  Plain floats: this runs every physics step.
+    y = side * l1 (the foot stays under the thigh).  One state uses plain floats (several times
+    faster than numpy on four legs); a batch is vectorised.
     """
+    if np.ndim(cpg_state) == 2:
+        r, theta = cpg_state[:, R], cpg_state[:, THETA]
+        st = np.sin(theta)
+        out = np.empty(r.shape + (3,))
+        out[..., 0] = x_offset - step_length * r * np.cos(theta)
+        out[..., 1] = _FOOT_Y
+        out[..., 2] = -height + np.where(st > 0.0, clearance, penetration) * st
+        return out
     s = cpg_state.tolist()
     sin, cos = math.sin, math.cos
     rows = []

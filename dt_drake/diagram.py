@@ -27,7 +27,7 @@ from pydrake.math import RigidTransform
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import LogVectorOutput, MatrixGain
 
-from dt_drake import a1, cpg, kinematics, robot_state
+from dt_drake import a1, cpg, kinematics, rates, robot_state
 from dt_drake.config import ConfigError
 from dt_drake.scenario import Scenario
 from dt_drake.systems.open_loop_drive import OpenLoopDrive
@@ -124,7 +124,7 @@ def add_a1(plant: MultibodyPlant, scenario: Scenario, pd_gains: bool = True):
 
 def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", meshcat=None,
                              sensors: bool = True, log_period: float | None = None,
-                             log_ports=None) -> LocomotionDiagram:
+                             log_ports=None, per_tick_cpg: bool = False) -> LocomotionDiagram:
     """Build the Diagram for `scenario`.
 
     drive: "open_loop" feeds mu, omega, x_offset from `scenario.drive`; "external" exports them as
@@ -133,6 +133,12 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     MeshcatVisualizer is added (for replays).  `sensors` adds the contact/DCM/gap sensors.  With
     `log_period`, every exported output (or those named in `log_ports`) gets a VectorLogSink
     (`extra["loggers"]`, keyed by port name).
+
+    The "external" and "policy" drives change only every 10 ms (`rates.CONTROL_DT`), so the
+    oscillators and pattern formation compute each drive period at once (the held-drive mode of
+    OscillatorNetwork and PatternFormation: one Python call per physics step); the open-loop
+    drive, whose omega follows the phases, and `per_tick_cpg=True` update them every 1 ms.  Both
+    give the same oscillator states and joint targets (tests/test_diagram.py).
 
     With `scenario.state_source == "estimated"` (and `sensors`), a LowStateSender builds the
     Unitree LowState the robot would send (IMU, joint encoders, tauEst, foot forces) from the true
@@ -159,16 +165,22 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     add_terrain_to_plant(plant, terrain)
     plant.Finalize()
 
-    time_step = scenario.plant_config.time_step
-    oscillators = builder.AddNamedSystem("oscillator_network",
-                                         OscillatorNetwork(scenario.cpg, time_step))
-    pattern = builder.AddNamedSystem("pattern_formation", PatternFormation(scenario.pattern))
-    builder.Connect(oscillators.get_output_port(), pattern.GetInputPort("cpg_state"))
+    held = drive != "open_loop" and not per_tick_cpg
+    oscillators = builder.AddNamedSystem("oscillator_network", OscillatorNetwork(
+        scenario.cpg, drive_period=rates.CONTROL_DT if held else None))
+    pattern = builder.AddNamedSystem("pattern_formation", PatternFormation(
+        scenario.pattern, oscillators if held else None, scenario.plant_config.time_step))
+    cpg_out = oscillators.GetOutputPort("cpg_state")
+    if held:
+        builder.Connect(oscillators.GetOutputPort("cpg_trajectory"),
+                        pattern.GetInputPort("cpg_trajectory"))
+    else:
+        builder.Connect(cpg_out, pattern.GetInputPort("cpg_state"))
     builder.Connect(pattern.GetOutputPort("joint_targets"), plant.get_desired_state_input_port(model))
 
     if drive == "open_loop":
         source = builder.AddNamedSystem("open_loop_drive", OpenLoopDrive(scenario.drive))
-        builder.Connect(oscillators.get_output_port(), source.GetInputPort("cpg_state"))
+        builder.Connect(cpg_out, source.GetInputPort("cpg_state"))
         builder.Connect(source.GetOutputPort("mu"), oscillators.GetInputPort("mu"))
         builder.Connect(source.GetOutputPort("omega"), oscillators.GetInputPort("omega"))
         builder.Connect(source.GetOutputPort("x_offset"), pattern.GetInputPort("x_offset"))
@@ -183,7 +195,7 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     builder.Connect(plant.get_state_output_port(), to_robot_state.get_input_port())
 
     outputs = {
-        "cpg_state": oscillators.get_output_port(),
+        "cpg_state": cpg_out,
         **{name: pattern.GetOutputPort(name)
            for name in ("foot_positions", "joint_targets", "ik_reachable")},
         "robot_state": to_robot_state.get_output_port(),

@@ -374,7 +374,7 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
                                               prefix=prefix)
     rs = estimator.GetOutputPort("robot_state")
 
-    osc = add("oscillator_network", OscillatorNetwork(scenario.cpg, scenario.plant_config.time_step))
+    osc = add("oscillator_network", OscillatorNetwork(scenario.cpg))
     pattern = add("pattern_formation", PatternFormation(scenario.pattern))
     gate = add("drive_gate", DriveGate(hw.hold_gain))
     builder.Connect(osc.get_output_port(), pattern.GetInputPort("cpg_state"))

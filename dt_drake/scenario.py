@@ -19,14 +19,15 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from dt_drake.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig, require,
                              require_finite)
+from dt_drake.rates import CONTROL_DT, PHYSICS_DT, divides
 from dt_drake.terrain import TerrainConfig
 
-PHYSICS_DT = 1e-3  # 1 kHz physics, CPG and PD (paper Supplementary S.1)
 CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
 STATE_SOURCES = ("ground_truth", "estimated")
 
 
 def default_plant_config() -> MultibodyPlantConfig:
+    # 1 ms, the paper's physics step (Supplementary S.1); training may run coarser (docs/training.md).
     # Point contact between sphere feet and the ground: the cheap model.  SAP rather than Drake's
     # default "lagged": about 20 % less CPU per trotting step here, same gaits (docs/performance.md).
     return MultibodyPlantConfig(time_step=PHYSICS_DT, contact_model="point",
@@ -63,6 +64,9 @@ class Scenario:
         pc = self.plant_config
         require(pc.time_step > 0, "plant_config.time_step",
                 f"must be > 0 (a discrete plant), got {pc.time_step}")
+        require(divides(pc.time_step, CONTROL_DT), "plant_config.time_step",
+                f"must divide the {CONTROL_DT} s drive period (e.g. 0.001, 0.002, 0.0025, "
+                f"0.005), got {pc.time_step}")
         require(pc.discrete_contact_approximation in CONTACT_APPROXIMATIONS,
                 "plant_config.discrete_contact_approximation",
                 f"expected one of {CONTACT_APPROXIMATIONS} (in-plant PD needs them), got "

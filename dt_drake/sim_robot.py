@@ -337,7 +337,7 @@ def initial_robot_state(scenario, config: SimRobotConfig) -> np.ndarray:
     if config.initial_joint_q:
         q = np.asarray(config.initial_joint_q, dtype=float)
     else:
-        state = OscillatorNetwork(scenario.cpg, scenario.plant_config.time_step).default_state
+        state = OscillatorNetwork(scenario.cpg).default_state
         p = scenario.pattern
         feet = cpg.foot_targets(state, np.asarray(scenario.drive.x_offset, float),
                                 step_length=p.step_length, height=p.height,

@@ -25,7 +25,7 @@ from dt_drake.config import ConfigError, CpgConfig, PatternConfig, require, requ
 from dt_drake.scenario import Scenario
 from dt_drake.terrain import TerrainConfig
 
-CONTROL_DT = 0.01  # policy at 100 Hz (Supplementary S.1)
+from dt_drake.rates import CONTROL_DT  # policy at 100 Hz (Supplementary S.1)
 NONFINITE_MODES = ("zero", "raise")
 POWER_MODES = ("power", "abs_power", "paper_formula")
 
@@ -282,10 +282,6 @@ class EnvConfig:
 
     def validate(self) -> None:
         self.scenario.validate()
-        require(abs(self.scenario.plant_config.time_step * 10 - CONTROL_DT) < 1e-12,
-                "scenario.plant_config.time_step",
-                f"the env runs 10 physics steps per 100 Hz control step: needs 0.001, got "
-                f"{self.scenario.plant_config.time_step}")
         self.action.validate()
         self.observation.validate()
         self.reward.validate()

@@ -7,7 +7,9 @@ One `step(a)`:
   1. a (clipped to [-1, 1]; non-finite entries -> 0 and info["action_nonfinite"], or ValueError
      with action.nonfinite = "raise") is scaled to mu, omega, x_off (dt_drake.envs.actions) and
      written into the Diagram's fixed input ports (after `randomisation.action_latency_steps`);
-  2. one `Simulator.AdvanceTo(t + 0.01)`: 10 physics / CPG / PD steps of 1 ms;
+  2. one `Simulator.AdvanceTo(t + 0.01)`: the control period's physics / PD steps
+     (scenario.plant_config.time_step, 1 ms by default; any step dividing 10 ms, e.g. 5 ms to
+     train fast) and its ten 1 ms oscillator sub-steps, computed once (held-drive mode);
   3. the Diagram's output ports are read once; observation, reward terms, termination and info
      are computed from those values in numpy.
 
@@ -52,7 +54,6 @@ from dt_drake.envs.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, F
 from dt_drake.envs.rewards import RewardSignals, compute_reward
 from dt_drake.scenario import load_scenario, load_typed
 
-SUBSTEPS = 10
 # Ports every step reads besides the observation's.
 _BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
                "trunk_contact_force")

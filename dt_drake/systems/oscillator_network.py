@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake import cpg, gaits
+from dt_drake import cpg, gaits, rates
 from dt_drake.config import CpgConfig
 
 
 class OscillatorNetwork(LeafSystem):
-    """Paper eqs. 1-2 as discrete state updated every `time_step` (1 ms: the paper integrates the
-    oscillators at the physics rate, Supplementary S.1).
+    """Paper eqs. 1-2, integrated in 1 ms sub-steps (`rates.CPG_DT`; the paper integrates the
+    oscillators at its 1 kHz physics rate, Supplementary S.1) whatever the physics step.
 
     @system
     name: OscillatorNetwork
@@ -20,22 +20,34 @@ class OscillatorNetwork(LeafSystem):
     - omega (4): intrinsic frequencies, rad/s
     output_ports:
     - cpg_state (16): r, r_dot, theta, theta_dot (four each)
+    - cpg_trajectory (1 + 16 (n + 1)): only with `drive_period`; see below
     @endsystem
 
-    The output is the state itself (no direct feedthrough), so a drive that reads `cpg_state`
-    (e.g. a swing/stance-dependent omega) closes no algebraic loop.  Coupling weights w_ij and phase
-    biases phi_ij come from the gait library (`dt_drake.gaits`); `none` disables coupling.
+    Per tick (`drive_period=None`): the state is cpg_state, updated every 1 ms from the inputs of
+    that instant (a drive that reads cpg_state, such as the open-loop swing/stance omega).
+
+    Held drive (`drive_period`, e.g. the policy's 10 ms): the drive only changes at those ticks,
+    and within a period the oscillators do not feed back on the body, so one update per period
+    computes the period's n = drive_period / 1 ms sub-steps at once (closed form when uncoupled,
+    `cpg.Oscillators.trajectory`).  The state is `cpg_trajectory` = [t_start, s_0, ..., s_n];
+    `cpg_state` picks the sub-step state that holds at the context's time (`cpg.sample_index`),
+    so it reads exactly as the per-tick state would at any time it is pulled (tests compare
+    them).  PatternFormation reads the trajectory and computes the period's joint targets once.
+
+    The output has no direct feedthrough from the drive, so a drive that reads `cpg_state`
+    closes no algebraic loop.  Coupling weights w_ij and phase biases phi_ij come from the gait
+    library (`dt_drake.gaits`); `none` disables coupling.
     """
 
-    def __init__(self, config: CpgConfig | None = None, time_step: float = 1e-3):
+    def __init__(self, config: CpgConfig | None = None, drive_period: float | None = None):
         super().__init__()
         self.config = config = config or CpgConfig()
         config.validate()
-        self.time_step = time_step
+        self.time_step = dt = rates.CPG_DT
         self.weights = gaits.coupling_weights(config.gait, config.coupling_strength)
         self.biases = gaits.phase_biases(config.gait)
         self.oscillators = cpg.Oscillators(
-            self.weights, self.biases, alpha=config.alpha, dt=time_step, law=config.amplitude_law,
+            self.weights, self.biases, alpha=config.alpha, dt=dt, law=config.amplitude_law,
             target_mode=config.amplitude_target, integrator=config.integrator)
         # `none` has no pattern of its own: start from the trot phases as the official code does.
         phases = gaits.gait_phases("trot" if config.gait == "none" else config.gait)
@@ -43,15 +55,53 @@ class OscillatorNetwork(LeafSystem):
             phases, config.initial_amplitude_max, np.random.default_rng(config.seed))
         self._mu = self.DeclareVectorInputPort("mu", 4)
         self._omega = self.DeclareVectorInputPort("omega", 4)
-        state = self.DeclareDiscreteState(BasicVector(self.default_state))
-        self.DeclarePeriodicDiscreteUpdateEvent(time_step, 0.0, self._update)
-        self.DeclareStateOutputPort("cpg_state", state)
+        self.drive_period = drive_period
+        if drive_period is None:
+            self.substeps = 0
+            state = self.DeclareDiscreteState(BasicVector(self.default_state))
+            self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
+            self.DeclareStateOutputPort("cpg_state", state)
+            return
+        if not rates.divides(dt, drive_period):
+            raise ValueError(f"drive_period {drive_period} s is not a whole number of "
+                             f"{dt} s oscillator steps")
+        self.substeps = round(drive_period / dt)
+        state = self.DeclareDiscreteState(BasicVector(self._packed(0.0, self.default_state)))
+        self.DeclarePeriodicDiscreteUpdateEvent(drive_period, 0.0, self._update_period)
+        self.DeclareVectorOutputPort("cpg_state", 16, self._calc_state,
+                                     prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
+        self.DeclareStateOutputPort("cpg_trajectory", state)
+
+    @property
+    def trajectory_size(self) -> int:
+        return 1 + 16 * (self.substeps + 1)
+
+    def _packed(self, t_start: float, state) -> np.ndarray:
+        return np.concatenate([[t_start], np.tile(state, self.substeps + 1)])
+
+    def state_at(self, packed: np.ndarray, t: float) -> np.ndarray:
+        """The cpg_state holding at time t in a packed trajectory [t_start, s_0, ..., s_n]."""
+        k = cpg.sample_index(t, packed[0], self.time_step, self.substeps)
+        return packed[1 + 16 * k:17 + 16 * k]
 
     def _update(self, context, discrete_state):
         new = self.oscillators.step(context.get_discrete_state_vector().value(),
                                     self._mu.Eval(context), self._omega.Eval(context))
         discrete_state.get_mutable_vector().SetFromVector(new)
 
+    def _update_period(self, context, discrete_state):
+        t = context.get_time()
+        now = self.state_at(context.get_discrete_state_vector().value(), t)
+        traj = self.oscillators.trajectory(now, self._mu.Eval(context), self._omega.Eval(context),
+                                           self.substeps)
+        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([[t], traj.ravel()]))
+
+    def _calc_state(self, context, output):
+        output.SetFromVector(self.state_at(context.get_discrete_state_vector().value(),
+                                           context.get_time()))
+
     def set_state(self, context, cpg_state) -> None:
-        """Overwrite the oscillators' state in this system's `context`."""
-        context.SetDiscreteState(np.asarray(cpg_state, dtype=float))
+        """Overwrite the oscillators' state in this system's `context` (from its time on)."""
+        cpg_state = np.asarray(cpg_state, dtype=float)
+        context.SetDiscreteState(cpg_state if self.drive_period is None
+                                 else self._packed(context.get_time(), cpg_state))
