@@ -86,6 +86,15 @@ class Scenario:
             require(Path(self.policy).exists(), "policy", f"policy not found: {self.policy}")
 
 
+def with_time_step(scenario: Scenario, time_step: float) -> Scenario:
+    """A copy of `scenario` stepping its physics at `time_step` (validated)."""
+    plant_config = copy.copy(scenario.plant_config)
+    plant_config.time_step = time_step
+    out = dc.replace(scenario, plant_config=plant_config)
+    out.validate()
+    return out
+
+
 def _fields(schema):
     """(name, type) pairs of a dataclass or a pydrake config struct."""
     if dc.is_dataclass(schema):

@@ -46,6 +46,7 @@ def basic_report(scenario: Scenario, logs: dict, wall_s: float, sim_time: float)
     distance = float(base[-1, 0] - base[0, 0]) if len(base) else 0.0
     return {
         "gait": scenario.cpg.gait,
+        "physics_step_s": scenario.plant_config.time_step,
         "duration_s": duration,
         "distance_m": distance,
         "lateral_drift_m": float(base[-1, 1] - base[0, 1]) if len(base) else 0.0,
@@ -84,7 +85,8 @@ def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None 
         error = f"simulation stopped at t = {context.get_time():.3f} s: {e}"
     wall = time.perf_counter() - start
     logs = collect_logs(d, context)
-    report = basic_report(scenario, logs, wall, context.get_time())
+    # d.scenario: with a policy, the CPG it was trained with is the gait that ran.
+    report = basic_report(d.scenario, logs, wall, context.get_time())
     from dt_drake.analysis.report import add_metrics
 
     report.update(add_metrics(d, logs, report))

@@ -136,3 +136,44 @@ def test_stepper_matches_the_equations(law, target, integrator, gait):
         expected = reference_step(state, mu, omega, w, phi, 60.0, DT, law, target, integrator)
         state = osc.step(state, mu, omega)
         np.testing.assert_allclose(state, expected, rtol=1e-11, atol=1e-11)
+
+
+def _angle_error(a, b):
+    return np.abs(np.angle(np.exp(1j * (np.asarray(a) - np.asarray(b)))))
+
+
+@pytest.mark.parametrize("law, target", [("second_order", "mu"), ("second_order", "sqrt_mu"),
+                                         ("hopf", "sqrt_mu")])
+@pytest.mark.parametrize("integrator", cpg.INTEGRATORS)
+@pytest.mark.parametrize("gait", ["none", "trot"])
+def test_trajectory_is_the_repeated_step(law, target, integrator, gait):
+    """A held drive's period (closed form when uncoupled) equals n steps, to 1e-12."""
+    rng = np.random.default_rng(11)
+    w, phi = gaits.coupling_weights(gait), gaits.phase_biases(gait)
+    osc = cpg.Oscillators(w, phi, alpha=150.0, dt=DT, law=law, target_mode=target,
+                          integrator=integrator)
+    assert osc.closed_form == (law == "second_order" and gait == "none")
+    state = np.concatenate([rng.uniform(0, 2, 4), rng.uniform(-50, 50, 4),
+                            rng.uniform(0, 2 * np.pi, 4), rng.uniform(0, 30, 4)])
+    for _ in range(20):
+        mu, omega = rng.uniform(0.5, 4, 4), rng.uniform(0, 70, 4)
+        traj = osc.trajectory(state, mu, omega, 10)
+        assert traj.shape == (11, 16)
+        np.testing.assert_array_equal(traj[0], state)
+        stepped = state
+        for k in range(1, 11):
+            stepped = osc.step(stepped, mu, omega)
+            free = np.r_[0:8, 12:16]
+            np.testing.assert_allclose(traj[k, free], stepped[free], rtol=0, atol=1e-12)
+            assert _angle_error(traj[k, cpg.THETA], stepped[cpg.THETA]).max() < 1e-12
+            assert np.all((0 <= traj[k, cpg.THETA]) & (traj[k, cpg.THETA] < 2 * np.pi))
+        state = traj[-1]
+
+
+@pytest.mark.parametrize("t, t_start, expected", [
+    (0.0, 0.0, 0), (0.0005, 0.0, 1), (0.001, 0.0, 1), (0.0025, 0.0, 3), (0.005, 0.0, 5),
+    (0.01, 0.0, 10), (0.02, 0.01, 10), (0.5, 0.49, 10), (0.4925, 0.49, 3), (1.0, 0.0, 10),
+])
+def test_sample_index_follows_drakes_discrete_semantics(t, t_start, expected):
+    # The state s_(k+1) made by the update at t_k holds over (t_k, t_(k+1)]; n caps it.
+    assert cpg.sample_index(t, t_start, 1e-3, 10) == expected

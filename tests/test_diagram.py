@@ -90,3 +90,44 @@ def test_unreadable_model_file_names_the_key(tmp_path):
     bad.write_text("<robot name='x'><link name='trunk'>")  # truncated XML
     with pytest.raises(ConfigError, match=r"model: cannot load .*broken\.urdf"):
         build_locomotion_diagram(load_scenario(None, [f"model={bad}"]))
+
+
+def _rollout(scenario, per_tick_cpg, seconds=2.0):
+    """cpg_state, joint_targets, robot_state at every 10 ms under a drive redrawn every 10 ms."""
+    d = build_locomotion_diagram(scenario, drive="external", sensors=False,
+                                 per_tick_cpg=per_tick_cpg)
+    simulator = Simulator(d.diagram)
+    context = simulator.get_mutable_context()
+    rng = np.random.default_rng(5)
+    rows = []
+    for k in range(int(round(seconds / 0.01))):
+        d.diagram.GetInputPort("mu").FixValue(context, rng.uniform(0.5, 3.0, 4))
+        d.diagram.GetInputPort("omega").FixValue(context, rng.uniform(5.0, 40.0, 4))
+        d.diagram.GetInputPort("x_offset").FixValue(context, rng.uniform(-0.05, 0.05, 4))
+        simulator.AdvanceTo((k + 1) * 0.01)
+        rows.append([d.port(name).Eval(context).copy()
+                     for name in ("cpg_state", "joint_targets", "robot_state")])
+    return [np.array(column) for column in zip(*rows)]
+
+
+@pytest.mark.parametrize("time_step", [0.001, 0.0025, 0.005])
+def test_held_drive_mode_repeats_the_per_tick_diagram(time_step):
+    """The env / policy Diagram (oscillators and IK once per 10 ms drive period) against the
+    per-tick one (1 ms oscillator updates, IK every physics step), 2 s with a changing drive and
+    no coupling: the same CPG states and joint targets to 1e-12 and the same robot trajectory."""
+    scenario = load_scenario(None, ["cpg.gait=none", "pattern.step_length=0.025",
+                                    f"plant_config.time_step={time_step}"])
+    (cpg_a, q_a, x_a), (cpg_b, q_b, x_b) = (_rollout(scenario, per_tick)
+                                            for per_tick in (True, False))
+    phase = np.abs(np.angle(np.exp(1j * (cpg_a[:, 8:12] - cpg_b[:, 8:12]))))
+    np.testing.assert_allclose(np.delete(cpg_a, np.s_[8:12], 1), np.delete(cpg_b, np.s_[8:12], 1),
+                               rtol=0, atol=1e-12)
+    assert phase.max() < 1e-12
+    np.testing.assert_allclose(q_a, q_b, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x_a, x_b, rtol=0, atol=1e-8)
+    assert abs(x_a[-1, 4]) > 0.1 and x_a[:, 6].min() > 0.15  # it moved and stayed up
+
+
+def test_physics_step_must_divide_the_drive_period():
+    with pytest.raises(ConfigError, match="plant_config.time_step: must divide the 0.01 s"):
+        load_scenario(None, ["plant_config.time_step=0.003"])

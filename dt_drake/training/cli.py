@@ -4,6 +4,8 @@ import argparse
 import sys
 from pathlib import Path
 
+from dt_drake.rates import PHYSICS_DT
+
 
 
 def cmd_train(args) -> int:
@@ -24,12 +26,23 @@ def cmd_train(args) -> int:
 def cmd_evaluate(args) -> int:
     from dt_drake.training.evaluate import evaluate, write_json
 
-    result = evaluate(args.policy, episodes=args.episodes, seed=args.seed)
+    def progress(k, episode):
+        speed = episode.get("mean_forward_speed_mps")
+        print(f"  episode {k + 1}/{args.episodes} (seed {episode['seed']}): "
+              f"{episode['steps']} steps, {episode['termination_reason']}"
+              + (f", {speed:.2f} m/s" if speed is not None else "")
+              + (f", gaps {episode['gaps_crossed']}/{episode['gaps_total']}"
+                 if episode.get("gaps_total") else ""), flush=True)
+
+    result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
+                      time_step=args.time_step, overrides=args.set or [], progress=progress)
     s = result["summary"]
     speed = s["mean_forward_speed_mps"]
-    print(f"{result['policy']}: {s['episodes']} episodes, falls {s['falls']}, "
-          f"return {s['episode_return']['mean']:.2f} +- {s['episode_return']['std']:.2f}, "
-          f"forward speed {speed['mean']:.2f} m/s" if speed else "")
+    print(f"{result['policy']} at {result['physics_step_s'] * 1e3:g} ms physics (trained at "
+          f"{result['trained_physics_step_s'] * 1e3:g} ms): {s['episodes']} episodes, "
+          f"falls {s['falls']}, return {s['episode_return']['mean']:.2f} +- "
+          f"{s['episode_return']['std']:.2f}"
+          + (f", forward speed {speed['mean']:.2f} m/s" if speed else ""))
     if s["gaps_total"]:
         print(f"gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
               f"(success rate {s['success_rate']:.2f})")
@@ -42,10 +55,12 @@ def cmd_play(args) -> int:
     import dataclasses as dc
 
     from dt_drake.policy import load_policy
+    from dt_drake.scenario import with_time_step
     from dt_drake.simulate import run_simulation
 
     policy = load_policy(args.policy)
-    scenario = dc.replace(policy.env_config.scenario, policy=str(args.policy),
+    scenario = dc.replace(with_time_step(policy.env_config.scenario, args.time_step),
+                          policy=str(args.policy),
                           duration=args.duration or policy.env_config.episode.duration)
     if args.terrain_seed is not None:
         scenario.terrain = dc.replace(scenario.terrain, seed=args.terrain_seed)
@@ -56,6 +71,16 @@ def cmd_play(args) -> int:
           f"{'FELL' if r['fell'] else 'no fall'}, gaps {r.get('gaps_crossed')}/{r.get('gaps_total')}"
           f" -> {args.html}")
     return 0
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
 
 
 def _policy_path(text: str) -> Path:
@@ -81,8 +106,15 @@ def register(sub) -> None:
 
     ev = sub.add_parser("evaluate", help="the paper's metrics over seeded episodes of a policy")
     ev.add_argument("policy", type=_policy_path, help="run folder or policy .zip")
-    ev.add_argument("--episodes", type=int, default=5)
-    ev.add_argument("--seed", type=int, default=1000, help="seed of the first episode")
+    ev.add_argument("--episodes", type=_positive_int, default=5,
+                    help="seeded episodes (default 5)")
+    ev.add_argument("--seed", type=int, default=1000,
+                    help="seed of the first episode (default 1000; training seeds its workers from 0)")
+    ev.add_argument("--time-step", dest="time_step", type=float, default=PHYSICS_DT,
+                    help="physics step, s (default 0.001, the paper's 1 kHz, whatever the "
+                         "policy was trained at)")
+    ev.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                    help="override the policy's env config, e.g. episode.v_des_range=[1.5,1.5]")
     ev.add_argument("--json", help="write per-episode metrics and the summary")
     ev.set_defaults(func=cmd_evaluate)
 
@@ -91,6 +123,8 @@ def register(sub) -> None:
     play.add_argument("--html", required=True, help="standalone replay file to write")
     play.add_argument("--duration", type=float, help="seconds (default: the env's episode)")
     play.add_argument("--terrain-seed", dest="terrain_seed", type=int)
+    play.add_argument("--time-step", dest="time_step", type=float, default=PHYSICS_DT,
+                      help="physics step, s (default 0.001)")
     play.set_defaults(func=cmd_play)
 
 

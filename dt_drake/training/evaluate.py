@@ -7,6 +7,7 @@ import gymnasium as gym
 import numpy as np
 
 from dt_drake.policy import LoadedPolicy, load_policy
+from dt_drake.rates import PHYSICS_DT
 
 # Metrics averaged over episodes (mean and std); the gap counts are summed instead.
 AVERAGED = ("distance_m", "mean_forward_speed_mps", "cot", "cv_stride_duration", "cv_stride_length",
@@ -25,7 +26,7 @@ def run_episode(env, policy: LoadedPolicy, seed: int) -> dict:
             break
     metrics = dict(info.get("episode_metrics") or {})
     metrics.update(episode_return=total, steps=steps, terminated=bool(terminated),
-                   truncated_reason=info.get("truncated_reason"), seed=seed)
+                   termination_reason=info.get("termination_reason"), seed=seed)
     return metrics
 
 
@@ -44,18 +45,29 @@ def summarize(episodes: list[dict]) -> dict:
     return summary
 
 
-def evaluate(path, episodes: int = 5, seed: int = 1000) -> dict:
-    """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic policy."""
+def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
+             overrides=(), progress=None) -> dict:
+    """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
+    policy in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
+    whatever step it was trained at), with env `overrides` ("key.path=value") on top.
+    `progress(k, episode)` is called after each episode."""
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
-    env = gym.make(policy.env_id, config=policy.env_config)
+    trained_step = policy.env_config.scenario.plant_config.time_step
+    env = gym.make(policy.env_id, config=policy.env_config,
+                   overrides=[f"scenario.plant_config.time_step={time_step}", *overrides])
+    results = []
     try:
-        results = [run_episode(env, policy, seed + k) for k in range(episodes)]
+        for k in range(episodes):
+            results.append(run_episode(env, policy, seed + k))
+            if progress is not None:
+                progress(k, results[-1])
     finally:
         env.close()
-    return {"policy": policy.source, "env_id": policy.env_id, "summary": summarize(results),
-            "episodes": results}
+    return {"policy": policy.source, "env_id": policy.env_id, "physics_step_s": time_step,
+            "trained_physics_step_s": trained_step, "seeds": [seed, seed + episodes - 1],
+            "overrides": list(overrides), "summary": summarize(results), "episodes": results}
 
 
 def write_json(path, data) -> None:

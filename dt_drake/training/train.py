@@ -9,7 +9,9 @@ A run folder holds:
 """
 
 import csv
+import os
 import re
+import time
 from pathlib import Path
 
 import gymnasium as gym
@@ -19,13 +21,19 @@ from dt_drake.config import ConfigError
 from dt_drake.training.config import TrainConfig
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
+COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
+           "mean_episode_length", "samples_per_s"]
 
 
 def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
     """A factory that builds the env in whichever process calls it (Simulators do not pickle)."""
 
     def build():
+        import torch
+
         import dt_drake.envs  # noqa: F401  (registers the ids in a fresh worker)
+        # A worker runs one env on one core: no intra-op threads to spin against the others.
+        torch.set_num_threads(1)
         from stable_baselines3.common.monitor import Monitor
 
         env = gym.make(env_id, config=env_config or None, overrides=list(overrides))
@@ -47,10 +55,23 @@ def resolved_env_yaml(config: TrainConfig) -> str:
         env.close()
 
 
-class LearningCurve:
-    """SB3 callback writing one row per rollout: steps, mean episode return and forward speed."""
+def pin_worker_threads() -> None:
+    """One BLAS / OpenMP thread in every process started from here on (the env workers): each
+    worker owns one core; their numpy and torch must not spin extra threads against each other."""
+    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ[var] = "1"
 
-    def __new__(cls, path: Path):
+
+class LearningCurve:
+    """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
+    and the samples per second of that rollout plus the update before it (wall clock).
+
+    It also sets the learner's torch threads for each phase: one while the workers step (a
+    batch of a few observations gains nothing from more, and more threads spin on the workers'
+    cores), `update_threads` for the PPO update, when the workers wait."""
+
+    def __new__(cls, path: Path, update_threads: int = 2):
+        import torch
         from stable_baselines3.common.callbacks import BaseCallback
 
         class _Curve(BaseCallback):
@@ -61,8 +82,13 @@ class LearningCurve:
                 self.file = path.open("a", newline="")
                 self.writer = csv.writer(self.file)
                 if new:
-                    self.writer.writerow(["timesteps", "episodes", "mean_return",
-                                          "mean_forward_speed_mps", "mean_episode_length"])
+                    self.writer.writerow(COLUMNS)
+                self.clock = self.steps_at_clock = None
+
+            def _on_rollout_start(self) -> None:
+                torch.set_num_threads(1)
+                if self.clock is None:
+                    self.clock, self.steps_at_clock = time.perf_counter(), self.num_timesteps
 
             def _on_step(self) -> bool:
                 for info in self.locals.get("infos", []):
@@ -72,13 +98,18 @@ class LearningCurve:
                 return True
 
             def _on_rollout_end(self) -> None:
+                torch.set_num_threads(update_threads)
+                now = time.perf_counter()
+                rate = (self.num_timesteps - self.steps_at_clock) / (now - self.clock)
+                self.clock, self.steps_at_clock = now, self.num_timesteps
+                self.logger.record("dt_drake/samples_per_s", rate)
                 episodes = list(self.model.ep_info_buffer)
-                if not episodes:
-                    return
                 row = [self.num_timesteps, len(self.speeds),
-                       float(np.mean([e["r"] for e in episodes])),
-                       float(np.mean(self.speeds[-len(episodes):])) if self.speeds else "",
-                       float(np.mean([e["l"] for e in episodes]))]
+                       float(np.mean([e["r"] for e in episodes])) if episodes else "",
+                       float(np.mean(self.speeds[-len(episodes):])) if self.speeds and episodes
+                       else "",
+                       float(np.mean([e["l"] for e in episodes])) if episodes else "",
+                       round(rate, 1)]
                 self.writer.writerow(row)
                 self.file.flush()
                 if row[3] != "":
@@ -126,7 +157,11 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
 
     factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
                  for i in range(config.n_envs)]
-    venv = SubprocVecEnv(factories) if config.n_envs > 1 else DummyVecEnv(factories)
+    if config.n_envs > 1:
+        pin_worker_threads()
+        venv = SubprocVecEnv(factories)
+    else:
+        venv = DummyVecEnv(factories)
     venv.seed(config.seed)
     if config.normalize_observations:
         if checkpoint and checkpoint[1]:

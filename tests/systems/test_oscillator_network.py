@@ -65,3 +65,46 @@ def test_output_has_no_direct_feedthrough():
 def test_bad_parameters_name_the_key(field, value, key):
     with pytest.raises(ConfigError, match=key):
         OscillatorNetwork(CpgConfig(**{field: value}))
+
+
+def test_held_drive_network_reads_as_the_per_tick_one_at_every_millisecond():
+    """drive_period=10 ms: one update per period, and cpg_state at every 1 ms instant reads as
+    the per-tick network's state, with a drive changing every 10 ms.  (Each AdvanceTo stops
+    before the updates at its end time, as the loggers and the plant see the state.)"""
+    builder = DiagramBuilder()
+    config = CpgConfig(gait="none", seed=4)
+    tick = builder.AddSystem(OscillatorNetwork(config))
+    held = builder.AddSystem(OscillatorNetwork(config, drive_period=0.01))
+    assert held.GetOutputPort("cpg_trajectory").size() == held.trajectory_size == 1 + 16 * 11
+    for name in ("mu", "omega"):
+        port = builder.ExportInput(tick.GetInputPort(name), name)
+        builder.ConnectInput(port, held.GetInputPort(name))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    rng = np.random.default_rng(0)
+    tick_ctx, held_ctx = (s.GetMyContextFromRoot(context) for s in (tick, held))
+    worst = 0.0
+    for period in range(50):
+        diagram.GetInputPort("mu").FixValue(context, rng.uniform(0.5, 4, 4))
+        diagram.GetInputPort("omega").FixValue(context, rng.uniform(0, 70, 4))
+        for k in range(1, 11):
+            simulator.AdvanceTo((10 * period + k) * 1e-3)
+            a = tick.get_output_port().Eval(tick_ctx)
+            b = held.GetOutputPort("cpg_state").Eval(held_ctx)
+            d = np.abs(a - b)
+            d[cpg.THETA] = np.abs(np.angle(np.exp(1j * (a[cpg.THETA] - b[cpg.THETA]))))
+            worst = max(worst, d.max())
+    assert worst < 1e-12
+
+
+def test_held_drive_set_state_holds_until_the_next_tick():
+    net = OscillatorNetwork(CpgConfig(gait="none"), drive_period=0.01)
+    context = net.CreateDefaultContext()
+    state = np.arange(16.0) * 0.1
+    context.SetTime(0.003)
+    net.set_state(context, state)
+    context.SetTime(0.008)
+    np.testing.assert_array_equal(net.GetOutputPort("cpg_state").Eval(context), state)
+    with pytest.raises(ValueError, match="drive_period"):
+        OscillatorNetwork(drive_period=0.0105)

@@ -60,3 +60,45 @@ def test_joint_targets_recompute_on_input_change_only(monkeypatch):
     system.GetInputPort("x_offset").FixValue(context, np.full(4, 0.01))
     port.Eval(context)
     assert len(calls) == 2
+
+
+def test_held_drive_pattern_reads_as_the_per_tick_one_at_any_time():
+    """Built on a held-drive OscillatorNetwork, every output at every 0.5 ms instant of a
+    changing drive (cached physics-step rows, drive ticks, off-grid times) is what the per-tick
+    pattern formation gives on the per-tick oscillators' state (to 1e-12)."""
+    import pytest
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from dt_drake.config import CpgConfig
+    from dt_drake.systems.oscillator_network import OscillatorNetwork
+
+    builder = DiagramBuilder()
+    config = PatternConfig(step_length=0.025)
+    tick_osc = builder.AddSystem(OscillatorNetwork(CpgConfig(gait="none")))
+    held_osc = builder.AddSystem(OscillatorNetwork(CpgConfig(gait="none"), drive_period=0.01))
+    tick_pf = builder.AddSystem(PatternFormation(config))
+    held_pf = builder.AddSystem(PatternFormation(config, held_osc, time_step=0.0025))
+    builder.Connect(tick_osc.get_output_port(), tick_pf.GetInputPort("cpg_state"))
+    builder.Connect(held_osc.GetOutputPort("cpg_trajectory"), held_pf.GetInputPort("cpg_trajectory"))
+    for name, systems in (("mu", (tick_osc, held_osc)), ("omega", (tick_osc, held_osc)),
+                          ("x_offset", (tick_pf, held_pf))):
+        port = builder.ExportInput(systems[0].GetInputPort(name), name)
+        builder.ConnectInput(port, systems[1].GetInputPort(name))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    rng = np.random.default_rng(2)
+    worst = 0.0
+    for period in range(30):
+        for name, lo, hi in (("mu", 0.5, 4.0), ("omega", 0.0, 70.0), ("x_offset", -0.07, 0.07)):
+            diagram.GetInputPort(name).FixValue(context, rng.uniform(lo, hi, 4))
+        for k in range(1, 21):
+            simulator.AdvanceTo((20 * period + k) * 5e-4)
+            for name in ("foot_positions", "joint_targets", "ik_reachable"):
+                a = tick_pf.GetOutputPort(name).Eval(tick_pf.GetMyContextFromRoot(context))
+                b = held_pf.GetOutputPort(name).Eval(held_pf.GetMyContextFromRoot(context))
+                worst = max(worst, np.abs(a - b).max())
+    assert worst < 1e-12
+    with pytest.raises(ValueError, match="does not divide"):
+        PatternFormation(config, held_osc, time_step=0.003)

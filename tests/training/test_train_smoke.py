@@ -11,7 +11,8 @@ from tests.conftest import REPO, scenario_file
 
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
-         "ppo.n_epochs=1", "checkpoint_every=128", "env_overrides=[episode.duration=0.5]"]
+         "ppo.n_epochs=1", "checkpoint_every=128",
+         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]"]
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +31,9 @@ def test_run_folder_has_everything(run_dir):
     checkpoints = sorted(p.name for p in (run_dir / "checkpoints").glob("ppo_*_steps.zip"))
     assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
+    rows = (run_dir / "learning_curve.csv").read_text().splitlines()
+    assert rows[0].endswith(",samples_per_s") and float(rows[1].split(",")[-1]) > 0
+    assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
 
 
 def test_numpy_policy_matches_sb3(run_dir):
@@ -51,11 +55,17 @@ def test_evaluate_and_simulate_load_the_policy(run_dir, tmp_path):
     assert result["summary"]["episodes"] == 2
     assert all(e["steps"] >= 1 for e in result["episodes"])
     assert result["summary"]["gaps_total"] == 8  # 2 episodes x 4 gaps
+    # Judged at 1 ms unless told otherwise, whatever the training step; the report says both.
+    assert (result["physics_step_s"], result["trained_physics_step_s"]) == (0.001, 0.005)
+    assert result["seeds"] == [1000, 1001]
+    assert all(e["termination_reason"] in ("fall", "trunk_contact", "time_limit")
+               for e in result["episodes"])
     report = tmp_path / "sim.json"
     assert main(["simulate", str(scenario_file("gaps_open_loop.yaml")), "--duration", "0.5",
                  "--set", f"policy={run_dir}", "--json", str(report)]) == 0
     sim = json.loads(report.read_text())
     assert sim["duration_s"] == pytest.approx(0.5) and sim["gaps_total"] == 4
+    assert sim["physics_step_s"] == 0.001 and sim["gait"] == "none"  # the policy's CPG ran
 
 
 def test_resume_continues_from_the_last_checkpoint(run_dir):

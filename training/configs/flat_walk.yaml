@@ -3,11 +3,12 @@
 # reward r1, blind observation.  PPO: Table S.1.  (Equivalent to gym.make(..., gait="walk").)
 env_id: dt_drake/FlatTerrain-v0
 env_overrides:
+  - scenario.plant_config.time_step=0.005
   - scenario.cpg.gait=walk
   - action.omega_range=[0.0, 60.0]
   - action.omega_max_schedule=[23.0, 60.0]
   - episode.v_des_range=[0.3, 1.0]
 total_timesteps: 35000000
-n_envs: 2
+n_envs: 4
 seed: 0
 checkpoint_every: 100000

@@ -2,9 +2,20 @@
 # a = [mu, omega, x_off], reward r2 with case 19's weights (viability high, CoT low, peak force
 # low: the env's default), observation = blind + distances of all feet to the next gap (Fig. 5
 # case 1), 4 gaps of U[0.14, 0.20] m.  PPO hyper-parameters: Supplementary Table S.1 (defaults).
+#
+# Physics at 2.5 ms (4 steps per 10 ms control step) instead of the paper's 1 ms: measured in
+# docs/training.md, a gap policy trained at 5 ms crosses as many gaps at 2.5 ms as at 1 ms and
+# none at 5 ms, so 2.5 ms is the coarsest step that behaves like 1 ms at the gap edges.  Every
+# evaluation runs at 1 ms.  Run-up 1.5 m instead of the terrain's 3 m (the paper gives none): the
+# episodes meet the gaps twice as early, and the observation (distances to the next gap) does not
+# depend on where the run-up starts.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
+env_overrides:
+  - scenario.plant_config.time_step=0.0025
+  - scenario.terrain.run_up=1.5
 total_timesteps: 35000000
-n_envs: 2
+# Four workers on two cores keep both cores stepping physics while the others wait on the learner.
+n_envs: 4
 seed: 0
 checkpoint_every: 100000
