@@ -1,0 +1,1 @@
+"""Pipelines that produce the study's figures and tables (`dt-drake experiment NAME`)."""
