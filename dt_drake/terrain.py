@@ -342,7 +342,11 @@ class TerrainMap:
         return best
 
     def gap_index(self, x):
-        """Index of the gap containing x (open interval), -1 if none; vectorised."""
+        """Index of the gap containing x (open interval), -1 if none; vectorised (a float x
+        bisects Python lists, as `next_gap`: the env asks once per control step)."""
+        if isinstance(x, (float, int)):
+            i = bisect.bisect_right(self._gap_ends_list, x)  # first gap with end > x
+            return i if i < len(self._gap_ends_list) and x > self._gap_starts_list[i] else -1
         x = np.asarray(x, dtype=float)
         idx = np.searchsorted(self.gap_ends, x, side="right")  # first gap with end > x
         valid = idx < len(self.gap_ends)

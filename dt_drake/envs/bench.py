@@ -1,6 +1,13 @@
-"""Env throughput: `python -m dt_drake.envs.bench [--id ID] [--steps N] [--resets K] [--json F]`.
+"""Env throughput: `python -m dt_drake.envs.bench [--id ID] [--time-step H ...] [--steps N]
+[--resets K] [--runs R] [--json F]`.
 
-Prints, for each env id:
+Prints, for each env id and physics step H (default 0.001 and the training steps 0.0025, 0.005):
+  overhead    us per 10 ms control step, medians of R interleaved runs of N steps on the same
+              drive sequence: the env (step: drive in, observation, reward, info out), the Diagram
+              alone (FixValue + AdvanceTo, no reads) and the plant alone replaying the Diagram's
+              joint targets at the same physics step (a C++ trajectory source): env / plant and
+              Diagram / plant are what our Python adds to the physics
+and, at the first physics step,
   single      env steps/s of one env (random actions, auto-reset), and of the Diagram alone
               (Simulator.AdvanceTo per 10 ms, no port reads: the floor the env sits on)
   subproc x2  total env steps/s of 2 SubprocVecEnv workers (each builds its env from the
@@ -24,17 +31,119 @@ import dt_drake.envs  # noqa: F401  (registers the ids)
 from dt_drake.envs import ENV_IDS
 
 
-def _make(env_id: str):
+def _make(env_id: str, time_step: float = 0.001):
     def thunk():
         import dt_drake.envs  # noqa: F401  (a fresh worker process needs the registration)
 
-        return gym.make(env_id)
+        return gym.make(env_id, scenario__plant_config__time_step=time_step)
 
     return thunk
 
 
-def single_env(env_id: str, steps: int) -> dict:
-    env = gym.make(env_id)
+# No termination, so one episode covers every measured step (falls are physics all the same).
+_ENDLESS = {"episode__fall_height": -10.0, "episode__trunk_contact_threshold": -1.0,
+            "episode__duration": 1000.0}
+
+
+def _timed(fn) -> float:
+    start = time.perf_counter()
+    fn()
+    return time.perf_counter() - start
+
+
+def overhead(env_id: str, time_step: float, steps: int, runs: int) -> dict:
+    """us per control step of the env, its Diagram alone and the plant replaying the Diagram's
+    joint targets, all at `time_step`, on one seeded random-action episode (interleaved runs)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.trajectories import PiecewisePolynomial
+
+    from dt_drake.bench import plant_alone
+    from dt_drake.diagram import build_locomotion_diagram
+
+    env = gym.make(env_id, scenario__plant_config__time_step=time_step, **_ENDLESS)
+    inner = env.unwrapped
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps,) + env.action_space.shape).astype(np.float32)
+    env.reset(seed=0)
+    drives = [inner.actions.drive(a) for a in actions]
+    scenario = inner.locomotion.scenario
+    x0 = inner.locomotion.diagram.GetOutputPort("robot_state").Eval(inner.context).copy()
+    cpg0 = inner.locomotion.diagram.GetOutputPort("cpg_state").Eval(inner.context).copy()
+
+    logged = build_locomotion_diagram(scenario, drive="external", sensors=False,
+                                      log_period=time_step, log_ports=["joint_targets"])
+
+    def diagram_run(d, at_ticks=None):
+        simulator = Simulator(d.diagram)
+        context = simulator.get_mutable_context()
+        d.set_robot_state(context, x0)
+        d.set_cpg_state(context, cpg0)
+        ports = [d.diagram.GetInputPort(n).FixValue(context, np.zeros(4))
+                 for n in ("mu", "omega", "x_offset")]
+        simulator.Initialize()
+
+        def run():
+            for k, drive in enumerate(drives):
+                for port, value in zip(ports, drive):
+                    port.GetMutableData().get_mutable_value().SetFromVector(value)
+                if at_ticks is not None:
+                    at_ticks.append(d.port("joint_targets").Eval(context).copy())
+                simulator.AdvanceTo((k + 1) * 0.01)
+        return simulator, run
+
+    # The targets the plant stepped with: the log's samples, except at each drive tick, where
+    # the log holds the value before the new drive was written (x_offset acts at once).
+    ticks = []
+    simulator, run = diagram_run(logged, ticks)
+    run()
+    final = logged.port("robot_state").Eval(simulator.get_context())
+    log = logged.extra["loggers"]["joint_targets"].FindLog(simulator.get_context())
+    data = log.data().copy()
+    per_tick = round(0.01 / time_step)
+    data[:, 0:per_tick * steps:per_tick] = np.array(ticks).T
+    targets = PiecewisePolynomial.ZeroOrderHold(log.sample_times(), data)
+    bare = build_locomotion_diagram(scenario, drive="external", sensors=False)
+
+    def env_case():
+        env.reset(seed=0)
+        for a in actions:
+            env.step(a)
+
+    def diagram_case():
+        diagram_run(bare)[1]()
+
+    replayed = []
+
+    def plant_case():
+        diagram, context = plant_alone(scenario, targets)
+        plant = [s for s in diagram.GetSystems() if s.get_name() == "plant"][0]
+        plant_context = plant.GetMyMutableContextFromRoot(context)
+        x = np.empty(len(x0))
+        x[bare.state_permutation] = x0
+        plant.SetPositionsAndVelocities(plant_context, x)
+        sim = Simulator(diagram, context)
+        sim.Initialize()
+        spent = _timed(lambda: sim.AdvanceTo(steps * 0.01))
+        replayed.append(plant.GetPositionsAndVelocities(plant_context)[bare.state_permutation])
+        return spent
+
+    samples = {"env": [], "diagram": [], "plant_replay": []}
+    for _ in range(runs):
+        samples["env"].append(_timed(env_case))
+        samples["diagram"].append(_timed(diagram_case))
+        samples["plant_replay"].append(plant_case())
+    env.close()
+    us = {k: statistics.median(v) / steps * 1e6 for k, v in samples.items()}
+    plant = us["plant_replay"]
+    return {"time_step": time_step, "physics_steps_per_control_step": round(0.01 / time_step),
+            "us_per_control_step": us, "env_over_plant": us["env"] / plant,
+            "diagram_over_plant": us["diagram"] / plant, "runs": runs, "steps": steps,
+            # The replay is the same physics: its final state is the Diagram's (to rounding).
+            "replay_state_error": float(np.abs(replayed[0] - final).max())}
+
+
+def single_env(env_id: str, steps: int, time_step: float = 0.001) -> dict:
+    env = gym.make(env_id, scenario__plant_config__time_step=time_step)
     rng = np.random.default_rng(0)
     env.reset(seed=0)
     for _ in range(20):  # warm up
@@ -64,10 +173,10 @@ def single_env(env_id: str, steps: int) -> dict:
             "resets_during_run": episodes}
 
 
-def subproc_envs(env_id: str, steps: int, workers: int = 2) -> dict:
+def subproc_envs(env_id: str, steps: int, workers: int = 2, time_step: float = 0.001) -> dict:
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    vec = SubprocVecEnv([_make(env_id) for _ in range(workers)])
+    vec = SubprocVecEnv([_make(env_id, time_step) for _ in range(workers)])
     vec.seed(0)
     vec.reset()
     rng = np.random.default_rng(0)
@@ -106,19 +215,37 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--id", action="append", choices=ENV_IDS,
                         help="env id (repeatable; default: both)")
+    parser.add_argument("--time-step", dest="time_steps", action="append", type=float,
+                        help="physics step, s (repeatable; default: 0.001, 0.0025 and 0.005)")
     parser.add_argument("--steps", type=int, default=500, help="env steps per measurement")
+    parser.add_argument("--runs", type=int, default=3,
+                        help="interleaved runs of the overhead measurement (median)")
     parser.add_argument("--resets", type=int, default=10, help="resets per reset measurement")
     parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers")
     parser.add_argument("--json", help="also write the figures as JSON")
     args = parser.parse_args(argv)
+    for name in ("steps", "runs", "resets", "workers"):
+        if getattr(args, name) < 1:
+            parser.error(f"--{name}: must be >= 1, got {getattr(args, name)}")
+    time_steps = args.time_steps or [0.001, 0.0025, 0.005]
     results = {}
     for env_id in args.id or ENV_IDS:
-        one = single_env(env_id, args.steps)
-        vec = subproc_envs(env_id, args.steps, args.workers)
+        print(f"{env_id}")
+        results[env_id] = {"overhead": []}
+        for h in time_steps:
+            o = overhead(env_id, h, args.steps, args.runs)
+            results[env_id]["overhead"].append(o)
+            us = o["us_per_control_step"]
+            print(f"  overhead    {h * 1e3:g} ms physics ({o['physics_steps_per_control_step']} "
+                  f"steps): env {us['env']:.0f}, Diagram {us['diagram']:.0f}, plant replay "
+                  f"{us['plant_replay']:.0f} us per control step; env / plant "
+                  f"{o['env_over_plant']:.2f}, Diagram / plant {o['diagram_over_plant']:.2f}")
+        h = time_steps[0]
+        one = single_env(env_id, args.steps, h)
+        vec = subproc_envs(env_id, args.steps, args.workers, h)
         reset = reset_cost(env_id, args.resets)
         vec["scaling_ratio"] = vec["env_steps_per_s"] / one["env_steps_per_s"]
-        results[env_id] = {"single": one, "subproc": vec, "reset": reset}
-        print(f"{env_id}")
+        results[env_id].update(single=one, subproc=vec, reset=reset)
         print(f"  single      {one['env_steps_per_s']:8.1f} env steps/s "
               f"({one['env_steps_per_s'] / 100:.2f}x real time); Diagram alone "
               f"{one['diagram_only_steps_per_s']:.1f} steps/s")

@@ -35,6 +35,7 @@ terrains (no rebuild once cached).  Flat terrain is built once.
 
 from __future__ import annotations
 
+import bisect
 import collections
 import copy
 import math
@@ -115,7 +116,7 @@ class _Sim:
         self.trunk = d.plant.GetBodyByName(a1.BASE_LINK)
         self.default_inertia = self.trunk.default_spatial_inertia()
         self.gaps = d.terrain.gaps
-        self.gap_ends = np.asarray(d.terrain.gap_ends, dtype=float)
+        self.gap_ends = [float(x) for x in d.terrain.gap_ends]
         self.feature_sizes = {k: self.diagram.GetOutputPort(k).size()
                               for k in ("lidar", "height_scan")}
         self.default_gains = [(d.plant.get_joint_actuator(i).get_controller_gains().p,
@@ -455,16 +456,17 @@ class LocomotionEnv(gym.Env):
 
         obs = self._observe(signals)
         self._last_obs = obs
-        gap_index = int(self._sim.locomotion.terrain.gap_index(base[0])) if not self._flat else -1
+        base_x = float(base[0])
+        gap_index = self._sim.locomotion.terrain.gap_index(base_x) if not self._flat else -1
         info.update({
             "reward_terms": terms,
             "v_x": dx / CONTROL_DT,
             "v_des": self.v_des,
             "base_height": height,
-            "base_x": float(base[0]),
+            "base_x": base_x,
             "trunk_contact_force": trunk_force,
             "gap_index": gap_index,
-            "gaps_crossed": int(np.searchsorted(self._sim.gap_ends, self._max_x, side="left")),
+            "gaps_crossed": bisect.bisect_left(self._sim.gap_ends, self._max_x),
             "mu": mu.copy(), "omega": omega.copy(), "x_offset": x_off.copy(),
         })
         if self._push is not None:
