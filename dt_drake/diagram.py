@@ -214,7 +214,7 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     if drive == "policy":
         from dt_drake.systems.policy_system import add_policy_system
 
-        ports = add_policy_system(builder, policy, observed)
+        ports = add_policy_system(builder, policy, observed, v_des=scenario.v_des)
         builder.Connect(ports["mu"], oscillators.GetInputPort("mu"))
         builder.Connect(ports["omega"], oscillators.GetInputPort("omega"))
         builder.Connect(ports["x_offset"], pattern.GetInputPort("x_offset"))

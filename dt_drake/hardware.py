@@ -403,7 +403,8 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
         if missing:
             raise ConfigError(f"policy: the factory returned no port for {sorted(missing)}")
     elif loaded is not None:
-        ports = add_policy_system(builder, loaded, observations, name=name("policy"))
+        ports = add_policy_system(builder, loaded, observations, name=name("policy"),
+                                  v_des=scenario.v_des)
         source = ports["system"]
     elif drive == "open_loop":
         source = add("open_loop_drive", OpenLoopDrive(scenario.drive))

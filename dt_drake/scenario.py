@@ -50,6 +50,9 @@ class Scenario:
     terrain: TerrainConfig = dc.field(default_factory=lambda: TerrainConfig(kind="flat"))
     # A trained policy (run directory or policy .zip) that drives mu, omega, x_offset at 100 Hz.
     policy: str = ""
+    # The speed (m/s) commanded to the policy (its v_des observation); 0 = the middle of the
+    # range it was trained on.
+    v_des: float = 0.0
     # What the policy observes: "ground_truth" (the plant's state and contacts) or "estimated"
     # (the hardware bridge's StateEstimator on a simulated LowState: IMU, joint encoders, foot
     # forces), to judge a policy on estimated state before it meets the robot.  "estimated" also
@@ -82,6 +85,7 @@ class Scenario:
         self.pd.validate("pd")
         self.drive.validate("drive")
         self.terrain.validate("terrain")
+        require(self.v_des >= 0, "v_des", f"must be >= 0 m/s (0: the policy's own), got {self.v_des}")
         if self.policy:
             require(Path(self.policy).exists(), "policy", f"policy not found: {self.policy}")
 

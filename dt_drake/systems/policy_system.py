@@ -74,15 +74,17 @@ class PolicySystem(LeafSystem):
             np.concatenate([action, mu, omega, x_off]))
 
 
-def add_policy_system(builder, loaded, observations: dict, *, name: str = "policy") -> dict:
+def add_policy_system(builder, loaded, observations: dict, *, name: str = "policy",
+                      v_des: float | None = None) -> dict:
     """Add a PolicySystem for `loaded` (dt_drake.policy.LoadedPolicy) fed from `observations`
-    ({port name: output port}, the same names as the locomotion Diagram's); returns
+    ({port name: output port}, the same names as the locomotion Diagram's), commanded `v_des`
+    (m/s; None or 0: the middle of its trained range); returns
     {"mu", "omega", "x_offset": its output ports, "system": it}.  Shared by the simulation
     Diagram and the hardware bridge."""
     from dt_drake.config import ConfigError
 
     system = builder.AddNamedSystem(name, PolicySystem(
-        loaded, {k: port.size() for k, port in observations.items()}))
+        loaded, {k: port.size() for k, port in observations.items()}, v_des or None))
     for port_name in system.port_names:
         if port_name not in observations:
             raise ConfigError(f"policy: its observation needs port {port_name!r}, which this "

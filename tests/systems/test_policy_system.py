@@ -41,3 +41,15 @@ def test_diagram_rollout_matches_the_env_step_for_step():
         np.testing.assert_array_equal(d.port("robot_state").Eval(ctx), env_port("robot_state"),
                                       err_msg=f"control step {k}")
     assert env_port("robot_state")[robot_state.POS][0] > 0.5  # it trots forward
+
+
+def test_scenario_v_des_commands_the_policy():
+    from dt_drake.envs.config import omega_upper_bound
+
+    loaded = load_policy(RUN)
+    scenario = dc.replace(loaded.env_config.scenario, policy=str(RUN), v_des=1.2)
+    system = build_locomotion_diagram(scenario, drive="policy").extra["policy"]
+    cfg = loaded.env_config
+    assert system.v_des == 1.2
+    assert system.actions.omega_max == omega_upper_bound(cfg.action, 1.2, cfg.episode.v_des_range)
+    assert system.actions.omega_max < omega_upper_bound(cfg.action, 1.5, cfg.episode.v_des_range)
