@@ -18,8 +18,7 @@ def cmd_train(args) -> int:
         if value is not None:
             overrides.append(f"{key}={value}")
     config = load_train_config(args.config, overrides)
-    run_dir = train(config, resume=args.resume, progress_bar=not args.no_progress)
-    print(f"trained {config.total_timesteps} steps: {run_dir}")
+    train(config, resume=args.resume, progress_bar=not args.no_progress)
     return 0
 
 

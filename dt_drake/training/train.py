@@ -22,7 +22,7 @@ from dt_drake.training.config import TrainConfig
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
-           "mean_episode_length", "samples_per_s"]
+           "mean_episode_length", "samples_per_s", "wall_s"]
 
 
 def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
@@ -45,12 +45,11 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
     return build
 
 
-def resolved_env_yaml(config: TrainConfig) -> str:
-    from pydrake.common.yaml import yaml_dump_typed
-
+def resolved_env_config(config: TrainConfig):
+    """The env config the run trains on (its file, overrides and defaults resolved)."""
     env = make_env(config.env_id, config.env_config, config.env_overrides)()
     try:
-        return yaml_dump_typed(env.unwrapped.config)
+        return env.unwrapped.config
     finally:
         env.close()
 
@@ -64,7 +63,8 @@ def pin_worker_threads() -> None:
 
 class LearningCurve:
     """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
-    and the samples per second of that rollout plus the update before it (wall clock).
+    the samples per second of that rollout plus the update before it, and the training wall
+    time so far (summed over resumed sittings).
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
@@ -78,6 +78,12 @@ class LearningCurve:
             def __init__(self):
                 super().__init__()
                 self.path, self.speeds, self.returns = path, [], []
+                self.wall = 0.0
+                if path.exists():
+                    with path.open() as f:
+                        rows = list(csv.DictReader(f))
+                    if rows and rows[-1].get("wall_s"):
+                        self.wall = float(rows[-1]["wall_s"])
                 new = not path.exists()
                 self.file = path.open("a", newline="")
                 self.writer = csv.writer(self.file)
@@ -101,6 +107,7 @@ class LearningCurve:
                 torch.set_num_threads(update_threads)
                 now = time.perf_counter()
                 rate = (self.num_timesteps - self.steps_at_clock) / (now - self.clock)
+                self.wall += now - self.clock
                 self.clock, self.steps_at_clock = now, self.num_timesteps
                 self.logger.record("dt_drake/samples_per_s", rate)
                 episodes = list(self.model.ep_info_buffer)
@@ -109,7 +116,7 @@ class LearningCurve:
                        float(np.mean(self.speeds[-len(episodes):])) if self.speeds and episodes
                        else "",
                        float(np.mean([e["l"] for e in episodes])) if episodes else "",
-                       round(rate, 1)]
+                       round(rate, 1), round(self.wall, 1)]
                 self.writer.writerow(row)
                 self.file.flush()
                 if row[3] != "":
@@ -137,7 +144,10 @@ def latest_checkpoint(run_dir: Path):
 
 def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
-    checkpoint (same config); without it an existing run folder with checkpoints is refused."""
+    checkpoint (same config); without it an existing run folder with checkpoints, a policy or a
+    learning curve is refused.  The end of a run is saved as a checkpoint too, so every run can
+    be resumed (e.g. to a larger total_timesteps); a resumed run reseeds its workers from its
+    step count, so it meets new terrains rather than replaying the first sitting's."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
@@ -146,14 +156,17 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
 
     run_dir = Path(config.run_root) / config.run_name
     checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None
-    if checkpoint and not resume:
-        raise ConfigError(f"run folder {run_dir} already has checkpoints; pass --resume to "
-                          "continue it or choose another run_name")
+    used = [name for name in ("checkpoints", "policy.zip", "learning_curve.csv")
+            if (run_dir / name).exists()]
+    if used and not resume:
+        raise ConfigError(f"run folder {run_dir} is not new ({', '.join(used)}); pass --resume "
+                          "to continue it or choose another run_name")
     if resume and checkpoint is None:
         raise ConfigError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
     run_dir.mkdir(parents=True, exist_ok=True)
     (run_dir / "train.yaml").write_text(yaml_dump_typed(config))
-    (run_dir / "env.yaml").write_text(resolved_env_yaml(config))
+    env_config = resolved_env_config(config)
+    (run_dir / "env.yaml").write_text(yaml_dump_typed(env_config))
 
     factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
                  for i in range(config.n_envs)]
@@ -162,7 +175,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         venv = SubprocVecEnv(factories)
     else:
         venv = DummyVecEnv(factories)
-    venv.seed(config.seed)
+    done = checkpoint[2] if checkpoint else 0
+    venv.seed(config.seed + done)
     if config.normalize_observations:
         if checkpoint and checkpoint[1]:
             venv = VecNormalize.load(str(checkpoint[1]), venv)
@@ -188,14 +202,24 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                            save_vecnormalize=config.normalize_observations),
         LearningCurve(run_dir / "learning_curve.csv"),
     ])
-    remaining = config.total_timesteps - (checkpoint[2] if checkpoint else 0)
+    remaining = config.total_timesteps - done
+    h = env_config.scenario.plant_config.time_step
+    print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
+          f"({max(remaining, 0):,} to go; PPO collects {p.batch_size} per update, so the count "
+          f"rounds up to a whole update), {config.n_envs} workers, physics step {h * 1e3:g} ms",
+          flush=True)
     try:
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
                         reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)
         model.save(str(run_dir / "policy.zip"))
+        final = run_dir / "checkpoints" / f"ppo_{model.num_timesteps}_steps.zip"
+        final.parent.mkdir(exist_ok=True)
+        model.save(str(final))
         if config.normalize_observations:
             venv.save(str(run_dir / "vecnormalize.pkl"))
+            venv.save(str(final.parent / f"ppo_vecnormalize_{model.num_timesteps}_steps.pkl"))
     finally:
         venv.close()
+    print(f"{run_dir}: {model.num_timesteps:,} samples trained", flush=True)
     return run_dir

@@ -32,7 +32,9 @@ def test_run_folder_has_everything(run_dir):
     assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
     rows = (run_dir / "learning_curve.csv").read_text().splitlines()
-    assert rows[0].endswith(",samples_per_s") and float(rows[1].split(",")[-1]) > 0
+    assert rows[0].split(",")[-2:] == ["samples_per_s", "wall_s"]
+    rate, wall = (float(v) for v in rows[-1].split(",")[-2:])
+    assert rate > 0 and wall > 0
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
 
 
@@ -83,3 +85,20 @@ def test_play_writes_a_replay(run_dir, tmp_path):
     assert main(["play", str(run_dir), "--html", str(page), "--duration", "0.3"]) == 0
     text = page.read_text()
     assert "meshcat" in text.lower() and len(text) > 100_000
+
+
+def test_a_run_shorter_than_its_checkpoint_interval_resumes(tmp_path, capsys):
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "short",
+            "--no-progress"]
+    smoke = [s.replace("checkpoint_every=128", "checkpoint_every=100000") for s in SMOKE]
+    first = [a for s in smoke for a in ("--set", s.replace("total_timesteps=256",
+                                                            "total_timesteps=100"))]
+    assert main(args + first) == 0
+    out = capsys.readouterr().out
+    # 100 asked, one whole update of 128 trained, and said so.
+    assert "to 100 samples" in out and "128 samples trained" in out
+    assert (tmp_path / "short" / "checkpoints" / "ppo_128_steps.zip").is_file()
+    assert main(args + first) == 2  # a second run into the same folder is refused
+    more = [a for s in smoke for a in ("--set", s)]
+    assert main(args + more + ["--resume"]) == 0
+    assert "256 samples trained" in capsys.readouterr().out
