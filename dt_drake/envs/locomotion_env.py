@@ -256,6 +256,18 @@ class LocomotionEnv(gym.Env):
     def observation_slices(self) -> dict[str, slice]:
         return dict(self._slices)
 
+    def set_gap_width_range(self, low: float, high: float) -> None:
+        """Draw the next episodes' gap widths from U[low, high] m (a training curriculum; the
+        paper's range is the config's).  Takes effect at the next reset; built terrains of the
+        old widths are dropped."""
+        if self._flat:
+            raise ConfigError("set_gap_width_range: this env's terrain has no gaps")
+        terrain = copy.deepcopy(self.config.scenario.terrain)
+        terrain.gap_width_min, terrain.gap_width_max = float(low), float(high)
+        terrain.validate("gap width range")
+        self.config.scenario.terrain = terrain
+        self._cache.clear()
+
     def set_robot_state(self, x: np.ndarray) -> None:
         """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging)."""
         self._sim.locomotion.set_robot_state(self._sim.context, np.asarray(x, dtype=float))

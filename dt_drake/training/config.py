@@ -36,6 +36,25 @@ class PpoConfig:
 
 
 @dc.dataclass
+class CurriculumConfig:
+    """A gap-width curriculum (not in the paper, which trains on U[0.14, 0.20] m from the start):
+    episodes draw their widths from `gap_widths[level]`, starting at level 0; the level goes up
+    once the mean fraction of gaps crossed over the last `window` episodes reaches
+    `promote_at`.  Empty `gap_widths` = off."""
+
+    gap_widths: list[list[float]] = dc.field(default_factory=list)
+    promote_at: float = 0.75
+    window: int = 100
+
+    def validate(self, prefix: str = "curriculum") -> None:
+        for i, level in enumerate(self.gap_widths):
+            require(len(level) == 2 and 0 < level[0] <= level[1], f"{prefix}.gap_widths[{i}]",
+                    f"needs [min, max] widths with 0 < min <= max, got {level}")
+        require(0 < self.promote_at <= 1, f"{prefix}.promote_at", "must lie in (0, 1]")
+        require(self.window >= 1, f"{prefix}.window", "must be >= 1")
+
+
+@dc.dataclass
 class TrainConfig:
     # Registered env id (dt_drake/GapCrossing-v0 or dt_drake/FlatTerrain-v0).
     env_id: str = "dt_drake/GapCrossing-v0"
@@ -56,6 +75,7 @@ class TrainConfig:
     run_root: str = "runs"
     run_name: str = ""
     ppo: PpoConfig = dc.field(default_factory=PpoConfig)
+    curriculum: CurriculumConfig = dc.field(default_factory=CurriculumConfig)
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -70,6 +90,9 @@ class TrainConfig:
         require(self.ppo.batch_size >= self.ppo.minibatch_size, "ppo.minibatch_size",
                 "must be <= ppo.batch_size")
         self.ppo.validate("ppo")
+        self.curriculum.validate("curriculum")
+        require(not self.curriculum.gap_widths or self.env_id == envs.GAP_CROSSING_ID,
+                "curriculum.gap_widths", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
 
 
 def load_train_config(path, overrides=()) -> TrainConfig:

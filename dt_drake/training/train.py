@@ -8,6 +8,7 @@ A run folder holds:
     tb/                 TensorBoard logs                     learning_curve.csv  per-rollout means
 """
 
+import collections
 import csv
 import os
 import re
@@ -22,7 +23,7 @@ from dt_drake.training.config import TrainConfig
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
-           "mean_episode_length", "samples_per_s", "wall_s"]
+           "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level"]
 
 
 def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
@@ -63,27 +64,39 @@ def pin_worker_threads() -> None:
 
 class LearningCurve:
     """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
-    the samples per second of that rollout plus the update before it, and the training wall
-    time so far (summed over resumed sittings).
+    the samples per second of that rollout plus the update before it, the training wall time so
+    far (summed over resumed sittings), the mean fraction of gaps crossed over the same episodes
+    (gap terrains) and the gap-width curriculum's level.  An older file (fewer columns) is
+    rewritten with today's header when a run resumes.
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
     cores), `update_threads` for the PPO update, when the workers wait."""
 
-    def __new__(cls, path: Path, update_threads: int = 2):
+    def __new__(cls, path: Path, update_threads: int = 2, curriculum=None):
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
 
         class _Curve(BaseCallback):
             def __init__(self):
                 super().__init__()
-                self.path, self.speeds, self.returns = path, [], []
+                self.path, self.speeds, self.successes = path, [], []
+                self.curriculum = curriculum
                 self.wall = 0.0
                 if path.exists():
                     with path.open() as f:
                         rows = list(csv.DictReader(f))
                     if rows and rows[-1].get("wall_s"):
                         self.wall = float(rows[-1]["wall_s"])
+                    if rows and curriculum is not None and rows[-1].get("curriculum_level"):
+                        curriculum.level = int(rows[-1]["curriculum_level"])
+                    with path.open() as f:
+                        header = f.readline().strip().split(",")
+                    if header != COLUMNS:
+                        with path.open("w", newline="") as f:
+                            writer = csv.DictWriter(f, COLUMNS)
+                            writer.writeheader()
+                            writer.writerows(rows)
                 new = not path.exists()
                 self.file = path.open("a", newline="")
                 self.writer = csv.writer(self.file)
@@ -99,8 +112,15 @@ class LearningCurve:
             def _on_step(self) -> bool:
                 for info in self.locals.get("infos", []):
                     metrics = info.get("episode_metrics")
-                    if metrics and metrics.get("mean_forward_speed_mps") is not None:
+                    if not metrics:
+                        continue
+                    if metrics.get("mean_forward_speed_mps") is not None:
                         self.speeds.append(metrics["mean_forward_speed_mps"])
+                    if metrics.get("gaps_total"):
+                        success = metrics["gaps_crossed"] / metrics["gaps_total"]
+                        self.successes.append(success)
+                        if self.curriculum is not None:
+                            self.curriculum.record(success, self.training_env)
                 return True
 
             def _on_rollout_end(self) -> None:
@@ -116,16 +136,48 @@ class LearningCurve:
                        float(np.mean(self.speeds[-len(episodes):])) if self.speeds and episodes
                        else "",
                        float(np.mean([e["l"] for e in episodes])) if episodes else "",
-                       round(rate, 1), round(self.wall, 1)]
+                       round(rate, 1), round(self.wall, 1),
+                       float(np.mean(self.successes[-len(episodes):]))
+                       if self.successes and episodes else "",
+                       self.curriculum.level if self.curriculum is not None else ""]
                 self.writer.writerow(row)
                 self.file.flush()
-                if row[3] != "":
-                    self.logger.record("dt_drake/mean_forward_speed_mps", row[3])
+                for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level"):
+                    value = row[COLUMNS.index(column)]
+                    if value != "":
+                        self.logger.record(f"dt_drake/{column}", value)
 
             def _on_training_end(self) -> None:
                 self.file.close()
 
         return _Curve()
+
+
+class GapCurriculum:
+    """The level of `CurriculumConfig`: records each finished episode's fraction of gaps crossed
+    and, when the window's mean reaches `promote_at`, moves every worker to the next width range
+    (`env_method("set_gap_width_range", ...)`)."""
+
+    def __init__(self, config, level: int = 0):
+        self.config, self.level = config, level
+        self.recent = collections.deque(maxlen=config.window)
+
+    @property
+    def widths(self) -> list[float]:
+        return self.config.gap_widths[self.level]
+
+    def apply(self, venv) -> None:
+        venv.env_method("set_gap_width_range", *self.widths)
+
+    def record(self, success: float, venv) -> None:
+        self.recent.append(success)
+        full = len(self.recent) == self.recent.maxlen
+        if full and self.level + 1 < len(self.config.gap_widths) and \
+                float(np.mean(self.recent)) >= self.config.promote_at:
+            self.level += 1
+            self.recent.clear()
+            self.apply(venv)
+            print(f"curriculum: level {self.level}, gap widths U{self.widths} m", flush=True)
 
 
 def latest_checkpoint(run_dir: Path):
@@ -196,12 +248,15 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             policy_kwargs=dict(net_arch=dict(pi=list(p.hidden_layers), vf=list(p.hidden_layers)),
                                activation_fn=activation),
             tensorboard_log=str(run_dir / "tb"), seed=config.seed, device="cpu", verbose=0)
+    curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
     callbacks = CallbackList([
         CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                            save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
                            save_vecnormalize=config.normalize_observations),
-        LearningCurve(run_dir / "learning_curve.csv"),
+        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum),
     ])
+    if curriculum is not None:  # its level is the learning curve's last (a resumed run)
+        curriculum.apply(venv)
     remaining = config.total_timesteps - done
     h = env_config.scenario.plant_config.time_step
     print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "

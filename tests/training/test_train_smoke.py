@@ -102,3 +102,49 @@ def test_a_run_shorter_than_its_checkpoint_interval_resumes(tmp_path, capsys):
     more = [a for s in smoke for a in ("--set", s)]
     assert main(args + more + ["--resume"]) == 0
     assert "256 samples trained" in capsys.readouterr().out
+
+
+def test_gap_curriculum_promotes_on_success_and_moves_every_worker():
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    from dt_drake.training.config import CurriculumConfig
+    from dt_drake.training.train import GapCurriculum, make_env
+
+    venv = DummyVecEnv([make_env("dt_drake/GapCrossing-v0", "", ["episode.duration=0.1"])] * 2)
+    curriculum = GapCurriculum(CurriculumConfig(gap_widths=[[0.02, 0.04], [0.06, 0.08]],
+                                                promote_at=0.5, window=4))
+    curriculum.apply(venv)
+    terrains = lambda: [e.unwrapped.config.scenario.terrain for e in venv.envs]  # noqa: E731
+    assert all((t.gap_width_min, t.gap_width_max) == (0.02, 0.04) for t in terrains())
+    for success in (1.0, 0.0, 0.25, 0.5):  # mean 0.44 < 0.5 over a full window: stays
+        curriculum.record(success, venv)
+    assert curriculum.level == 0
+    curriculum.record(0.5, venv)  # window (0, 0.25, 0.5, 0.5): mean 0.31, stays
+    assert curriculum.level == 0
+    curriculum.record(1.0, venv)  # (0.25, 0.5, 0.5, 1): mean 0.56 >= 0.5, promoted
+    assert curriculum.level == 1 and len(curriculum.recent) == 0
+    assert all((t.gap_width_min, t.gap_width_max) == (0.06, 0.08) for t in terrains())
+    venv.reset()
+    gaps = venv.envs[0].unwrapped.terrain.gaps
+    assert all(0.06 <= end - start <= 0.08 for start, end in gaps)
+    for _ in range(10):  # the last level is the last
+        curriculum.record(1.0, venv)
+    assert curriculum.level == 1
+    venv.close()
+
+
+def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path):
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "curriculum",
+            "--no-progress"]
+    sets = SMOKE + ["curriculum.gap_widths=[[0.02, 0.04], [0.06, 0.08]]"]
+    assert main(args + [a for s in sets for a in ("--set", s)]) == 0
+    curve = tmp_path / "curriculum" / "learning_curve.csv"
+    rows = curve.read_text().splitlines()
+    assert rows[0].split(",")[-2:] == ["gap_success", "curriculum_level"]
+    assert rows[-1].split(",")[-1] == "0"
+    # As if the run had been promoted before it stopped.
+    curve.write_text("\n".join(rows[:-1] + [rows[-1][:-1] + "1"]) + "\n")
+    more = [s.replace("total_timesteps=256", "total_timesteps=384") for s in sets]
+    assert main(args + [a for s in more for a in ("--set", s)] + ["--resume"]) == 0
+    rows = (tmp_path / "curriculum" / "learning_curve.csv").read_text().splitlines()
+    assert rows[-1].split(",")[-1] == "1"

@@ -8,7 +8,9 @@
 # none at 5 ms, so 2.5 ms is the coarsest step that behaves like 1 ms at the gap edges.  Every
 # evaluation runs at 1 ms.  Run-up 1.5 m instead of the terrain's 3 m (the paper gives none): the
 # episodes meet the gaps twice as early, and the observation (distances to the next gap) does not
-# depend on where the run-up starts.
+# depend on where the run-up starts.  A gap-width curriculum (not in the paper): narrow gaps first,
+# the paper's U[0.14, 0.20] m from the fourth level on, each level once 75 % of the gaps of the
+# last 100 episodes were crossed (measured against the plain setting in docs/training.md).
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:
@@ -19,3 +21,7 @@ total_timesteps: 35000000
 n_envs: 4
 seed: 0
 checkpoint_every: 100000
+curriculum:
+  gap_widths: [[0.04, 0.08], [0.08, 0.12], [0.11, 0.16], [0.14, 0.20]]
+  promote_at: 0.75
+  window: 100
