@@ -48,6 +48,10 @@ def _load(args):
 def cmd_simulate(args) -> int:
     scenario = _load(args)
     outputs = {k: _writable(getattr(args, k)) for k in ("json", "html", "log", "graph")}
+    if args.plot is not None:
+        from dt_drake.plot_cli import prepare_out_dir
+
+        prepare_out_dir(args.plot)
     from dt_drake.simulate import run_simulation, save_logs
 
     result = run_simulation(scenario, html=outputs["html"] is not None)
@@ -63,12 +67,17 @@ def cmd_simulate(args) -> int:
         print(f"warning: {r['error']}", file=sys.stderr)
     if outputs["json"]:
         outputs["json"].write_text(json.dumps(r, indent=2, allow_nan=False) + "\n")
+    gaps = result.diagram.terrain.gaps
     if outputs["log"]:
-        save_logs(outputs["log"], result.logs)
+        save_logs(outputs["log"], result.logs, gaps=gaps)
     if outputs["html"]:
         outputs["html"].write_text(result.html)
     if outputs["graph"]:
         outputs["graph"].write_text(result.diagram.diagram.GetGraphvizString(max_depth=1))
+    if args.plot is not None:
+        from dt_drake.plot_cli import write_plots
+
+        write_plots(result.logs, args.plot, gaps=gaps, title=Path(args.scenario).name)
     return 1 if r.get("error") else 0
 
 
@@ -91,6 +100,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--html", help="write a standalone Meshcat replay")
     sim.add_argument("--log", help="write the inspectable ports' time series (.npz)")
     sim.add_argument("--graph", help="write the Diagram's wiring (Graphviz dot)")
+    sim.add_argument("--plot", metavar="DIR",
+                     help="write the run's figures (as dt-drake plot) into DIR")
     sim.set_defaults(func=cmd_simulate)
 
     bench = sub.add_parser("bench", help="microseconds per 1 ms step: plant alone vs full diagram")
@@ -110,9 +121,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _extra_commands():
-    """Subcommands living beside their subsystems (training, hardware bridge)."""
+    """Subcommands living beside their subsystems (training, hardware bridge, figures)."""
     found = []
-    for module, name in (("dt_drake.training.cli", "register"), ("dt_drake.hardware_cli", "register")):
+    for module, name in (("dt_drake.training.cli", "register"),
+                         ("dt_drake.hardware_cli", "register"), ("dt_drake.plot_cli", "register")):
         try:
             mod = __import__(module, fromlist=[name])
         except ModuleNotFoundError as e:

@@ -29,6 +29,46 @@ def make_meshcat():
     return Meshcat(MeshcatParams(host="localhost", port=None))
 
 
+# The replay's camera, relative to the robot's base at the start (m, Drake's z-up world): beside
+# and a little ahead of the robot, looking at its base (a side view, as the paper's snapshots).
+FOLLOW_CAMERA_OFFSET = (0.8, -2.0, 0.6)
+# Scene-tree paths `follow_base` moves: every Drake geometry, and the grid.
+FOLLOW_PATHS = ("/drake", "/Grid")
+
+
+def follow_base(meshcat, logs: dict) -> np.ndarray:
+    """Keep the robot in view in the recorded replay of `meshcat` (call before StopRecording).
+
+    The static HTML's camera cannot follow the robot: Meshcat's orbit controls re-aim the camera at
+    a fixed target on every render, and that target is not part of the scene tree, so no recorded
+    animation can move it (moving /Cameras/default only moves the eye, which then turns back to the
+    start).  Instead every recorded frame translates the whole scene (all Drake geometry and the
+    grid) by minus the base's horizontal position, so the base stays at the world origin under a
+    fixed camera, aimed at it from FOLLOW_CAMERA_OFFSET: a camera that follows the base in x and y.
+    Orbiting and zooming in the browser still work, around the robot.
+
+    Returns the (frames, 2) horizontal offsets recorded (frame k at k / fps s), empty when there is
+    no robot_state log.
+    """
+    from pydrake.math import RigidTransform
+
+    x, t = logs.get("robot_state"), logs.get("t")
+    if x is None or t is None or len(t) == 0:
+        return np.zeros((0, 2))
+    recording = meshcat.get_mutable_recording()
+    fps = recording.frames_per_second()
+    base = x[:, robot_state.POS]
+    times = np.arange(int(np.floor(t[-1] * fps + 1e-6)) + 1) / fps
+    offsets = -np.column_stack([np.interp(times, t, base[:, 0]), np.interp(times, t, base[:, 1])])
+    for k, (dx, dy) in enumerate(offsets):
+        X = RigidTransform([dx, dy, 0.0])
+        for path in FOLLOW_PATHS:
+            recording.SetTransform(k, path, X)
+    target = np.array([0.0, 0.0, float(base[0, 2])])
+    meshcat.SetCameraPose(target + np.asarray(FOLLOW_CAMERA_OFFSET), target)
+    return offsets
+
+
 def collect_logs(d: LocomotionDiagram, context) -> dict[str, np.ndarray]:
     logs = {}
     for name, logger in d.extra["loggers"].items():
@@ -94,11 +134,17 @@ def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None 
         report["error"] = error
     page = None
     if visualizer is not None:
+        follow_base(meshcat, logs)
         visualizer.StopRecording()
         visualizer.PublishRecording()
         page = meshcat.StaticHtml()
     return SimulationResult(report, logs, d, page)
 
 
-def save_logs(path: str | Path, logs: dict) -> None:
-    np.savez_compressed(path, **logs)
+def save_logs(path: str | Path, logs: dict, gaps=None) -> None:
+    """The logs as an .npz; with `gaps` (the terrain's (x_start, x_end) list, [] on flat ground)
+    also a (k, 2) `gaps` array, so the log alone can shade them (dt-drake plot)."""
+    arrays = dict(logs)
+    if gaps is not None:
+        arrays["gaps"] = np.asarray(gaps, dtype=float).reshape(-1, 2)
+    np.savez_compressed(path, **arrays)

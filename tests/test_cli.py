@@ -1,13 +1,19 @@
-"""`dt-drake simulate`: outputs, the report's keys, and bad input stopped before any simulation."""
+"""`dt-drake simulate` and `dt-drake plot`: outputs, the report's keys, the replay's follow camera,
+figures whose strides match the report, and bad input stopped before any simulation."""
 
+import base64
 import json
+import re
 import shutil
 import subprocess
 
+import msgpack  # Meshcat's wire format (a dependency of ray, declared)
 import numpy as np
 import pytest
 
+from dt_drake.analysis.plots import plot_run
 from dt_drake.cli import main
+from dt_drake.plot_cli import load_log
 from tests.conftest import scenario_file
 
 REPORT_KEYS = {"duration_s", "distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell",
@@ -39,6 +45,81 @@ def test_simulate_writes_json_html_log_and_graph(tmp_path):
     assert "meshcat" in page.lower() and len(page) > 100_000
     graph = out["dot"].read_text()
     assert graph.startswith("digraph") and "oscillator_network" in graph
+
+
+def meshcat_commands(page: str) -> list[dict]:
+    """The Meshcat commands a static replay embeds (msgpack, base64 in data: URLs)."""
+    return [msgpack.unpackb(base64.b64decode(b), strict_map_key=False) for b in
+            re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", page)]
+
+
+SIM_FIGURES = {"footfall.png", "cpg.png", "base.png", "contact_forces.png", "dcm_offset.png"}
+
+
+def test_replay_camera_follows_the_base(tmp_path):
+    html, log = tmp_path / "r.html", tmp_path / "r.npz"
+    assert main(["simulate", str(scenario_file("flat_trot.yaml")), "--duration", "1.5",
+                 "--html", str(html), "--log", str(log)]) == 0
+    logs = np.load(log)
+    base_end = logs["robot_state"][-1, 4:6]
+    assert base_end[0] > 0.1  # it walked, so following matters
+    # Every 50 Hz frame moves the scene (and the grid) by minus the base's horizontal position,
+    # and the camera aims at the base's start.
+    commands = meshcat_commands(html.read_text())
+    tracks = {a["path"]: a["clip"]["tracks"] for c in commands if c["type"] == "set_animation"
+              for a in c["animations"]}
+    for path in ("/drake", "/Grid"):
+        keys = next(tr["keys"] for tr in tracks[path] if tr["name"] == ".position")
+        assert [k["time"] for k in keys] == list(range(76))  # 1.5 s at 50 frames/s
+        np.testing.assert_allclose(keys[0]["value"], [0.0, 0.0, 0.0], atol=1e-9)
+        np.testing.assert_allclose(keys[-1]["value"], [*-base_end, 0.0], atol=1e-9)
+    target = [c["value"] for c in commands if c["type"] == "set_target"][-1]  # three.js: y up
+    np.testing.assert_allclose(target, [0.0, logs["robot_state"][0, 6], 0.0], atol=1e-9)
+
+
+def test_plot_of_a_simulate_log_matches_the_report(tmp_path, capsys):
+    report_path, log = tmp_path / "trot.json", tmp_path / "trot.npz"
+    assert main(["simulate", str(scenario_file("flat_trot.yaml")), "--duration", "3",
+                 "--json", str(report_path), "--log", str(log),
+                 "--plot", str(tmp_path / "sim_figs")]) == 0
+    assert {p.name for p in (tmp_path / "sim_figs").iterdir()} == SIM_FIGURES
+    assert np.load(log)["gaps"].shape == (0, 2)  # flat ground: no gaps, and the log says so
+    capsys.readouterr()
+    assert main(["plot", str(log)]) == 0  # default folder: beside the log
+    out = capsys.readouterr().out
+    assert f"wrote 5 figure(s) to {tmp_path / 'trot_plots'}" in out
+    assert "skipped drive: no mu, omega, x_offset in the log" in out  # open-loop drive: not logged
+    assert {p.name for p in (tmp_path / "trot_plots").iterdir()} == SIM_FIGURES
+    # The footfall figure's strides are the report's gait_per_stride, stride for stride.
+    report = json.loads(report_path.read_text())
+    strides = plot_run(load_log(log), tmp_path / "again").strides
+    assert [s.label for s in strides] == report["gait_per_stride"]
+    assert len(strides) >= 6 and [s.label for s in strides[-4:]] == ["trot"] * 4
+    for a, b in zip(strides, strides[1:]):
+        assert a.end == b.start  # consecutive FR strides tile the run
+    durations = np.array([s.end - s.start for s in strides[-4:]])
+    np.testing.assert_allclose(durations, 0.4, atol=0.03)  # the drive's 2.5 Hz stride
+
+
+def test_plot_bad_input_stops_with_exit_2(tmp_path, capsys):
+    assert main(["plot", str(tmp_path / "none.npz")]) == 2
+    assert "error: log file not found" in capsys.readouterr().err
+    np.savez(tmp_path / "no_state.npz", t=np.arange(3.0), contact_forces=np.zeros((3, 4)))
+    assert main(["plot", str(tmp_path / "no_state.npz")]) == 2
+    assert "no 'robot_state' array in the log (keys: contact_forces, t)" in capsys.readouterr().err
+    (tmp_path / "text.npz").write_text("not a zip archive")
+    assert main(["plot", str(tmp_path / "text.npz")]) == 2
+    assert "not a readable .npz log" in capsys.readouterr().err
+    np.savez(tmp_path / "ok.npz", t=np.arange(3.0), robot_state=np.zeros((3, 37)))
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert main(["plot", str(tmp_path / "ok.npz"), "--out", str(blocker / "figs")]) == 2
+    assert "error: cannot create output folder" in capsys.readouterr().err
+    report = tmp_path / "r.json"
+    assert main(["simulate", str(scenario_file("flat_trot.yaml")), "--json", str(report),
+                 "--plot", str(blocker / "figs")]) == 2
+    assert "error: cannot create output folder" in capsys.readouterr().err
+    assert not report.exists()
 
 
 def test_gap_course_open_loop_falls_and_says_so(tmp_path):
@@ -80,4 +161,6 @@ def test_console_script_is_installed():
     exe = shutil.which("dt-drake")
     assert exe is not None
     result = subprocess.run([exe, "simulate", "--help"], capture_output=True, text=True, check=True)
-    assert "--duration" in result.stdout and "--graph" in result.stdout
+    assert all(flag in result.stdout for flag in ("--duration", "--graph", "--plot"))
+    result = subprocess.run([exe, "plot", "--help"], capture_output=True, text=True, check=True)
+    assert "--out" in result.stdout
