@@ -253,7 +253,9 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                            save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
                            save_vecnormalize=config.normalize_observations),
-        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum),
+        # The update may use the cores the workers leave idle (one in-process env: one core).
+        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum,
+                      update_threads=max(1, min(config.n_envs, os.cpu_count() or 1))),
     ])
     if curriculum is not None:  # its level is the learning curve's last (a resumed run)
         curriculum.apply(venv)

@@ -2,12 +2,12 @@
 # a = [mu, omega] with omega in [0, f(v_des)] (30 -> 70 rad/s over v_des in [0.9, 2.1] m/s),
 # reward r1 (Supplementary S.2), blind observation.  PPO: Table S.1.
 #
-# Physics at 5 ms (2 steps per 10 ms control step; SAP with the plant's PD is stable there): on
-# flat ground a policy trained at 5 ms keeps its gait at 1 ms, where every evaluation runs
-# (docs/training.md).
+# Physics at 2.5 ms (4 steps per 10 ms control step) instead of the paper's 1 ms, where every
+# evaluation runs.  Measured (docs/training.md): a trot trained at 5 ms keeps its speed at 1 ms
+# for v_des up to 1.2 m/s but loses a third of it at 1.5-2.1 m/s, so 5 ms does not transfer.
 env_id: dt_drake/FlatTerrain-v0
 env_overrides:
-  - scenario.plant_config.time_step=0.005
+  - scenario.plant_config.time_step=0.0025
 total_timesteps: 35000000
 # Four workers on two cores keep both cores stepping physics while the others wait on the learner.
 n_envs: 4

@@ -3,7 +3,7 @@
 # reward r1, blind observation.  PPO: Table S.1.  (Equivalent to gym.make(..., gait="walk").)
 env_id: dt_drake/FlatTerrain-v0
 env_overrides:
-  - scenario.plant_config.time_step=0.005
+  - scenario.plant_config.time_step=0.0025
   - scenario.cpg.gait=walk
   - action.omega_range=[0.0, 60.0]
   - action.omega_max_schedule=[23.0, 60.0]
