@@ -121,18 +121,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _extra_commands():
-    """Subcommands living beside their subsystems (training, hardware bridge, figures)."""
-    found = []
-    for module, name in (("dt_drake.training.cli", "register"),
-                         ("dt_drake.hardware_cli", "register"), ("dt_drake.plot_cli", "register")):
-        try:
-            mod = __import__(module, fromlist=[name])
-        except ModuleNotFoundError as e:
-            if e.name and e.name.startswith("dt_drake"):
-                continue
-            raise
-        found.append(getattr(mod, name))
-    return found
+    """Subcommands living beside their subsystems (training, hardware bridge, figures, sweeps)."""
+    from dt_drake import hardware_cli, plot_cli, sweep_cli
+    from dt_drake.training import cli as training_cli
+
+    return [training_cli.register, hardware_cli.register, plot_cli.register, sweep_cli.register]
 
 
 def main(argv=None) -> int:

@@ -31,10 +31,15 @@ def test_run_folder_has_everything(run_dir):
     checkpoints = sorted(p.name for p in (run_dir / "checkpoints").glob("ppo_*_steps.zip"))
     assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
-    rows = (run_dir / "learning_curve.csv").read_text().splitlines()
-    assert rows[0].split(",")[-2:] == ["samples_per_s", "wall_s"]
-    rate, wall = (float(v) for v in rows[-1].split(",")[-2:])
-    assert rate > 0 and wall > 0
+    import csv
+
+    from dt_drake.training.train import COLUMNS
+
+    with (run_dir / "learning_curve.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    assert list(rows[0]) == COLUMNS and len(rows) == 2  # one row per 128-sample rollout
+    assert float(rows[-1]["samples_per_s"]) > 0 and float(rows[-1]["wall_s"]) > 0
+    assert 0 <= float(rows[-1]["gap_success"]) <= 1 and rows[-1]["curriculum_level"] == "0"
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
 
 
