@@ -71,9 +71,11 @@ class LearningCurve:
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
-    cores), `update_threads` for the PPO update, when the workers wait."""
+    cores), `update_threads` for the PPO update.  One by default: a second thread made the
+    update about 1.5 x faster on an idle machine, but on a shared one torch's spinning threads
+    slowed it a hundredfold (measured in docs/training.md)."""
 
-    def __new__(cls, path: Path, update_threads: int = 2, curriculum=None):
+    def __new__(cls, path: Path, update_threads: int = 1, curriculum=None):
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
 
@@ -253,9 +255,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                            save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
                            save_vecnormalize=config.normalize_observations),
-        # The update may use the cores the workers leave idle (one in-process env: one core).
-        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum,
-                      update_threads=max(1, min(config.n_envs, os.cpu_count() or 1))),
+        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum),
     ])
     if curriculum is not None:  # its level is the learning curve's last (a resumed run)
         curriculum.apply(venv)
