@@ -73,7 +73,8 @@ class LearningCurve:
     batch of a few observations gains nothing from more, and more threads spin on the workers'
     cores), `update_threads` for the PPO update.  One by default: a second thread made the
     update about 1.5 x faster on an idle machine, but on a shared one torch's spinning threads
-    slowed it a hundredfold (measured in docs/training.md)."""
+    made a 4096-sample
+    rollout plus update take 57 s instead of 11 s (docs/training.md)."""
 
     def __new__(cls, path: Path, update_threads: int = 1, curriculum=None):
         import torch
