@@ -184,7 +184,17 @@ class GapCurriculum:
 
 
 def latest_checkpoint(run_dir: Path):
-    """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None."""
+    """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None.  A run
+    folder without checkpoints but with its final policy.zip (as shipped under
+    models/policies/) resumes from that, at the learning curve's last step count."""
+    final = run_dir / "policy.zip"
+    curve = run_dir / "learning_curve.csv"
+    if not (run_dir / "checkpoints").is_dir() and final.is_file() and curve.is_file():
+        with curve.open() as f:
+            rows = list(csv.DictReader(f))
+        if rows:
+            stats = run_dir / "vecnormalize.pkl"
+            return final, stats if stats.exists() else None, int(rows[-1]["timesteps"])
     found = []
     for path in (run_dir / "checkpoints").glob("ppo_*_steps.zip"):
         match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)

@@ -153,3 +153,20 @@ def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path):
     assert main(args + [a for s in more for a in ("--set", s)] + ["--resume"]) == 0
     rows = (tmp_path / "curriculum" / "learning_curve.csv").read_text().splitlines()
     assert rows[-1].split(",")[-1] == "1"
+
+
+def test_a_shipped_policy_folder_resumes_from_its_policy(run_dir, tmp_path):
+    """models/policies/<name>/ holds no checkpoints: policy.zip, vecnormalize.pkl and the
+    learning curve are enough to continue the run."""
+    import shutil
+
+    shipped = tmp_path / "shipped"
+    shipped.mkdir()
+    for name in ("policy.zip", "vecnormalize.pkl", "learning_curve.csv", "train.yaml", "env.yaml"):
+        shutil.copy(run_dir / name, shipped / name)
+    steps = int((shipped / "learning_curve.csv").read_text().splitlines()[-1].split(",")[0])
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "shipped",
+            "--no-progress", "--resume"]
+    more = [s.replace("total_timesteps=256", f"total_timesteps={steps + 128}") for s in SMOKE]
+    assert main(args + [a for s in more for a in ("--set", s)]) == 0
+    assert (shipped / "checkpoints" / f"ppo_{steps + 128}_steps.zip").is_file()
