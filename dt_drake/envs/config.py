@@ -177,6 +177,10 @@ class EpisodeConfig:
     trunk_contact_threshold: float = 1.0
     # v_des ~ U[v_min, v_max] at each reset (gap crossing: 1 m/s).
     v_des_range: list[float] = dc.field(default_factory=lambda: [1.0, 1.0])
+    # A fixed commanded speed (m/s) for every episode instead of the draw (evaluating a policy
+    # at chosen speeds, also outside its range); 0 = draw from v_des_range.  The omega bound
+    # f(v_des) stays the one of v_des_range's schedule.
+    v_des: float = 0.0
     # Terrain reseeding (gap / stepping-stone terrains; flat terrain is built once).  0: a fresh
     # terrain seed (31-bit, from the reset's RNG) at every reset -- the widths are redrawn every
     # episode as in the paper, at the price of rebuilding the Diagram (~20 ms) unless the seed is in
@@ -196,6 +200,8 @@ class EpisodeConfig:
         require(self.duration >= CONTROL_DT, f"{prefix}.duration",
                 f"must be >= one control step ({CONTROL_DT} s), got {self.duration}")
         _range(self.v_des_range, f"{prefix}.v_des_range", allow_empty=False)
+        require_finite(self.v_des, f"{prefix}.v_des")
+        require(self.v_des >= 0, f"{prefix}.v_des", f"must be >= 0 m/s (0: drawn), got {self.v_des}")
         require(self.terrain_pool >= 0, f"{prefix}.terrain_pool", "must be >= 0")
         require(self.terrain_cache_size >= 1, f"{prefix}.terrain_cache_size", "must be >= 1")
 

@@ -24,7 +24,8 @@ Calling step() after the end raises RuntimeError: call reset().
 Reset: `reset(seed=s)` reseeds the env's RNG; every random draw of an episode (terrain seed, v_des,
 initial CPG amplitudes, randomisation) comes from child generators of one draw of that RNG, each
 draw in its own stream, so the same seed gives the same terrain, initial state and -- for the same
-actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int).
+actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int);
+`episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
 terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the
@@ -356,8 +357,8 @@ class LocomotionEnv(gym.Env):
         sim = self._sim = self._get_sim(self._terrain_seed(self._rng["terrain"], options))
 
         lo, hi = cfg.episode.v_des_range
-        v_des = float(self._rng["v_des"].uniform(lo, hi))
-        self.v_des = float(options.get("v_des", v_des))
+        v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams
+        self.v_des = float(options.get("v_des", cfg.episode.v_des or v_des))
         self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des,
                                                      cfg.episode.v_des_range))
         r = cfg.randomisation

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from dt_drake import robot_state
+from dt_drake.config import ConfigError
 
 
 def fallen_state(env):
@@ -87,3 +88,12 @@ def test_flat_v_des_resampled_and_option(flat_env):
     assert info["v_des"] == 1.5 and info["omega_max"] == pytest.approx(50.0)
     _, _, _, _, step_info = flat_env.step(np.ones(8))
     assert step_info["omega"] == pytest.approx([50.0] * 4)
+
+
+def test_fixed_v_des_outside_the_range_keeps_the_trained_omega_schedule():
+    env = gym.make("dt_drake/FlatTerrain-v0", episode__v_des=2.4, episode__duration=0.05)
+    _, info = env.reset(seed=0)
+    # f(v) = 30 + (70 - 30) / (2.1 - 0.9) (v - 0.9): 80 rad/s at 2.4 m/s.
+    assert info["v_des"] == 2.4 and info["omega_max"] == pytest.approx(80.0)
+    with pytest.raises(ConfigError, match="episode.v_des: must be >= 0"):
+        gym.make("dt_drake/FlatTerrain-v0", episode__v_des=-1.0)
