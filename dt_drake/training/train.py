@@ -66,8 +66,9 @@ class LearningCurve:
     """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
     the samples per second of that rollout plus the update before it, the training wall time so
     far (summed over resumed sittings), the mean fraction of gaps crossed over the same episodes
-    (gap terrains) and the gap-width curriculum's level.  An older file (fewer columns) is
-    rewritten with today's header when a run resumes.
+    (gap terrains) and the gap-width curriculum's level.  A run resumed from a checkpoint at
+    `resume_at` samples drops the rows logged after it (a sitting stopped between checkpoints),
+    so the curve stays one curve; an older file (fewer columns) gets today's header.
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
@@ -76,7 +77,8 @@ class LearningCurve:
     made a 4096-sample
     rollout plus update take 57 s instead of 11 s (docs/training.md)."""
 
-    def __new__(cls, path: Path, update_threads: int = 1, curriculum=None):
+    def __new__(cls, path: Path, update_threads: int = 1, curriculum=None,
+                resume_at: int | None = None):
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
 
@@ -89,15 +91,19 @@ class LearningCurve:
                 if path.exists():
                     with path.open() as f:
                         rows = list(csv.DictReader(f))
+                    kept = [r for r in rows
+                            if resume_at is None or int(r["timesteps"]) <= resume_at]
+                    rewrite = len(kept) != len(rows)
+                    rows = kept
                     if rows and rows[-1].get("wall_s"):
                         self.wall = float(rows[-1]["wall_s"])
                     if rows and curriculum is not None and rows[-1].get("curriculum_level"):
                         curriculum.level = int(rows[-1]["curriculum_level"])
                     with path.open() as f:
                         header = f.readline().strip().split(",")
-                    if header != COLUMNS:
+                    if header != COLUMNS or rewrite:
                         with path.open("w", newline="") as f:
-                            writer = csv.DictWriter(f, COLUMNS)
+                            writer = csv.DictWriter(f, COLUMNS, extrasaction="ignore")
                             writer.writeheader()
                             writer.writerows(rows)
                 new = not path.exists()
@@ -266,7 +272,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                            save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
                            save_vecnormalize=config.normalize_observations),
-        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum),
+        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum,
+                      resume_at=checkpoint[2] if checkpoint else None),
     ])
     if curriculum is not None:  # its level is the learning curve's last (a resumed run)
         curriculum.apply(venv)

@@ -104,9 +104,14 @@ def test_a_run_shorter_than_its_checkpoint_interval_resumes(tmp_path, capsys):
     assert "to 100 samples" in out and "128 samples trained" in out
     assert (tmp_path / "short" / "checkpoints" / "ppo_128_steps.zip").is_file()
     assert main(args + first) == 2  # a second run into the same folder is refused
+    # A sitting stopped between checkpoints leaves rows past the last one: resuming drops them.
+    curve = tmp_path / "short" / "learning_curve.csv"
+    curve.write_text(curve.read_text() + "200,9,0,0,0,1,1,,0\n")
     more = [a for s in smoke for a in ("--set", s)]
     assert main(args + more + ["--resume"]) == 0
     assert "256 samples trained" in capsys.readouterr().out
+    steps = [line.split(",")[0] for line in curve.read_text().splitlines()[1:]]
+    assert steps == ["128", "256"]
 
 
 def test_gap_curriculum_promotes_on_success_and_moves_every_worker():

@@ -16,6 +16,11 @@ env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:
   - scenario.plant_config.time_step=0.0025
   - scenario.terrain.run_up=1.5
+  # 100 terrains per worker, all kept built: pydrake does not free a Diagram that holds both the
+  # plant and Python systems (about 0.7 MB per rebuild, measured), so a fresh terrain every
+  # episode (the paper's draw, terrain_pool 0) grows each worker by 30 MB a minute.
+  - episode.terrain_pool=100
+  - episode.terrain_cache_size=100
 total_timesteps: 35000000
 # Four workers on two cores keep both cores stepping physics while the others wait on the learner.
 n_envs: 4
