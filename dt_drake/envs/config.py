@@ -185,7 +185,9 @@ class EpisodeConfig:
     # terrain seed (31-bit, from the reset's RNG) at every reset -- the widths are redrawn every
     # episode as in the paper, at the price of rebuilding the Diagram (~20 ms) unless the seed is in
     # the cache.  N > 0: the seed is scenario.terrain.seed + k, k ~ U{0..N-1}: a fixed set of N
-    # terrains, no rebuild once they are all cached.
+    # terrains, no rebuild once they are all cached.  pydrake does not free a replaced Diagram
+    # (plant + Python systems, about 0.7 MB each, measured), so long training runs should use a
+    # pool no larger than terrain_cache_size (training/configs/gap_crossing.yaml: 100 and 100).
     terrain_pool: int = 0
     # Built Diagrams (with their Simulator) kept, least recently used evicted (~1.5 MB each).
     terrain_cache_size: int = 8
