@@ -34,6 +34,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, Multiplexer, PassThrough
 
 from dt_drake import a1, robot_state
+from dt_drake.analysis.metrics import MIN_SWING_S
 from dt_drake.config import ConfigError, require, require_finite
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, DAMPING_KD, LowCmd
 from dt_drake.scenario import Scenario, load_scenario
@@ -606,7 +607,7 @@ def read_lcm_log(path) -> list:
 
 def metrics_from_lcm_log(path, scenario: HardwareScenario | None = None, *,
                          hardware: HardwareConfig | None = None, period: float = 0.01,
-                         terrain=None, min_swing: float = 0.04) -> dict:
+                         terrain=None, min_swing: float = MIN_SWING_S) -> dict:
     """Replay a bridge (or sim-robot) LCM log through the StateEstimator's math into
     `dt_drake.analysis.metrics.episode_metrics`.
 

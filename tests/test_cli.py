@@ -18,7 +18,7 @@ from tests.conftest import scenario_file
 
 REPORT_KEYS = {"duration_s", "distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell",
                "realtime_factor", "gait", "cot", "cv_stride_duration", "cv_stride_length",
-               "mean_angular_velocity", "peak_force_n", "peak_force_excess_n",
+               "mean_angular_velocity", "peak_force_n", "mean_force_excess_n",
                "mean_abs_dcm_offset_y", "gaps_total", "gaps_crossed", "success_rate",
                "gait_per_stride", "transitions"}
 

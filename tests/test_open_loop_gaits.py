@@ -1,41 +1,91 @@
-"""Acceptance of the shipped open-loop drives: each gait runs without falling, in its own pattern."""
+"""Acceptance of the shipped open-loop drives: each gait runs without falling, its oscillators hold
+the pattern, and its footfalls follow it -- at least 80 % of the strides after the first second are
+labelled with the gait by the stride classifier (dt_drake.analysis.metrics.classify_strides, as the
+report's gait_per_stride).  The committed trot policy in the Diagram is held to the same bar."""
 
 import numpy as np
 import pytest
 
-from dt_drake import gaits
+from dt_drake.analysis import metrics
 from dt_drake.scenario import load_scenario
 from dt_drake.simulate import run_simulation
-from tests.conftest import scenario_file
+from tests.conftest import REPO, scenario_file
+
+TROT_RUN = REPO / "training" / "results" / "flat_trot_400k"
 
 
-def mean_phase_error(logs, gait, seconds=2.0):
-    """Circular mean over the last `seconds` of theta_i - theta_FR, minus the gait's pattern."""
-    theta = logs["cpg_state"][logs["t"] >= logs["t"][-1] - seconds, 8:12]
-    mean = np.angle(np.exp(1j * (theta - theta[:, :1])).mean(axis=0))
-    return np.angle(np.exp(1j * (mean - gaits.gait_phases(gait))))
+def oscillator_stance_onset_errors(logs, gait, seconds=2.0):
+    """Over the last `seconds`, per FR cycle: when each oscillator enters stance (sin theta turns
+    from positive to not positive: the commanded touchdown), minus when the gait's pattern puts it,
+    as a fraction of FR's cycle (legs FL, RR, RL).  A swing omega several times the stance omega
+    makes theta_i - theta_FR breathe within a stride, so the phase differences themselves are no
+    measure of the lock; the commanded touchdown times are."""
+    t, theta = logs["t"], logs["cpg_state"][:, 8:12]
+    s = np.sin(theta)
+    onset = (s[:-1] > 0) & (s[1:] <= 0)
+    onsets = [t[1:][onset[:, i]] for i in range(4)]
+    expected = metrics.expected_relative_phases(gait)
+    fr, errors = onsets[0], []
+    for k in range(len(fr) - 1):
+        if fr[k] < t[-1] - seconds:
+            continue
+        period = fr[k + 1] - fr[k]
+        row = []
+        for i in (1, 2, 3):
+            c = fr[k] + expected[i] * period
+            row.append((onsets[i][np.argmin(np.abs(onsets[i] - c))] - c) / period)
+        errors.append(row)
+    return np.asarray(errors)
 
 
-def share_of(report, gait):
-    labels = report["gait_per_stride"]
+def settled_labels(result, after=1.0):
+    """Labels of FR's strides starting at or after `after` s, computed from the logs as the report
+    does; they are the report's gait_per_stride, the strides before `after` left out."""
+    logs = result.logs
+    contact = logs["contact_forces"] > metrics.DEFAULT_CONTACT_THRESHOLD
+    labelled = metrics.classify_strides(logs["t"], contact, min_swing=metrics.MIN_SWING_S,
+                                        min_stance=metrics.MIN_STANCE_S)
+    assert [lab for _, lab in labelled] == result.report["gait_per_stride"]
+    return [lab for start, lab in labelled if start >= after]
+
+
+def share_of(labels, gait):
     return labels.count(gait) / max(len(labels), 1)
 
 
 def test_trot_walks_forward_ten_seconds():
-    report = run_simulation(load_scenario(scenario_file("flat_trot.yaml"), ["duration=10"])).report
+    result = run_simulation(load_scenario(scenario_file("flat_trot.yaml"), ["duration=10"]))
+    report = result.report
     assert not report["fell"]
     assert report["distance_m"] >= 1.5, report["distance_m"]
     assert report["min_base_height_m"] > 0.25
-    assert share_of(report, "trot") > 0.6, report["gait_per_stride"]
+    labels = settled_labels(result)
+    assert len(labels) >= 20 and share_of(labels, "trot") >= 0.8, labels
 
 
 @pytest.mark.parametrize("gait", ["walk", "pace", "bound", "pronk"])
-def test_other_gaits_run_five_seconds_without_falling(gait):
-    result = run_simulation(load_scenario(scenario_file(f"flat_{gait}.yaml"), ["duration=5"]))
+def test_other_gaits_step_in_their_pattern(gait):
+    result = run_simulation(load_scenario(scenario_file(f"flat_{gait}.yaml"), ["duration=6"]))
     report = result.report
+    assert report["gait"] == gait
     assert not report["fell"], report["min_base_height_m"]
-    assert report["distance_m"] > 0.2
-    # The open-loop walk, pace, bound and pronk bounce (extra touchdowns within a stride), so
-    # their contact patterns are mostly classified "other"; their oscillators hold the pattern:
-    # the swing/stance omegas make relative phases breathe within a stride, their mean locks.
-    assert np.abs(mean_phase_error(result.logs, gait)).max() < 0.1
+    assert report["min_base_height_m"] > 0.22
+    assert report["distance_m"] > 0.3, report["distance_m"]
+    # the oscillators hold the pattern: they command each touchdown where the gait puts it (measured
+    # within 0.03 of a cycle; the 100 Hz log resolves 0.05 of the bound's 5.25 Hz cycle)
+    errors = oscillator_stance_onset_errors(result.logs, gait)
+    assert len(errors) >= 4 and np.abs(errors).max() < 0.08, errors
+    # and the feet follow it: strides after the first second carry the gait's label
+    labels = settled_labels(result)
+    assert len(labels) >= 8, labels
+    assert share_of(labels, gait) >= 0.8, labels
+    # no stride is given another library gait's name
+    assert set(labels) <= {gait, *metrics.NOT_A_GAIT}, labels
+
+
+def test_committed_trot_policy_trots_in_the_diagram():
+    scenario = load_scenario(scenario_file("flat_trot.yaml"), ["duration=5", f"policy={TROT_RUN}"])
+    result = run_simulation(scenario)
+    assert not result.report["fell"] and result.report["mean_forward_speed_mps"] > 1.0
+    labels = settled_labels(result)
+    assert len(labels) >= 12 and share_of(labels, "trot") >= 0.8, labels

@@ -16,8 +16,16 @@ Conventions
 * A touchdown is a rising edge of the boolean contact signal (False at sample k-1, True at sample k,
   k >= 1; a foot already in contact at the first sample has no touchdown there).  A stride of a foot
   is the interval between two of its consecutive touchdowns ("whole strides").
+* Debounce (`debounce_contact`): an airborne interval shorter than `min_swing` is a bounce and
+  is filled (the foot stayed down), then a contact shorter than `min_stance` is a scuff and is
+  dropped (the foot stayed up).  The low-level functions default to no debounce (every rising edge);
+  `episode_metrics` uses this project's constants MIN_SWING_S and MIN_STANCE_S, the same for
+  simulation logs (`dt_drake.analysis.report`) and hardware logs (`dt_drake.hardware`).
 * Gait labels come from `dt_drake.gaits.GAIT_PHASES` (walk, trot, pace, bound, pronk), plus
-  ``"other"`` for strides that match none of them.
+  ``"ambiguous"`` for a stride whose footfalls are near a library pattern but not clearly one (between
+  two patterns, a foot touching down twice, feet not stepping at one rhythm) and ``"other"`` for
+  strides that match none of them (a foot that skipped its step, or footfalls far from every
+  pattern).  Neither is ever counted as a gait (`gait_transitions` drops them).
 """
 
 from __future__ import annotations
@@ -31,13 +39,35 @@ import numpy as np
 from dt_drake import a1, gaits
 
 OTHER = "other"
+AMBIGUOUS = "ambiguous"
+NOT_A_GAIT = (OTHER, AMBIGUOUS)
 DEFAULT_CONTACT_THRESHOLD = 1.0  # N: contact boolean = normal force > this
 DEFAULT_FORCE_THRESHOLD = 180.0  # N: peak-force threshold (same as the peak-force reward term)
-DEFAULT_GAIT_TOLERANCE = 0.1  # fraction of a cycle, per foot (circular distance)
+# Stride classification: a foot may be this far (fraction of a cycle) from the pattern, after the
+# best common time shift of the four footfalls; the best pattern must beat the runner-up by the
+# margin, or the stride is ambiguous.
+DEFAULT_GAIT_TOLERANCE = 0.1
+DEFAULT_GAIT_MARGIN = 0.05
+# ... and no foot's own stride may be more than this many times longer or shorter than the reference
+# foot's (the trained trot's strides vary by up to 1.33 from one to the next; a landing from the
+# initial pose or a bounced half-stride is 1.6-2).
+DEFAULT_PERIOD_RATIO = 1.5
 REFERENCE_FOOT = 0  # FR
+# The stride debounce of simulation and hardware logs alike.  A foot that leaves the ground for less
+# than MIN_SWING_S is bouncing, not swinging (the shortest real swing of the shipped gaits, the
+# pronk's, is 50 ms; the trained trot's about 90 ms); a contact shorter than MIN_STANCE_S is a scuff,
+# not a stance (the shortest real stance, the bound's, is 40 ms).  At 100 Hz logging: airborne gaps
+# of up to 3 samples are filled, contacts of up to 2 samples dropped; the values lie half-way between
+# sample multiples so that the rounding of logged times never decides.
+MIN_SWING_S = 0.035
+MIN_STANCE_S = 0.025
 
 __all__ = [
     "OTHER",
+    "AMBIGUOUS",
+    "MIN_SWING_S",
+    "MIN_STANCE_S",
+    "debounce_contact",
     "EpisodeSignals",
     "FootStrides",
     "coefficient_of_variation",
@@ -54,6 +84,9 @@ __all__ = [
     "mean_abs_dcm_offset_y",
     "expected_relative_phases",
     "relative_touchdown_phases",
+    "gait_scores",
+    "StrideScores",
+    "label_stride",
     "classify_strides",
     "gait_transitions",
     "episode_metrics",
@@ -140,42 +173,73 @@ class FootStrides:
     length: np.ndarray
 
 
-def touchdown_indices(t, contact, min_swing: float = 0.0) -> list[np.ndarray]:
+def _runs(c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Run-length encoding of a boolean vector: (start index, end index (exclusive), value)."""
+    change = np.flatnonzero(c[1:] != c[:-1]) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(c)]])
+    return starts, ends, c[starts]
+
+
+def debounce_contact(t, contact, min_swing: float = 0.0, min_stance: float = 0.0) -> np.ndarray:
+    """Contact (N, n_feet) booleans with bounces filled and scuffs dropped.
+
+    First every airborne interval between a lift-off and the next touchdown that lasts less than
+    `min_swing` s (t of the touchdown sample minus t of the first airborne sample) is filled: the
+    foot bounced and stayed in stance.  Then every contact interval between a touchdown and the next
+    lift-off that lasts less than `min_stance` s is dropped: the foot scuffed the ground in swing.
+    Intervals cut by the ends of the record (a foot airborne or in contact from the first sample, or
+    until the last) are kept as they are.  0 for both returns the input unchanged.
+    """
+    t = np.asarray(t, dtype=float)
+    c = _as_contact(contact).copy()
+    if len(t) != len(c):
+        raise ValueError(f"t has {len(t)} samples, contact {len(c)}")
+    if len(c) < 2 or (min_swing <= 0 and min_stance <= 0):
+        return c
+    n = len(c)
+    for i in range(c.shape[1]):
+        col = c[:, i]
+        for value, limit in ((False, min_swing), (True, min_stance)):
+            if limit <= 0:
+                continue
+            starts, ends, values = _runs(col)
+            for a, b, v in zip(starts, ends, values):
+                # only intervals bounded on both sides by the other state
+                if v == value and a > 0 and b < n and t[b] - t[a] < limit:
+                    col[a:b] = not value
+        c[:, i] = col
+    return c
+
+
+def touchdown_indices(t, contact, min_swing: float = 0.0, min_stance: float = 0.0
+                      ) -> list[np.ndarray]:
     """Per foot, the sample indices k of touchdowns: contact[k - 1] False and contact[k] True, k >= 1.
 
     The first sample's state is ignored (a foot in contact at k = 0 has no touchdown there).
     `min_swing` (s) debounces chattering contact (hardware, or bouncing in simulation): a rising edge
     counts only if the foot was airborne for at least `min_swing` before it (time from its lift-off
-    sample to the rising edge).  A foot airborne since the first sample always counts.  The default
-    0 keeps every rising edge.
+    sample to the rising edge).  A foot airborne since the first sample always counts.  `min_stance`
+    (s) drops scuffs: a contact shorter than it is no touchdown (see `debounce_contact`, applied
+    first).  The defaults 0 keep every rising edge.
     """
     t = np.asarray(t, dtype=float)
-    c = _as_contact(contact)
-    if len(t) != len(c):
-        raise ValueError(f"t has {len(t)} samples, contact {len(c)}")
+    c = debounce_contact(t, contact, min_swing, min_stance)
     out = []
     for i in range(c.shape[1]):
         ci = c[:, i]
-        rising = np.flatnonzero(~ci[:-1] & ci[1:]) + 1
-        if min_swing > 0 and len(rising):
-            falling = np.flatnonzero(ci[:-1] & ~ci[1:]) + 1  # first airborne sample
-            keep = []
-            for k in rising:
-                before = falling[falling < k]
-                if len(before) == 0 or t[k] - t[before[-1]] >= min_swing:
-                    keep.append(k)
-            rising = np.asarray(keep, dtype=int)
-        out.append(rising.astype(int))
+        out.append((np.flatnonzero(~ci[:-1] & ci[1:]) + 1).astype(int))
     return out
 
 
-def touchdowns(t, contact, min_swing: float = 0.0) -> list[np.ndarray]:
+def touchdowns(t, contact, min_swing: float = 0.0, min_stance: float = 0.0) -> list[np.ndarray]:
     """Per foot, the touchdown times t[k] (rising edges of contact, see `touchdown_indices`)."""
     t = np.asarray(t, dtype=float)
-    return [t[k] for k in touchdown_indices(t, contact, min_swing)]
+    return [t[k] for k in touchdown_indices(t, contact, min_swing, min_stance)]
 
 
-def strides(t, contact, foot_x, min_swing: float = 0.0) -> list[FootStrides]:
+def strides(t, contact, foot_x, min_swing: float = 0.0, min_stance: float = 0.0
+            ) -> list[FootStrides]:
     """Per foot, whole strides between consecutive touchdowns (Methods, stride variability).
 
     duration_k = t[td_{k+1}] - t[td_k];  length_k = foot_x[td_{k+1}] - foot_x[td_k] (foot world x at
@@ -187,7 +251,7 @@ def strides(t, contact, foot_x, min_swing: float = 0.0) -> list[FootStrides]:
     if len(fx) != len(t):
         raise ValueError(f"foot_x has {len(fx)} samples, t {len(t)}")
     out = []
-    for i, k in enumerate(touchdown_indices(t, c, min_swing)):
+    for i, k in enumerate(touchdown_indices(t, c, min_swing, min_stance)):
         out.append(FootStrides(start=t[k[:-1]], duration=np.diff(t[k]), length=np.diff(fx[k, i])))
     return out
 
@@ -208,20 +272,22 @@ def coefficient_of_variation(values: Iterable[float]) -> float | None:
     return _finite_or_none(v.std() / mean)
 
 
-def cv_stride_duration(t, contact, min_swing: float = 0.0) -> float | None:
+def cv_stride_duration(t, contact, min_swing: float = 0.0, min_stance: float = 0.0
+                       ) -> float | None:
     """CV of the stride duration pooled over all whole strides of all limbs in the episode.
 
     Paper (Methods): "The CV is calculated for all whole strides by all limbs".  None when fewer than
     two strides exist.
     """
     c = _as_contact(contact)
-    fs = strides(t, c, np.zeros(c.shape, dtype=float), min_swing)
+    fs = strides(t, c, np.zeros(c.shape, dtype=float), min_swing, min_stance)
     return coefficient_of_variation(np.concatenate([s.duration for s in fs]))
 
 
-def cv_stride_length(t, contact, foot_x, min_swing: float = 0.0) -> float | None:
+def cv_stride_length(t, contact, foot_x, min_swing: float = 0.0, min_stance: float = 0.0
+                     ) -> float | None:
     """CV of the stride length (foot world x between touchdowns), pooled over all limbs' strides."""
-    fs = strides(t, contact, foot_x, min_swing)
+    fs = strides(t, contact, foot_x, min_swing, min_stance)
     return coefficient_of_variation(np.concatenate([s.length for s in fs]))
 
 
@@ -330,7 +396,7 @@ def _circ_dist(a, b):
 
 
 def relative_touchdown_phases(
-    t, contact, reference: int = REFERENCE_FOOT, min_swing: float = 0.0
+    t, contact, reference: int = REFERENCE_FOOT, min_swing: float = 0.0, min_stance: float = 0.0
 ) -> list[tuple[float, float, list[np.ndarray]]]:
     """Per whole stride [td_k, td_{k+1}) of the reference foot: (start, end, phases per foot).
 
@@ -338,7 +404,7 @@ def relative_touchdown_phases(
     the stride (empty when the foot did not touch down in it; the reference foot itself gives [0]).
     """
     t = np.asarray(t, dtype=float)
-    tds = touchdowns(t, contact, min_swing)
+    tds = touchdowns(t, contact, min_swing, min_stance)
     ref = tds[reference]
     out = []
     for k in range(len(ref) - 1):
@@ -351,47 +417,122 @@ def relative_touchdown_phases(
     return out
 
 
+@dataclass(frozen=True)
+class StrideScores:
+    """How well one stride [start, end) of the reference foot fits each library gait.
+
+    score[g]: the largest phase error (fraction of the stride) of the four footfalls from gait g's
+    pattern after the best common time shift, inf when a foot did not touch down in its window;
+    irregular[g]: some foot touched down more than once in its window, or the stride of that foot
+    around its matched touchdown is more than DEFAULT_PERIOD_RATIO times longer or shorter than the
+    reference foot's (the feet are not stepping at one rhythm: a landing, a stumble, a switch).
+    """
+
+    start: float
+    end: float
+    score: dict
+    irregular: dict
+
+
+def _own_period(ti: np.ndarray, j: int) -> float | None:
+    """The stride of a foot around its touchdown j: to the next touchdown, else from the previous."""
+    if j + 1 < len(ti):
+        return float(ti[j + 1] - ti[j])
+    if j >= 1:
+        return float(ti[j] - ti[j - 1])
+    return None
+
+
+def gait_scores(
+    t, contact, reference: int = REFERENCE_FOOT, min_swing: float = 0.0, min_stance: float = 0.0,
+    period_ratio: float = DEFAULT_PERIOD_RATIO,
+) -> list[StrideScores]:
+    """Per whole stride [t0, t1) of the reference foot (period T = t1 - t0), its fit to every gait.
+
+    For gait g, foot i is expected to touch down at c_i = t0 + e_i T (e = `expected_relative_phases`;
+    the reference foot at t0 itself).  Its window is the cycle centred there, [c_i - T/2, c_i + T/2),
+    so a synchronous foot landing just before the reference foot is found as well as one landing
+    just after.  The error d_i = (t_td - c_i) / T of the touchdown nearest c_i (d_ref = 0) is a phase
+    error; the reference foot's own timing is no better a clock than any other foot's, so the score
+    is the error left after the best common shift of all four footfalls, (max d - min d) / 2.
+    A foot with more than one touchdown in its window, or whose own stride there is more than
+    `period_ratio` times longer or shorter than T, makes the stride irregular for g.
+    """
+    t = np.asarray(t, dtype=float)
+    tds = touchdowns(t, contact, min_swing, min_stance)
+    ref = tds[reference]
+    expected = {g: expected_relative_phases(g) for g in gaits.GAIT_PHASES}
+    out = []
+    for k in range(len(ref) - 1):
+        t0, t1 = float(ref[k]), float(ref[k + 1])
+        period = t1 - t0
+        score, irregular = {}, {}
+        for g, e in expected.items():
+            d = [0.0]
+            odd = False
+            for i, ti in enumerate(tds):
+                if i == reference:
+                    continue
+                c = t0 + e[i] * period
+                inside = np.flatnonzero((ti >= c - 0.5 * period) & (ti < c + 0.5 * period))
+                if len(inside) == 0:
+                    d = None
+                    break
+                j = int(inside[np.argmin(np.abs(ti[inside] - c))])
+                own = _own_period(ti, j)
+                odd |= (len(inside) > 1 or own is None
+                        or max(own, period) > period_ratio * min(own, period))
+                d.append(float((ti[j] - c) / period))
+            score[g] = math.inf if d is None else 0.5 * (max(d) - min(d))
+            irregular[g] = odd
+        out.append(StrideScores(t0, t1, score, irregular))
+    return out
+
+
+def label_stride(s: StrideScores, tolerance: float = DEFAULT_GAIT_TOLERANCE,
+                 margin: float = DEFAULT_GAIT_MARGIN) -> str:
+    """The gait of one scored stride: the best-fitting gait g when score[g] <= `tolerance`, the feet
+    step at one rhythm (not irregular[g]), and every other gait scores at least `margin` worse;
+    AMBIGUOUS when the best fit is within `tolerance` but not clear (the stride lies between two
+    patterns, or a foot stepped twice or at another rhythm); OTHER when no gait is within
+    `tolerance` (a foot skipped its step, or the footfalls are far from every pattern)."""
+    ranked = sorted(s.score.items(), key=lambda kv: kv[1])
+    best, best_score = ranked[0]
+    if not best_score <= tolerance:
+        return OTHER
+    runner_up = ranked[1][1] if len(ranked) > 1 else math.inf
+    if s.irregular[best] or runner_up - best_score < margin:
+        return AMBIGUOUS
+    return best
+
+
 def classify_strides(
     t,
     contact,
     tolerance: float = DEFAULT_GAIT_TOLERANCE,
     reference: int = REFERENCE_FOOT,
     min_swing: float = 0.0,
+    min_stance: float = 0.0,
+    margin: float = DEFAULT_GAIT_MARGIN,
 ) -> list[tuple[float, str]]:
     """Gait label per whole stride of the reference foot (FR): list of (stride start time, label).
 
-    For the stride [td_k, td_{k+1}) of FR, each other foot's touchdowns in the stride give relative
-    phases (see `relative_touchdown_phases`).  A gait of gaits.GAIT_PHASES matches when every other
-    foot touches down at least once in the stride and every one of its touchdowns lies within
-    `tolerance` (circular distance, fraction of a cycle) of the gait's expected phase
-    (`expected_relative_phases`); the score is the max distance over feet and touchdowns, and the
-    best-scoring matching gait is the label.  No match -- including any foot that stays airborne or in
-    stance through the stride (no touchdown) -- gives "other".
+    Each stride is scored against every gait of gaits.GAIT_PHASES (`gait_scores`: every foot's
+    touchdown nearest its expected phase, the phase errors left after the best common time shift)
+    and labelled by `label_stride`: the gait, AMBIGUOUS or OTHER.  Touchdowns are debounced with
+    `min_swing` and `min_stance` (`debounce_contact`).
 
-    Allowing several touchdowns per foot, all near the expected phase, keeps jittered synchronous
-    gaits (a foot landing just after FR at td_k and just before it at td_{k+1}) classified.  The
-    library patterns differ by at least 0.25 cycle on some foot, so any tolerance below 0.125 is
-    unambiguous.
+    The library patterns are at least 1/8 cycle apart in this score (walk from trot or pace), so a
+    stride half-way between two of them scores 1/16 on both and is ambiguous, never the wrong gait.
     """
-    expected = {g: expected_relative_phases(g) for g in gaits.GAIT_PHASES}
-    out = []
-    for t0, _t1, phases in relative_touchdown_phases(t, contact, reference, min_swing):
-        others = [i for i in range(len(phases)) if i != reference]
-        label = OTHER
-        if all(len(phases[i]) for i in others):
-            best = math.inf
-            for g, e in expected.items():
-                score = max(float(_circ_dist(phases[i], e[i]).max()) for i in others)
-                if score <= tolerance and score < best:
-                    best, label = score, g
-        out.append((t0, label))
-    return out
+    return [(s.start, label_stride(s, tolerance, margin))
+            for s in gait_scores(t, contact, reference, min_swing, min_stance)]
 
 
 def gait_transitions(strides_labels: Sequence[tuple[float, str]], min_strides: int = 2) -> list[dict]:
     """Gait transitions from per-stride labels: list of {"time", "from", "to"}.
 
-    "other" strides are dropped first (they neither start nor break a gait).  A gait is established
+    "other" and "ambiguous" strides are dropped first (they neither start nor break a gait).  A gait is established
     when its label persists for at least `min_strides` consecutive (non-"other") strides; the first
     established gait is the initial one, and every later run of a different label lasting at least
     `min_strides` strides is a transition from the current gait, timed at the start of its first
@@ -399,7 +540,7 @@ def gait_transitions(strides_labels: Sequence[tuple[float, str]], min_strides: i
     """
     if min_strides < 1:
         raise ValueError("min_strides must be >= 1")
-    kept = [(float(tm), lab) for tm, lab in strides_labels if lab != OTHER]
+    kept = [(float(tm), lab) for tm, lab in strides_labels if lab not in NOT_A_GAIT]
     runs: list[tuple[float, str, int]] = []  # (start time, label, length)
     for tm, lab in kept:
         if runs and runs[-1][1] == lab:
@@ -470,7 +611,8 @@ def episode_metrics(
     force_threshold: float = DEFAULT_FORCE_THRESHOLD,
     gait_tolerance: float = DEFAULT_GAIT_TOLERANCE,
     min_strides: int = 2,
-    min_swing: float = 0.0,
+    min_swing: float = MIN_SWING_S,
+    min_stance: float = MIN_STANCE_S,
     g: float = 9.81,
 ) -> dict:
     """All metrics of one episode as a JSON-serialisable dict (plain floats / ints / lists / None).
@@ -478,10 +620,11 @@ def episode_metrics(
     contact = contact_force > contact_threshold (N).  fell = min base z < fall_height OR the explicit
     `fell` flag; for the gap success rate, the samples from the first one with base z < fall_height on
     are excluded.  Undefined metrics are None (no NaN / inf).  Keys: cot, cv_stride_duration,
-    cv_stride_length, mean_angular_velocity, peak_force_n, peak_force_excess_n (mean excess over
-    `force_threshold`), mean_abs_dcm_offset_y, gaps_total, gaps_crossed, success_rate, gait_per_stride
-    (labels of FR's whole strides), transitions ([{time, from, to}]), distance_m,
-    mean_forward_speed_mps, min_base_height_m, fell, duration_s.
+    cv_stride_length, mean_angular_velocity, peak_force_n, mean_force_excess_n (mean over samples
+    of the summed excess over `force_threshold`), mean_abs_dcm_offset_y, gaps_total, gaps_crossed,
+    success_rate, gait_per_stride (labels of FR's whole strides), transitions ([{time, from, to}]),
+    distance_m, mean_forward_speed_mps, min_base_height_m, fell, duration_s.  Strides use the
+    debounce `min_swing`, `min_stance` (this project's MIN_SWING_S, MIN_STANCE_S by default).
     """
     s = signals
     t = np.asarray(s.t, dtype=float).ravel()
@@ -502,16 +645,18 @@ def episode_metrics(
     duration = float(t[-1] - t[0]) if n else 0.0
     distance = float(bx[-1] - bx[0]) if n else 0.0
 
-    labels = classify_strides(t, contact, gait_tolerance, REFERENCE_FOOT, min_swing) if n else []
+    labels = (classify_strides(t, contact, gait_tolerance, REFERENCE_FOOT, min_swing, min_stance)
+              if n else [])
     gap = gap_success(bx, below if below.any() else did_fall, gaps)
 
     return {
         "cot": cost_of_transport(s.joint_torque, s.joint_vel, t, bx, s.mass, g) if n else None,
-        "cv_stride_duration": cv_stride_duration(t, contact, min_swing) if n else None,
-        "cv_stride_length": cv_stride_length(t, contact, feet[:, :, 0], min_swing) if n else None,
+        "cv_stride_duration": cv_stride_duration(t, contact, min_swing, min_stance) if n else None,
+        "cv_stride_length": (cv_stride_length(t, contact, feet[:, :, 0], min_swing, min_stance)
+                             if n else None),
         "mean_angular_velocity": mean_body_angular_velocity(s.base_ang_vel),
         "peak_force_n": peak_force(fn),
-        "peak_force_excess_n": mean_force_excess(fn, force_threshold),
+        "mean_force_excess_n": mean_force_excess(fn, force_threshold),
         "mean_abs_dcm_offset_y": mean_abs_dcm_offset_y(s.dcm_offset),
         "gaps_total": gap["gaps_total"],
         "gaps_crossed": gap["gaps_crossed"],

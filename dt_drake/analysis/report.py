@@ -7,10 +7,6 @@ import numpy as np
 from dt_drake import robot_state
 from dt_drake.analysis import metrics
 
-# A foot that leaves the ground for less than this is bouncing, not swinging: such touchdowns do not
-# start a stride (at 100 Hz logging the shortest real swing here is about 60 ms).
-MIN_SWING_S = 0.03
-
 
 def body_angular_velocity(x: np.ndarray) -> np.ndarray:
     """(N, 3) base angular velocity in the base frame from logged robot_state rows."""
@@ -36,9 +32,11 @@ def signals_from_logs(logs: dict, mass: float) -> metrics.EpisodeSignals:
 
 def metrics_from_logs(logs: dict, mass: float, gaps, fell: bool = False, **kwargs) -> dict:
     """metrics.episode_metrics of logged ports (robot_state, applied_torques, contact_forces and
-    optionally dcm_offset), with this project's stride debounce; used by simulate and the envs."""
-    return metrics.episode_metrics(signals_from_logs(logs, mass), gaps=gaps, fell=fell,
-                                   min_swing=MIN_SWING_S, **kwargs)
+    optionally dcm_offset), with this project's stride debounce (metrics.MIN_SWING_S and
+    MIN_STANCE_S, the same as for hardware logs); used by simulate, the envs and evaluate."""
+    kwargs.setdefault("min_swing", metrics.MIN_SWING_S)
+    kwargs.setdefault("min_stance", metrics.MIN_STANCE_S)
+    return metrics.episode_metrics(signals_from_logs(logs, mass), gaps=gaps, fell=fell, **kwargs)
 
 
 def add_metrics(d, logs: dict, report: dict) -> dict:

@@ -27,14 +27,19 @@ def cmd_evaluate(args) -> int:
 
     def progress(k, episode):
         speed = episode.get("mean_forward_speed_mps")
+        gaits = ""
+        if episode.get("run_up_gait") or episode.get("gaps_gait"):
+            gaits = f", gait {episode.get('run_up_gait')}" + (
+                f" -> {episode.get('gaps_gait')} over the gaps" if episode.get("gaps") else "")
         print(f"  episode {k + 1}/{args.episodes} (seed {episode['seed']}): "
               f"{episode['steps']} steps, {episode['termination_reason']}"
               + (f", {speed:.2f} m/s" if speed is not None else "")
               + (f", gaps {episode['gaps_crossed']}/{episode['gaps_total']}"
-                 if episode.get("gaps_total") else ""), flush=True)
+                 if episode.get("gaps_total") else "") + gaits, flush=True)
 
     result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
-                      time_step=args.time_step, overrides=args.set or [], progress=progress)
+                      time_step=args.time_step, overrides=args.set or [], progress=progress,
+                      log=args.log)
     s = result["summary"]
     speed = s["mean_forward_speed_mps"]
     print(f"{result['policy']} at {result['physics_step_s'] * 1e3:g} ms physics (trained at "
@@ -43,10 +48,30 @@ def cmd_evaluate(args) -> int:
           f"{s['episode_return']['std']:.2f}"
           + (f", forward speed {speed['mean']:.2f} m/s" if speed else ""))
     if s["gaps_total"]:
-        print(f"gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
-              f"(success rate {s['success_rate']:.2f})")
+        rate = s["success_rate"]
+        print(f"gaps crossed {s['gaps_crossed']} / {s['gaps_total']} (success rate "
+              f"{rate['mean']:.2f} +- {rate['std']:.2f} over episodes); trot on the run-up and "
+              f"pronk or bound over the gaps: {s['trot_then_pronk_or_bound']:.0%} of episodes")
+    for segment, counts in s["stride_labels"].items():
+        total = sum(counts.values())
+        shares = ", ".join(f"{g} {n / total:.0%}" for g, n in
+                           sorted(counts.items(), key=lambda kv: -kv[1]))
+        print(f"strides ({segment}): {total}: {shares}")
+    table = s["table1"]
+    if table["episodes"]:
+        print(f"Table 1 over {table['episodes']} episode(s) with a transition "
+              "(this run, the paper's beside it):")
+        for side in ("before", "after"):
+            cells = []
+            for key in ("cv_stride_duration", "cv_stride_length", "cot"):
+                v = table[side][key]
+                cells.append(f"{key} {v['mean']:.2f}" if v else f"{key} -")
+                cells[-1] += f" ({table['paper'][side][key]:.2f})"
+            print(f"  {side:6s} " + ", ".join(cells))
     if args.json:
         write_json(args.json, result)
+    if args.log:
+        print(f"first episode's signals (100 Hz) -> {args.log}")
     return 0
 
 
@@ -115,6 +140,9 @@ def register(sub) -> None:
     ev.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                     help="override the policy's env config, e.g. episode.v_des_range=[1.5,1.5]")
     ev.add_argument("--json", help="write per-episode metrics and the summary")
+    ev.add_argument("--log", metavar="FILE.npz",
+                    help="write the first episode's signals at 100 Hz (the keys of simulate "
+                         "--log, plus the drive mu, omega, x_offset and the gaps)")
     ev.set_defaults(func=cmd_evaluate)
 
     play = sub.add_parser("play", help="a Meshcat replay of one rollout of a policy")

@@ -1,66 +1,277 @@
-"""Evaluate a trained policy over seeded episodes of its own env, and replay one rollout."""
+"""Evaluate a trained policy over seeded episodes of its own env, and replay one rollout.
+
+Besides the env's episode metrics (dt_drake.analysis.metrics.episode_metrics, with the DCM offset
+turned on), every episode reports where its gait changed (paper Results, "Emergence of Gait
+Transitions in Gap Crossing Scenarios"):
+
+* `strides`: each whole stride of FR with its start time, base x, gait label and segment of the
+  course: "run_up" (before any foot reaches the first gap), "gaps" (some foot over the gap series),
+  "after" (every foot past the last gap), or "flat" on a terrain without gaps;
+* `transitions`: the gait transitions (metrics.gait_transitions) with the base x and segment;
+* `run_up_gait`, `gaps_gait`: the most frequent gait label of each segment;
+* `table1`: CV of stride duration, CV of stride length and CoT before and after the transition
+  (paper Table 1), split at the first transition into pronk or bound (else the first transition,
+  else where the feet reach the gaps); "before" from SETTLE_S, "after" up to the next transition.
+
+The summary adds the success rate over episodes (mean and std), the fraction of episodes that trot
+on the run-up and pronk or bound over the gaps, and Table 1's means beside the paper's values.
+`evaluate(..., log=path)` writes the first episode's signals at 100 Hz with the keys of
+`dt-drake simulate --log` (t, robot_state, applied_torques, contact_forces, cpg_state, dcm_offset)
+plus the drive (mu, omega, x_offset: row k is the drive the policy chose at t[k], which acts until
+t[k + 1]; the last row repeats) and the terrain's gaps.
+"""
 
 import json
 import math
+from collections import Counter
 
 import gymnasium as gym
 import numpy as np
 
+from dt_drake import a1
+from dt_drake.analysis import metrics
 from dt_drake.policy import LoadedPolicy, load_policy
 from dt_drake.rates import PHYSICS_DT
 
 # Metrics averaged over episodes (mean and std); the gap counts are summed instead.
 AVERAGED = ("distance_m", "mean_forward_speed_mps", "cot", "cv_stride_duration", "cv_stride_length",
-            "mean_angular_velocity", "peak_force_n", "peak_force_excess_n", "mean_abs_dcm_offset_y",
+            "mean_angular_velocity", "peak_force_n", "mean_force_excess_n", "mean_abs_dcm_offset_y",
             "min_base_height_m", "duration_s")
 
+# Table 1 of the paper: the trot -> pronk transition of the gap-crossing policy (PyBullet).
+PAPER_TABLE1 = {
+    "before": {"cv_stride_duration": 0.38, "cv_stride_length": 0.44, "cot": 0.84},
+    "after": {"cv_stride_duration": 0.31, "cv_stride_length": 0.35, "cot": 0.93},
+}
+TABLE1_KEYS = ("cv_stride_duration", "cv_stride_length", "cot")
+# Strides from a standstill are the start-up, not the run-up's gait: Table 1's "before" window and
+# the run-up's dominant gait start here.
+SETTLE_S = 1.0
+GAP_GAITS = ("pronk", "bound")
+# Ports recorded every control step (those the env's own metrics read, plus the CPG).
+LOG_PORTS = ("robot_state", "applied_torques", "contact_forces", "cpg_state", "dcm_offset")
+DRIVE_KEYS = ("mu", "omega", "x_offset")
 
-def run_episode(env, policy: LoadedPolicy, seed: int) -> dict:
-    obs, _ = env.reset(seed=seed)
+
+# ---------------------------------------------------------------------------------- per episode
+
+
+def segment_of(base_x: float, gaps) -> str:
+    """Where on the course the base is: "flat" without gaps; "run_up" while the front feet (a hip
+    offset ahead of the base) have not reached the first gap's near edge; "after" once the rear
+    feet (a hip offset behind) are past the last gap's far edge; "gaps" in between."""
+    if not len(gaps):
+        return "flat"
+    if base_x < gaps[0][0] - a1.HIP_OFFSET_X:
+        return "run_up"
+    if base_x > gaps[-1][1] + a1.HIP_OFFSET_X:
+        return "after"
+    return "gaps"
+
+
+def _dominant(labels) -> str | None:
+    gaits_only = [lab for lab in labels if lab not in metrics.NOT_A_GAIT]
+    return Counter(gaits_only).most_common(1)[0][0] if gaits_only else None
+
+
+def _window_values(signals: metrics.EpisodeSignals, start: float, end: float) -> dict:
+    w = signals.window(start, end)
+    if len(w.t) < 2:
+        return {k: None for k in TABLE1_KEYS} | {"start_s": start, "end_s": end, "strides": 0}
+    out = metrics.episode_metrics(w)
+    return {k: out[k] for k in TABLE1_KEYS} | {
+        "start_s": float(start), "end_s": float(end), "strides": len(out["gait_per_stride"])}
+
+
+def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
+                contact_threshold: float = metrics.DEFAULT_CONTACT_THRESHOLD) -> dict:
+    """Strides, transitions, segment gaits and Table 1 of one episode (see the module docstring).
+
+    `gaps` [(x_start, x_end)] in travel order.  Strides use this project's debounce
+    (metrics.MIN_SWING_S, MIN_STANCE_S), the same as the env's `gait_per_stride`.
+    """
+    t = np.asarray(signals.t, dtype=float)
+    gaps = sorted((float(a), float(b)) for a, b in gaps)
+    bx = np.asarray(signals.base_pos, dtype=float)[:, 0] if len(t) else np.zeros(0)
+    contact = np.asarray(signals.contact_force, dtype=float) > contact_threshold
+    labels = metrics.classify_strides(t, contact, min_swing=metrics.MIN_SWING_S,
+                                      min_stance=metrics.MIN_STANCE_S) if len(t) else []
+
+    def at(time):
+        x = float(np.interp(time, t, bx))
+        return x, segment_of(x, gaps)
+
+    strides = []
+    for start, label in labels:
+        x, seg = at(start)
+        strides.append({"start_s": float(start), "base_x": x, "gait": label, "segment": seg})
+    transitions = []
+    for tr in metrics.gait_transitions(labels):
+        x, seg = at(tr["time"])
+        transitions.append({"time": float(tr["time"]), "from": tr["from"], "to": tr["to"],
+                            "base_x": x, "segment": seg})
+
+    run_up = [s["gait"] for s in strides
+              if s["segment"] in ("run_up", "flat") and s["start_s"] >= SETTLE_S]
+    over = [s["gait"] for s in strides if s["segment"] == "gaps"]
+    report = {
+        "gaps": [list(g) for g in gaps],
+        "strides": strides,
+        "transitions": transitions,
+        "run_up_gait": _dominant(run_up),
+        "gaps_gait": _dominant(over) if gaps else None,
+        "table1": None,
+    }
+
+    # Table 1: before / after the transition.
+    split, split_by, end = None, None, float(t[-1]) + 1e-9 if len(t) else 0.0
+    into_gap_gait = [k for k, tr in enumerate(transitions) if tr["to"] in GAP_GAITS]
+    chosen = into_gap_gait[0] if into_gap_gait else (0 if transitions else None)
+    if chosen is not None:
+        split, split_by = transitions[chosen]["time"], "transition"
+        if chosen + 1 < len(transitions):
+            end = transitions[chosen + 1]["time"]
+    elif gaps:
+        first_over = next((s["start_s"] for s in strides if s["segment"] == "gaps"), None)
+        if first_over is not None:
+            split, split_by = first_over, "gaps"
+    if split is not None:
+        report["table1"] = {
+            "split_by": split_by, "split_s": float(split),
+            "before": _window_values(signals, min(SETTLE_S, split), split),
+            "after": _window_values(signals, split, end),
+        }
+    return report
+
+
+# ------------------------------------------------------------------------------------ recording
+
+
+class EpisodeRecorder:
+    """The ports of LOG_PORTS and the drive, sampled at reset and after every env step (100 Hz)."""
+
+    def __init__(self, env):
+        self.env = env.unwrapped
+        diagram = self.env.locomotion.diagram
+        self.ports = {name: diagram.GetOutputPort(name) for name in LOG_PORTS
+                      if diagram.HasOutputPort(name)}
+        self.rows = {name: [] for name in ("t", *self.ports, *DRIVE_KEYS)}
+
+    def sample(self, t: float, info: dict | None = None) -> None:
+        ctx = self.env.context
+        self.rows["t"].append(float(t))
+        for name, port in self.ports.items():
+            self.rows[name].append(np.array(port.Eval(ctx), dtype=float))
+        if info is not None:  # the drive that acted over the step that just ended
+            for k in DRIVE_KEYS:
+                if k in info:
+                    self.rows[k].append(np.asarray(info[k], dtype=float))
+
+    def logs(self) -> dict:
+        out = {k: np.asarray(v, dtype=float) for k, v in self.rows.items()
+               if k not in DRIVE_KEYS and len(v)}
+        n = len(self.rows["t"])
+        for k in DRIVE_KEYS:
+            v = self.rows[k]
+            if v:  # drive[k] acts from t[k] to t[k + 1]; the final sample repeats the last one
+                out[k] = np.asarray(v + [v[-1]] * (n - len(v)), dtype=float)[:n]
+        return out
+
+
+def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False):
+    """One deterministic rollout: (metrics dict, logs dict or None)."""
+    obs, reset_info = env.reset(seed=seed)
+    recorder = EpisodeRecorder(env)
+    recorder.sample(0.0)
     total, steps, info = 0.0, 0, {}
     while True:
         obs, reward, terminated, truncated, info = env.step(policy.act(obs).astype(np.float32))
+        recorder.sample(info.get("t", (steps + 1) * 0.01), info)
         total += float(reward)
         steps += 1
         if terminated or truncated:
             break
-    metrics = dict(info.get("episode_metrics") or {})
-    metrics.update(episode_return=total, steps=steps, terminated=bool(terminated),
-                   termination_reason=info.get("termination_reason"), seed=seed)
-    return metrics
+    result = dict(info.get("episode_metrics") or {})
+    result.update(episode_return=total, steps=steps, terminated=bool(terminated),
+                  termination_reason=info.get("termination_reason"), seed=seed,
+                  v_des=reset_info.get("v_des"))
+    logs = recorder.logs()
+    gaps = reset_info.get("gaps") or []
+    if "robot_state" in logs and "contact_forces" in logs and "applied_torques" in logs:
+        from dt_drake.analysis.report import signals_from_logs
+
+        u = env.unwrapped
+        mass = u.locomotion.plant.CalcTotalMass(u.locomotion.plant.GetMyContextFromRoot(u.context))
+        result.update(gait_report(signals_from_logs(logs, mass), gaps))
+    else:
+        result["gaps"] = [list(g) for g in gaps]
+    if keep_logs:
+        logs["gaps"] = np.asarray(gaps, dtype=float).reshape(-1, 2)
+        return result, logs
+    return result, None
+
+
+# --------------------------------------------------------------------------------------- summary
+
+
+def _mean_std(values) -> dict | None:
+    values = [float(v) for v in values if isinstance(v, (int, float)) and not isinstance(v, bool)
+              and math.isfinite(v)]
+    return {"mean": float(np.mean(values)), "std": float(np.std(values)), "n": len(values)} \
+        if values else None
 
 
 def summarize(episodes: list[dict]) -> dict:
     summary = {"episodes": len(episodes)}
     for key in AVERAGED + ("episode_return",):
-        values = [e[key] for e in episodes if isinstance(e.get(key), (int, float))
-                  and math.isfinite(e[key])]
-        summary[key] = ({"mean": float(np.mean(values)), "std": float(np.std(values))}
-                        if values else None)
+        stats = _mean_std(e.get(key) for e in episodes)
+        summary[key] = None if stats is None else {"mean": stats["mean"], "std": stats["std"]}
     total = sum(e.get("gaps_total") or 0 for e in episodes)
     crossed = sum(e.get("gaps_crossed") or 0 for e in episodes)
+    with_gaps = [e for e in episodes if e.get("gaps_total")]
     summary.update(gaps_total=total, gaps_crossed=crossed,
-                   success_rate=crossed / total if total else None,
+                   success_rate=_mean_std(e.get("success_rate") for e in with_gaps),
+                   success_rate_pooled=crossed / total if total else None,
                    falls=sum(bool(e.get("fell")) for e in episodes))
+    summary["trot_then_pronk_or_bound"] = (
+        sum(e.get("run_up_gait") == "trot" and e.get("gaps_gait") in GAP_GAITS
+            for e in with_gaps) / len(with_gaps) if with_gaps else None)
+    labels = {}
+    for e in episodes:
+        for s in e.get("strides") or []:
+            labels.setdefault(s["segment"], Counter())[s["gait"]] += 1
+    summary["stride_labels"] = {seg: dict(c) for seg, c in labels.items()}
+    tables = [e["table1"] for e in episodes if e.get("table1")]
+    summary["table1"] = {
+        "episodes": len(tables),
+        **{side: {k: _mean_std(tb[side][k] for tb in tables) for k in TABLE1_KEYS}
+           for side in ("before", "after")},
+        "paper": PAPER_TABLE1,
+    }
     return summary
 
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
-             overrides=(), progress=None) -> dict:
+             overrides=(), progress=None, log=None) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
     policy in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
-    whatever step it was trained at), with env `overrides` ("key.path=value") on top.
-    `progress(k, episode)` is called after each episode."""
+    whatever step it was trained at), with the DCM metric on and env `overrides`
+    ("key.path=value") on top.  `progress(k, episode)` is called after each episode; `log`, a
+    path, receives the first episode's signals (numpy .npz, see the module docstring)."""
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
     trained_step = policy.env_config.scenario.plant_config.time_step
     env = gym.make(policy.env_id, config=policy.env_config,
-                   overrides=[f"scenario.plant_config.time_step={time_step}", *overrides])
+                   overrides=[f"scenario.plant_config.time_step={time_step}",
+                              "episode.metrics=true", "episode.metrics_dcm=true", *overrides])
     results = []
     try:
         for k in range(episodes):
-            results.append(run_episode(env, policy, seed + k))
+            result, logs = run_episode(env, policy, seed + k, keep_logs=log is not None and k == 0)
+            results.append(result)
+            if logs is not None:
+                save_logs(log, logs)
             if progress is not None:
                 progress(k, results[-1])
     finally:
@@ -68,6 +279,10 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     return {"policy": policy.source, "env_id": policy.env_id, "physics_step_s": time_step,
             "trained_physics_step_s": trained_step, "seeds": [seed, seed + episodes - 1],
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
+
+
+def save_logs(path, logs: dict) -> None:
+    np.savez_compressed(path, **logs)
 
 
 def write_json(path, data) -> None:

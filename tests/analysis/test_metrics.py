@@ -115,6 +115,38 @@ def test_touchdown_debounce():
     np.testing.assert_allclose(m.touchdowns(t, contact, min_swing=0.02)[0], [0.1, 0.5, 0.9])
 
 
+def test_debounce_fills_bounces_then_drops_scuffs():
+    n = 1000
+    t = np.arange(n) * 0.01  # 100 Hz, as the reports log
+    c = np.zeros(n, dtype=bool)
+    c[100:130] = True
+    c[130:133] = False  # 30 ms bounce: filled (3 samples at 100 Hz)
+    c[133:160] = True
+    c[200:202] = True  # 20 ms scuff in swing: dropped (2 samples)
+    c[250:300] = True  # a stance, then a 50 ms lift: a real (short) swing, not filled
+    c[305:340] = True
+    out = m.debounce_contact(t, c[:, None], m.MIN_SWING_S, m.MIN_STANCE_S)[:, 0]
+    assert out[130:133].all() and not out[200:202].any() and not out[300:305].any()
+    np.testing.assert_allclose(m.touchdowns(t, c[:, None], m.MIN_SWING_S, m.MIN_STANCE_S)[0],
+                               [1.0, 2.5, 3.05])
+    np.testing.assert_allclose(m.touchdowns(t, c[:, None])[0], [1.0, 1.33, 2.0, 2.5, 3.05])
+    # at 100 Hz a 4-sample (40 ms) lift is a swing and a 3-sample (30 ms) contact a stance, wherever
+    # they fall (the constants lie between sample multiples: float rounding of t does not decide)
+    for start in range(400, 900, 37):
+        c4 = np.zeros(n, dtype=bool)
+        c4[start - 40:start] = True
+        c4[start + 4:start + 7] = True
+        np.testing.assert_allclose(m.touchdowns(t, c4[:, None], m.MIN_SWING_S, m.MIN_STANCE_S)[0],
+                                   [t[start - 40], t[start + 4]])
+    # no debounce: unchanged; a foot in contact from the first sample keeps its (short) contact
+    np.testing.assert_array_equal(m.debounce_contact(t, c[:, None])[:, 0], c)
+    c2 = np.zeros(n, dtype=bool)
+    c2[:2] = True
+    c2[500:501] = True
+    out2 = m.debounce_contact(t, c2[:, None], m.MIN_SWING_S, m.MIN_STANCE_S)[:, 0]
+    assert out2[:2].all() and not out2[500]
+
+
 def test_no_strides_gives_none():
     t = np.arange(10) * DT
     contact = np.zeros((10, 4), dtype=bool)
@@ -198,17 +230,77 @@ def test_classifier_on_every_library_gait(gait, duty):
 
 def test_classifier_rejects_off_pattern_and_airborne_feet():
     t = np.arange(int(3.0 / DT)) * DT
-    # half-way between trot (RR 0.5) and walk (RR 0.75): RR at 0.625 of the cycle
-    p = np.array(gaits.GAIT_PHASES["trot"]) - np.array([0, 0, 0.25 * np.pi, 0])
-    contact = gait_contact(t, p)
-    assert {lab for _, lab in m.classify_strides(t, contact)} == {m.OTHER}
-    # a tolerance wide enough accepts it again (nearest pattern wins)
-    wide = m.classify_strides(t, contact, tolerance=0.13)
-    assert {lab for _, lab in wide} == {"trot"}  # walk would also need RL at 1/4
+    # FL a quarter cycle early on the trot (at 1/4 of FR's cycle): no pattern is within 0.1 cycle
+    # of it after the best common shift -> "other"
+    p = np.array(gaits.GAIT_PHASES["trot"]) + np.array([0, 0.5 * np.pi, 0, 0])
+    labels = m.classify_strides(t, gait_contact(t, p))
+    assert {lab for _, lab in labels} == {m.OTHER} and len(labels) == 5
+    # a tolerance wide enough accepts it (the nearest pattern wins: trot and walk both score 1/8,
+    # so even then it is ambiguous rather than either)
+    wide = m.classify_strides(t, gait_contact(t, p), tolerance=0.13)
+    assert {lab for _, lab in wide} == {m.AMBIGUOUS}
     # RL never touches down (held in the air)
     contact = gait_contact(t, "trot")
     contact[:, 3] = False
     assert {lab for _, lab in m.classify_strides(t, contact)} == {m.OTHER}
+    # RL held in stance the whole time: no touchdown either
+    contact[:, 3] = True
+    assert {lab for _, lab in m.classify_strides(t, contact)} == {m.OTHER}
+
+
+def test_classifier_half_way_between_trot_and_walk_is_ambiguous():
+    t = np.arange(int(3.0 / DT)) * DT
+    # hind pair 1/8 cycle later than the trot: RR at 0.625, RL at 0.125 of FR's cycle, exactly
+    # between trot (0.5, 0) and the lateral-sequence walk (0.75, 0.25)
+    p = np.array(gaits.GAIT_PHASES["trot"]) - 2 * np.pi * np.array([0, 0, 0.125, 0.125])
+    scores = m.gait_scores(t, gait_contact(t, p))
+    assert len(scores) == 5
+    for s in scores:
+        assert s.score["trot"] == pytest.approx(0.0625, abs=2e-3)
+        assert s.score["walk"] == pytest.approx(0.0625, abs=2e-3)
+    assert {lab for _, lab in m.classify_strides(t, gait_contact(t, p))} == {m.AMBIGUOUS}
+    # 3/16 later (closer to the walk by 1/16 of a cycle on each hind foot): the walk, clearly
+    p = np.array(gaits.GAIT_PHASES["trot"]) - 2 * np.pi * np.array([0, 0, 0.1875, 0.1875])
+    assert [lab for _, lab in m.classify_strides(t, gait_contact(t, p))] == ["walk"] * 5
+    # 1/16 later: still a trot
+    p = np.array(gaits.GAIT_PHASES["trot"]) - 2 * np.pi * np.array([0, 0, 0.0625, 0.0625])
+    assert [lab for _, lab in m.classify_strides(t, gait_contact(t, p))] == ["trot"] * 5
+
+
+def test_classifier_scores_after_the_best_common_shift():
+    t = np.arange(int(3.0 / DT)) * DT
+    # The committed trot policy's footfalls: FL about 0.1 cycle late on its diagonal partner RR,
+    # RL 0.05 late on FR.  Against FR alone FL is 0.1 off; after the common shift 0.05.
+    lag = np.array([0.0, 0.10, 0.03, 0.05])
+    p = np.array(gaits.GAIT_PHASES["trot"]) - 2 * np.pi * lag
+    scores = m.gait_scores(t, gait_contact(t, p))
+    for s in scores:
+        assert s.score["trot"] == pytest.approx(0.05, abs=2e-3)
+        assert s.score["walk"] > 0.1 and s.score["pace"] > 0.2
+    assert [lab for _, lab in m.classify_strides(t, gait_contact(t, p))] == ["trot"] * 5
+
+
+def test_classifier_finds_synchronous_feet_landing_before_the_reference():
+    t = np.arange(int(3.0 / DT)) * DT
+    # bound: FL lands 0.04 cycle BEFORE FR every stride, so no FL touchdown falls inside FR's
+    # stride [td_k, td_k+1) at 0.96 of the previous one -- found in the window centred on FR's
+    p = np.array(gaits.GAIT_PHASES["bound"]) + 2 * np.pi * np.array([0, 0.04, 0, 0])
+    labels = m.classify_strides(t, gait_contact(t, p, duty=0.4))
+    assert [lab for _, lab in labels] == ["bound"] * 5
+
+
+def test_classifier_extra_touchdown_is_ambiguous():
+    t = np.arange(int(3.0 / DT)) * DT
+    contact = gait_contact(t, "trot", duty=0.6)
+    # RR re-steps once mid-stance (a 60 ms lift, longer than any debounce) in FR's stride 3
+    first = np.flatnonzero(~contact[:-1, 2] & contact[1:, 2]) + 1
+    k = first[3] + 80
+    contact[k:k + 60, 2] = False
+    labels = [lab for _, lab in m.classify_strides(t, contact, min_swing=m.MIN_SWING_S)]
+    assert labels.count(m.AMBIGUOUS) >= 1 and labels.count("trot") >= 3
+    assert set(labels) <= {"trot", m.AMBIGUOUS}
+    # ambiguous strides neither start nor break a gait
+    assert m.gait_transitions(list(zip(range(len(labels)), labels))) == []
 
 
 def test_classifier_tolerates_jitter_within_tolerance():
@@ -216,6 +308,35 @@ def test_classifier_tolerates_jitter_within_tolerance():
     p = np.array(gaits.GAIT_PHASES["pronk"]) + 2 * np.pi * np.array([0.0, 0.05, -0.05, 0.08])
     labels = m.classify_strides(t, gait_contact(t, p, duty=0.5))
     assert [lab for _, lab in labels] == ["pronk"] * len(labels) and len(labels) == 5
+
+
+def contact_from_touchdowns(t, touchdowns_per_foot, stance=0.2):
+    """(N, 4) contact: each foot down from each of its touchdown times for `stance` s."""
+    c = np.zeros((len(t), len(touchdowns_per_foot)), dtype=bool)
+    for i, tds in enumerate(touchdowns_per_foot):
+        for td in tds:
+            c[(t >= td - 1e-9) & (t < td + stance - 1e-9), i] = True
+    return c
+
+
+def test_a_landing_is_not_a_pronk():
+    # The hardware trot's start (measured, tests/hardware): the robot settles on all four feet at
+    # once, then the feet start the trot at their own times; FR's first "stride" is 0.58 s long,
+    # FL's 0.35 s.  All four touched down together, but not at one rhythm: ambiguous, not pronk.
+    t = np.arange(0, 3.0, 0.01)
+    trot = 0.62 + 0.4 * np.arange(6)
+    tds = [np.r_[0.04, trot], np.r_[0.04, 0.39, trot + 0.2],
+           np.r_[0.05, 0.42, trot + 0.2], np.r_[0.05, trot]]
+    contact = contact_from_touchdowns(t, tds, stance=0.2)
+    labels = [lab for _, lab in m.classify_strides(t, contact, min_swing=m.MIN_SWING_S,
+                                                   min_stance=m.MIN_STANCE_S)]
+    assert labels[0] == m.AMBIGUOUS
+    assert labels[1:] == ["trot"] * (len(labels) - 1) and len(labels) >= 5
+    # the trained trot's stride-to-stride variation (0.24 / 0.32 s, a ratio of 1.33) is a rhythm
+    fr = np.cumsum([0.1, 0.24, 0.32, 0.24, 0.32, 0.24, 0.32, 0.24])
+    other = fr[:-1] + np.diff(fr) / 2
+    contact = contact_from_touchdowns(t, [fr, other, other, fr], stance=0.1)
+    assert [lab for _, lab in m.classify_strides(t, contact)] == ["trot"] * (len(fr) - 1)
 
 
 def test_transition_trot_to_pronk():
@@ -253,7 +374,7 @@ def test_gait_transitions_persistence_and_other():
 
 KEYS = {
     "cot", "cv_stride_duration", "cv_stride_length", "mean_angular_velocity", "peak_force_n",
-    "peak_force_excess_n", "mean_abs_dcm_offset_y", "gaps_total", "gaps_crossed", "success_rate",
+    "mean_force_excess_n", "mean_abs_dcm_offset_y", "gaps_total", "gaps_crossed", "success_rate",
     "gait_per_stride", "transitions", "distance_m", "mean_forward_speed_mps", "min_base_height_m",
     "fell", "duration_s",
 }
@@ -290,7 +411,7 @@ def test_episode_metrics_values_and_json():
     assert out["cot"] == pytest.approx(72.0 / (12.0 * 9.81 * 0.5))
     assert out["mean_angular_velocity"] == pytest.approx(0.2)
     assert out["peak_force_n"] == 200.0
-    assert out["peak_force_excess_n"] == pytest.approx(20.0 * 2)  # two feet in stance at any time
+    assert out["mean_force_excess_n"] == pytest.approx(20.0 * 2)  # two feet in stance at any time
     assert out["mean_abs_dcm_offset_y"] == pytest.approx(0.02)
     assert out["cv_stride_duration"] == pytest.approx(0.0, abs=1e-9)
     assert out["cv_stride_length"] == pytest.approx(0.0, abs=1e-9)
@@ -318,7 +439,7 @@ def test_episode_metrics_fall_and_degenerate_cases():
     json.dumps(out, allow_nan=False)
     for k in ("cot", "cv_stride_duration", "cv_stride_length", "success_rate"):
         assert out[k] is None
-    assert out["gait_per_stride"] == [] and out["gaps_total"] == 0 and out["peak_force_excess_n"] == 0.0
+    assert out["gait_per_stride"] == [] and out["gaps_total"] == 0 and out["mean_force_excess_n"] == 0.0
 
 
 def test_episode_window():

@@ -1,0 +1,239 @@
+"""`dt-drake evaluate`: per-stride gait labels with where they were, transitions, Table 1, the
+summary over episodes, the DCM metric and the 100 Hz episode log.
+
+The gait report is checked on a synthetic trot -> pronk episode with known strides (pure numpy);
+the whole command on a real 256-step PPO run (as tests/training/test_train_smoke.py makes it) and
+on the committed 400k-step flat trot policy.
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from dt_drake import a1, gaits
+from dt_drake.analysis import metrics as m
+from dt_drake.analysis.report import metrics_from_logs
+from dt_drake.cli import main
+from dt_drake.training import evaluate as ev
+from tests.conftest import REPO
+
+DT = 0.01  # evaluate samples at the 100 Hz control rate
+TROT_RUN = REPO / "training" / "results" / "flat_trot_400k"
+CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
+SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
+         "ppo.n_epochs=1", "checkpoint_every=256",
+         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]"]
+
+
+# ------------------------------------------------------------------- gait report (synthetic)
+
+SPEED = 1.0  # m/s
+GAPS = [(4.0, 4.17), (4.31, 4.5), (4.64, 4.8), (4.94, 5.12)]
+# The policy switches a second before the front feet reach gap 1 (the first pronk stride is
+# labelled one stride later: the stride across the switch has a foot stepping twice, ambiguous).
+T_SWITCH = GAPS[0][0] - a1.HIP_OFFSET_X - 1.0
+T_BACK = 5.6  # and back to the trot
+
+
+def trot_then_pronk(n=int(7.0 / DT)):
+    """Trot at 2.5 Hz (duty 0.5) until T_SWITCH, then pronk at 2 Hz until T_BACK, then trot again;
+    the base moves at SPEED; torques and joint rates make CoT 0.6 in the trot, 0.9 after it."""
+    t = np.arange(n) * DT
+    freq = np.where(t < T_SWITCH, 2.5, np.where(t < T_BACK, 2.0, 2.5))
+    phase_of_fr = np.cumsum(freq) * DT  # continuous FR phase (cycles)
+    pattern = np.where(((t >= T_SWITCH) & (t < T_BACK))[:, None],
+                       np.array(gaits.GAIT_PHASES["pronk"]), np.array(gaits.GAIT_PHASES["trot"]))
+    phase = np.mod(phase_of_fr[:, None] + pattern / (2 * np.pi) + 0.05, 1.0)
+    contact = phase < 0.5
+    base = np.stack([SPEED * t, np.zeros(n), np.full(n, 0.3)], axis=1)
+    feet = np.repeat(base[:, None, :], 4, axis=1)
+    # mechanical power P = 12 |tau qdot|: CoT = P / (m g v)
+    mass = 12.0
+    cot = np.where(t < T_SWITCH, 0.6, 0.9)
+    per_joint = cot * mass * 9.81 * SPEED / 12
+    signals = m.EpisodeSignals(
+        t=t, base_pos=base, base_ang_vel=np.zeros((n, 3)),
+        joint_torque=np.repeat(per_joint[:, None], 12, axis=1), joint_vel=np.ones((n, 12)),
+        contact_force=np.where(contact, 150.0, 0.0), foot_pos=feet, mass=mass)
+    return signals
+
+
+def test_segments_follow_the_feet_over_the_gaps():
+    assert ev.segment_of(1.0, []) == "flat"
+    x0, x1 = GAPS[0][0], GAPS[-1][1]
+    assert ev.segment_of(x0 - a1.HIP_OFFSET_X - 0.01, GAPS) == "run_up"
+    assert ev.segment_of(x0 - a1.HIP_OFFSET_X + 0.01, GAPS) == "gaps"  # front feet over gap 1
+    assert ev.segment_of(x1 + a1.HIP_OFFSET_X - 0.01, GAPS) == "gaps"  # rear feet over gap 4
+    assert ev.segment_of(x1 + a1.HIP_OFFSET_X + 0.01, GAPS) == "after"
+
+
+def test_gait_report_of_a_trot_pronk_trot_episode():
+    signals = trot_then_pronk()
+    r = ev.gait_report(signals, GAPS)
+    json.dumps(r, allow_nan=False)
+    strides = r["strides"]
+    labels = m.classify_strides(signals.t, signals.contact_force > 1.0,
+                                min_swing=m.MIN_SWING_S, min_stance=m.MIN_STANCE_S)
+    assert [(s["start_s"], s["gait"]) for s in strides] == labels
+    for s in strides:  # base x at the stride's start, and the segment of that x
+        assert s["base_x"] == pytest.approx(SPEED * s["start_s"], abs=1e-9)
+        assert s["segment"] == ev.segment_of(s["base_x"], GAPS)
+    # run-up (after the first second, before the switch): all trot; over the gaps: all pronk
+    run_up = [s["gait"] for s in strides
+              if s["segment"] == "run_up" and 1.0 <= s["start_s"] < T_SWITCH - 0.8]
+    over = [s["gait"] for s in strides if s["segment"] == "gaps"]
+    assert run_up == ["trot"] * len(run_up) and len(run_up) >= 3
+    assert over == ["pronk"] * len(over) and len(over) >= 2
+    assert (r["run_up_gait"], r["gaps_gait"]) == ("trot", "pronk")
+
+    tr = r["transitions"]
+    assert [(d["from"], d["to"]) for d in tr] == [("trot", "pronk"), ("pronk", "trot")]
+    assert T_SWITCH < tr[0]["time"] <= T_SWITCH + 1.0  # within two strides of the switch
+    assert T_BACK < tr[1]["time"] <= T_BACK + 1.0
+    assert tr[0]["base_x"] == pytest.approx(SPEED * tr[0]["time"])
+    assert tr[0]["segment"] == "run_up" and tr[1]["segment"] == "after"
+
+    # Table 1: split at the trot -> pronk transition; "after" ends at the pronk -> trot one
+    table = r["table1"]
+    assert table["split_by"] == "transition" and table["split_s"] == tr[0]["time"]
+    assert table["before"]["start_s"] == ev.SETTLE_S and table["after"]["end_s"] == tr[1]["time"]
+    before = signals.window(ev.SETTLE_S, tr[0]["time"])
+    after = signals.window(tr[0]["time"], tr[1]["time"])
+    c_b, c_a = before.contact_force > 1.0, after.contact_force > 1.0
+    deb = dict(min_swing=m.MIN_SWING_S, min_stance=m.MIN_STANCE_S)
+    assert table["before"]["cv_stride_duration"] == pytest.approx(
+        m.cv_stride_duration(before.t, c_b, **deb))
+    assert table["after"]["cv_stride_length"] == pytest.approx(
+        m.cv_stride_length(after.t, c_a, after.foot_pos[:, :, 0], **deb))
+    for side, w in (("before", before), ("after", after)):
+        assert table[side]["cot"] == pytest.approx(m.cost_of_transport(
+            w.joint_torque, w.joint_vel, w.t, w.base_pos[:, 0], w.mass))
+    # "before" is the trot but for the stride or two across the switch; "after" the pronk
+    assert 0.6 <= table["before"]["cot"] < 0.7 and table["after"]["cot"] == pytest.approx(0.9)
+    assert table["before"]["strides"] >= 3 and table["after"]["strides"] >= 3
+
+
+def test_gait_report_without_transition_splits_where_the_gaps_begin():
+    signals = trot_then_pronk()
+    sig = signals.window(0.0, T_SWITCH)  # trot only, the last metre of it over a gap
+    r = ev.gait_report(sig, [(T_SWITCH + a1.HIP_OFFSET_X - 1.0, T_SWITCH)])
+    assert r["transitions"] == [] and r["gaps_gait"] == "trot"
+    assert r["table1"]["split_by"] == "gaps"
+    flat = ev.gait_report(sig, [])
+    assert flat["table1"] is None and flat["gaps_gait"] is None and flat["run_up_gait"] == "trot"
+    assert {s["segment"] for s in flat["strides"]} == {"flat"}
+
+
+def test_summary_success_rate_and_gait_fractions():
+    eps = [
+        {"gaps_total": 4, "gaps_crossed": 4, "success_rate": 1.0, "run_up_gait": "trot",
+         "gaps_gait": "pronk", "fell": False, "strides": [
+             {"segment": "run_up", "gait": "trot"}, {"segment": "gaps", "gait": "pronk"}],
+         "table1": {"before": {"cv_stride_duration": 0.4, "cv_stride_length": 0.5, "cot": 0.8},
+                    "after": {"cv_stride_duration": 0.3, "cv_stride_length": 0.3, "cot": 1.0}}},
+        {"gaps_total": 4, "gaps_crossed": 1, "success_rate": 0.25, "run_up_gait": "trot",
+         "gaps_gait": "trot", "fell": True, "strides": [{"segment": "gaps", "gait": "ambiguous"}],
+         "table1": None},
+        {"gaps_total": 4, "gaps_crossed": 2, "success_rate": 0.5, "run_up_gait": "trot",
+         "gaps_gait": "bound", "fell": True, "strides": [], "table1": {
+             "before": {"cv_stride_duration": 0.2, "cv_stride_length": None, "cot": 0.6},
+             "after": {"cv_stride_duration": 0.1, "cv_stride_length": 0.4, "cot": 1.2}}},
+    ]
+    s = ev.summarize(eps)
+    rates = [1.0, 0.25, 0.5]
+    assert s["success_rate"]["mean"] == pytest.approx(np.mean(rates))
+    assert s["success_rate"]["std"] == pytest.approx(np.std(rates))
+    assert s["success_rate_pooled"] == pytest.approx(7 / 12) and s["falls"] == 2
+    assert s["trot_then_pronk_or_bound"] == pytest.approx(2 / 3)
+    assert s["stride_labels"] == {"run_up": {"trot": 1}, "gaps": {"pronk": 1, "ambiguous": 1}}
+    t1 = s["table1"]
+    assert t1["episodes"] == 2
+    assert t1["before"]["cv_stride_duration"]["mean"] == pytest.approx(0.3)
+    assert t1["before"]["cv_stride_length"]["n"] == 1  # a None is left out, not averaged as 0
+    assert t1["after"]["cot"]["mean"] == pytest.approx(1.1)
+    assert t1["paper"]["before"] == {"cv_stride_duration": 0.38, "cv_stride_length": 0.44,
+                                     "cot": 0.84}
+    assert t1["paper"]["after"] == {"cv_stride_duration": 0.31, "cv_stride_length": 0.35,
+                                    "cot": 0.93}
+
+
+# ------------------------------------------------------------------------ a real tiny PPO run
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    root = tmp_path_factory.mktemp("runs")
+    args = ["train", str(CONFIG), "--run-root", str(root), "--run-name", "tiny", "--no-progress"]
+    for s in SMOKE:
+        args += ["--set", s]
+    assert main(args) == 0
+    return root / "tiny"
+
+
+def test_evaluate_tiny_run_reports_gaps_dcm_strides_and_writes_the_log(tiny_run, tmp_path):
+    out, log = tmp_path / "eval.json", tmp_path / "ep.npz"
+    assert main(["evaluate", str(tiny_run), "--episodes", "2", "--seed", "7", "--json", str(out),
+                 "--log", str(log), "--set", "scenario.terrain.run_up=0.2"]) == 0
+    result = json.loads(out.read_text())
+    assert result["overrides"] == ["scenario.terrain.run_up=0.2"]
+    episodes = result["episodes"]
+    for e in episodes:
+        assert len(e["gaps"]) == 4 and e["gaps"][0][0] == pytest.approx(0.2)
+        widths = [b - a for a, b in e["gaps"]]
+        assert all(0.14 <= w <= 0.20 for w in widths)
+        assert e["gaps_total"] == 4 and 0 <= e["gaps_crossed"] <= 4
+        assert e["success_rate"] == e["gaps_crossed"] / 4
+        # the env's DCM metric is on in evaluate: a number, not null
+        assert isinstance(e["mean_abs_dcm_offset_y"], float) and e["mean_abs_dcm_offset_y"] >= 0
+        assert [s["gait"] for s in e["strides"]] == e["gait_per_stride"]
+        for s in e["strides"]:
+            assert s["segment"] == ev.segment_of(s["base_x"], e["gaps"])
+    s = result["summary"]
+    rates = [e["success_rate"] for e in episodes]
+    assert s["success_rate"]["mean"] == pytest.approx(np.mean(rates))
+    assert s["success_rate"]["std"] == pytest.approx(np.std(rates))
+    assert s["table1"]["paper"]["after"]["cot"] == 0.93
+
+    # the first episode's signals at 100 Hz, the keys of simulate --log plus the drive
+    logs = np.load(log)
+    first = episodes[0]
+    n = first["steps"] + 1
+    assert logs["t"].shape == (n,)
+    np.testing.assert_allclose(np.diff(logs["t"]), 0.01, atol=1e-9)
+    for key, size in (("robot_state", 37), ("applied_torques", 12), ("contact_forces", 4),
+                      ("cpg_state", 16), ("dcm_offset", 2), ("mu", 4), ("omega", 4),
+                      ("x_offset", 4)):
+        assert logs[key].shape == (n, size), key
+    np.testing.assert_allclose(logs["gaps"], first["gaps"])
+    # the drive is the policy's action mapped into the env's ranges (GapCrossing: mu in
+    # [0.5, 4], omega in [0, omega_max], x_offset in [-0.07, 0.07])
+    assert (logs["mu"] >= 0.5 - 1e-9).all() and (logs["mu"] <= 4.0 + 1e-9).all()
+    assert (np.abs(logs["x_offset"]) <= 0.07 + 1e-9).all() and (logs["omega"] >= 0).all()
+    # the log is the episode: the metrics that do not depend on the mass are the env's own
+    data = {k: logs[k] for k in ("t", "robot_state", "applied_torques", "contact_forces",
+                                 "dcm_offset")}
+    again = metrics_from_logs(data, a1.TOTAL_MASS, first["gaps"], fell=first["fell"])
+    for key in ("distance_m", "min_base_height_m", "peak_force_n", "mean_abs_dcm_offset_y"):
+        assert again[key] == pytest.approx(first[key], rel=1e-12), key
+    assert again["gaps_crossed"] == first["gaps_crossed"]
+    assert again["gait_per_stride"] == first["gait_per_stride"]
+
+
+# ------------------------------------------------------------- the committed flat trot policy
+
+
+def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path):
+    out = tmp_path / "trot.json"
+    assert main(["evaluate", str(TROT_RUN), "--episodes", "1", "--json", str(out),
+                 "--set", "episode.duration=4"]) == 0
+    e = json.loads(out.read_text())["episodes"][0]
+    assert not e["fell"] and e["mean_forward_speed_mps"] > 0.8
+    late = [s["gait"] for s in e["strides"] if s["start_s"] >= 1.0]
+    assert len(late) >= 8
+    assert late.count("trot") >= 0.8 * len(late), late
+    assert e["run_up_gait"] == "trot" and e["transitions"] == [] and e["table1"] is None
+    assert {s["segment"] for s in e["strides"]} == {"flat"}
+    # consecutive strides advance the base: stride length = base travel between starts
+    xs = [s["base_x"] for s in e["strides"]]
+    assert all(b > a for a, b in zip(xs, xs[1:]))
