@@ -556,10 +556,12 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        shutdown_damping = 0
         if not dry_run or keepalive:
             damp = LowCmd.damping(hw.damping_kd).encode()
             for _ in range(int(0.2 / hw.command_period)):
                 lcm.Publish(CHANNEL_LOW_CMD, damp, None)
+                shutdown_damping += 1
                 if log is not None:
                     log.write(CHANNEL_LOW_CMD, damp)
                 time.sleep(hw.command_period)
@@ -574,7 +576,13 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
         "wall_s": wall,
         "interrupted": interrupted,
         "dry_run": dry_run,
+        # Commands of the safety layer published to the robot (none in a dry run) ...
         "commands_sent": ctrl.telemetry.sent,
+        # ... and damping-only commands: the dry-run keep-alive (one per command period, the
+        # publisher's events up to the end time) and the 0.2 s of damping on the way out.
+        "keepalive_damping_sent": (int(math.floor(ctx.get_time() / hw.command_period + 1e-9)) + 1
+                                   if dry_run and keepalive else 0),
+        "shutdown_damping_sent": shutdown_damping,
         "states_fresh": int(dstat[0]),
         "states_rejected": int(dstat[1]),
         "states_stale": int(dstat[2]),
@@ -618,7 +626,7 @@ def metrics_from_lcm_log(path, scenario: HardwareScenario | None = None, *,
     threshold), feet in world, and the DCM offset (`dt_drake.analysis.dcm`: the model's CoM, the
     CoP of the loaded feet).  Gaps come from the scenario's terrain (or `terrain`).  A
     touchdown needs `min_swing` s of swing before it (foot-force chatter around the threshold is
-    not a stride; 0 counts every rising edge as simulation's report does).
+    not a stride; the default is the simulation report's debounce, metrics.MIN_SWING_S).
     Returns the metrics dict plus `low_state_messages`, `low_state_rejected`, `low_cmd_messages`,
     `bridge_status_messages`, `damping_status_messages`, `policy_action_messages`, `samples`.
     """

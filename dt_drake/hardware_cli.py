@@ -6,18 +6,32 @@ ConfigError (`error: ...`, exit status 2), never a traceback.
 
 from __future__ import annotations
 
+import argparse
 import json
 import logging
 import sys
+import time
 from pathlib import Path
 
 from dt_drake.config import ConfigError
+
+ESTOP_REPEAT_INTERVAL = 0.01  # s between the copies of an e-stop datagram
 
 
 def _positive(text: str) -> float:
     from dt_drake.cli import _positive as positive
 
     return positive(text)
+
+
+def _count(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
 
 
 def _scenario(args):
@@ -51,9 +65,11 @@ def _logging(verbose: bool) -> None:
                         format="%(asctime)s %(name)s %(levelname)s: %(message)s")
 
 
-def _report(summary: dict, json_path: Path | None) -> None:
-    for k, v in summary.items():
-        print(f"{k}: {v}")
+def _report(summary: dict, json_path: Path | None, quiet: bool = False) -> None:
+    """The end-of-run summary on stdout (not with --quiet) and as JSON."""
+    if not quiet:
+        for k, v in summary.items():
+            print(f"{k}: {v}")
     if json_path:
         json_path.write_text(json.dumps(summary, indent=2, default=str) + "\n")
 
@@ -69,14 +85,16 @@ def cmd_bridge(args) -> int:
     _logging(not args.quiet)
     mode = "DRY RUN (publishing nothing" + (", damping keep-alive" if args.keepalive else "") + \
         ")" if args.dry_run else "LIVE: commanding the robot"
-    print(f"bridge on {url}: {mode}; {scenario.hardware.command_rate:g} Hz, watchdog "
-          f"{scenario.hardware.watchdog_timeout * 1e3:g} ms; Ctrl-C stops (damping)", file=sys.stderr)
+    if not args.quiet:
+        print(f"bridge on {url}: {mode}; {scenario.hardware.command_rate:g} Hz, watchdog "
+              f"{scenario.hardware.watchdog_timeout * 1e3:g} ms; Ctrl-C stops (damping)",
+              file=sys.stderr)
     if args.realtime_rate != 1.0:
         print(f"warning: --realtime-rate {args.realtime_rate:g}: only for a sim-robot run at the "
               "same rate, never for a real robot", file=sys.stderr)
     summary = run_bridge(scenario, url, dry_run=args.dry_run, keepalive=args.keepalive,
                          log_path=log, duration=args.duration, realtime_rate=args.realtime_rate)
-    _report(summary, js)
+    _report(summary, js, args.quiet)
     return 0
 
 
@@ -87,11 +105,12 @@ def cmd_sim_robot(args) -> int:
     url = _url(args, scenario)
     log, js = _output(args.log), _output(args.json)
     _logging(not args.quiet)
-    print(f"simulated A1 on {url} (LCM_Low_Cmd in, LCM_Low_State out at "
-          f"{scenario.sim_robot.state_rate:g} Hz); Ctrl-C stops", file=sys.stderr)
+    if not args.quiet:
+        print(f"simulated A1 on {url} (LCM_Low_Cmd in, LCM_Low_State out at "
+              f"{scenario.sim_robot.state_rate:g} Hz); Ctrl-C stops", file=sys.stderr)
     summary = run_sim_robot(scenario, url, duration=args.duration, log_path=log,
                             realtime_rate=args.realtime_rate)
-    _report(summary, js)
+    _report(summary, js, args.quiet)
     return 0
 
 
@@ -99,10 +118,18 @@ def cmd_estop(args) -> int:
     from dt_drake.hardware import HardwareConfig, check_lcm_url, make_lcm, send_safety_cmd
 
     url = check_lcm_url(args.lcm_url)
+    if url.startswith("memq://"):
+        raise ConfigError("--lcm-url: memq:// delivers only inside one process, so an e-stop "
+                          "from this command reaches no bridge; give the bridge's URL, e.g. "
+                          "udpm://239.255.76.67:7667?ttl=0")
     lcm = make_lcm(url)
     channel = args.channel or HardwareConfig().safety_channel
-    send_safety_cmd(lcm, channel, estop=not args.reset, reset=args.reset, reason=args.reason)
-    print(f"sent {'reset' if args.reset else 'e-stop'} on {channel} ({url})")
+    # UDP multicast may drop a datagram: repeat it (the bridge latches the first it gets).
+    for k in range(args.repeat):
+        if k:
+            time.sleep(ESTOP_REPEAT_INTERVAL)
+        send_safety_cmd(lcm, channel, estop=not args.reset, reset=args.reset, reason=args.reason)
+    print(f"sent {'reset' if args.reset else 'e-stop'} x{args.repeat} on {channel} ({url})")
     return 0
 
 
@@ -140,7 +167,9 @@ def register(sub) -> None:
     b.add_argument("--realtime-rate", type=_positive, default=1.0,
                    help="simulated seconds per wall second (default 1; < 1 only against a "
                         "sim-robot run at the same rate on a slow machine)")
-    b.add_argument("--quiet", action="store_true", help="warnings only")
+    b.add_argument("--quiet", action="store_true",
+                   help="warnings and errors only (no banner, no summary on stdout; --json "
+                        "still written)")
     b.set_defaults(func=cmd_bridge)
 
     s = sub.add_parser("sim-robot", help="a simulated A1 behind lcm_server's LCM interface")
@@ -154,7 +183,8 @@ def register(sub) -> None:
     s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                    help="override a scenario value, e.g. sim_robot.state_drop_rate=0.01")
     s.add_argument("--json", help="write the end-of-run summary as JSON")
-    s.add_argument("--quiet", action="store_true", help="warnings only")
+    s.add_argument("--quiet", action="store_true",
+                   help="warnings and errors only (no banner, no summary on stdout)")
     s.set_defaults(func=cmd_sim_robot)
 
     e = sub.add_parser("estop", help="send an e-stop (or --reset) safety_cmd_t to the bridge")
@@ -162,6 +192,8 @@ def register(sub) -> None:
     e.add_argument("--reset", action="store_true", help="clear a latched stop (soft start again)")
     e.add_argument("--reason", default="operator", help="text logged by the bridge")
     e.add_argument("--channel", help="safety channel (default DT_SAFETY_CMD)")
+    e.add_argument("--repeat", type=_count, default=5,
+                   help=f"copies sent, {ESTOP_REPEAT_INTERVAL * 1e3:g} ms apart (default 5)")
     e.set_defaults(func=cmd_estop)
 
     m = sub.add_parser("log-metrics", help="locomotion metrics from a bridge / sim-robot LCM log")

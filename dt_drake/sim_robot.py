@@ -25,6 +25,7 @@ LcmInterfaceSystem delivers the messages at every step); `build_closed_loop` doe
 
 import dataclasses as dc
 import math
+import sys
 import time
 
 import numpy as np
@@ -480,6 +481,9 @@ def build_closed_loop(scenario, lcm, *, sim_config: SimRobotConfig | None = None
     return ClosedLoop(diagram, robot, ctrl, lcm)
 
 
+NO_COMMAND_WARNING = 1.0  # s without a LowCmd before `dt-drake sim-robot` warns
+
+
 def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_path=None,
                   realtime_rate: float = 1.0) -> dict:
     """`dt-drake sim-robot`: the simulated A1 alone on `lcm_url`, in real time."""
@@ -502,11 +506,21 @@ def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_
     ctx = sim.get_mutable_context()
     interrupted = False
     start = time.perf_counter()
+    silent_warned = False
     try:
         sim.Initialize()
         end = math.inf if duration is None else float(duration)
         while ctx.get_time() < end - 1e-9:
             sim.AdvanceTo(min(ctx.get_time() + 0.05, end))
+            status = robot.motor_status(ctx)
+            silent = ctx.get_time() - (status[5] if status[0] else 0.0)
+            if silent >= NO_COMMAND_WARNING and not silent_warned:
+                silent_warned = True
+                print(f"warning: no LowCmd for {silent:.1f} s on {lcm_url} "
+                      f"({int(status[0])} received so far): the motors are damping; is the "
+                      "bridge running on the same LCM URL?", file=sys.stderr, flush=True)
+            elif silent < NO_COMMAND_WARNING:
+                silent_warned = False
     except KeyboardInterrupt:
         interrupted = True
     except RuntimeError as e:

@@ -4,6 +4,7 @@ import numpy as np
 
 from hardware_helpers import SHORT_SOFT_START
 from dt_drake import robot_state
+from dt_drake.analysis import metrics
 from dt_drake.hardware import metrics_from_lcm_log, read_lcm_log
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd
 
@@ -50,12 +51,13 @@ def test_open_loop_trot_over_lcm_walks_and_its_log_replays_into_metrics(make_loo
     assert m["cot"] is not None and 1.0 < m["cot"] < 3.0
     # Plain simulation of this drive (in-plant implicit PD): CoT 1.71, CV of stride duration
     # 0.11, 9 / 13 strides "trot".  Over LCM (explicit motor PD, a tick of latency each way,
-    # torque shaping) the feet bounce more: measured CoT 1.86, CV 0.20, 6 / 13 "trot", the rest
-    # "other", no other gait.  Contact: LowState foot force > 20 N at 100 Hz, 40 ms min swing.
+    # torque shaping) the feet bounce more: measured CoT 1.86, CV 0.20, 9 / 14 "trot", the rest
+    # "other" or "ambiguous" (the start-up landing), no other gait.  Contact: LowState foot force
+    # > 20 N at 100 Hz, the simulation's debounce (metrics.MIN_SWING_S).
     assert m["cv_stride_duration"] is not None and m["cv_stride_duration"] < 0.3
     labels = m["gait_per_stride"]
     assert 10 <= len(labels) <= 14  # 2.5 Hz for 4.7 s
-    assert labels.count("trot") >= 4 and set(labels) <= {"trot", "other"}
+    assert labels.count("trot") >= 7 and set(labels) <= {"trot", *metrics.NOT_A_GAIT}
     assert not m["fell"] and m["damping_status_messages"] == 0
     # The lateral DCM offset from the log (CoM of the estimated state, CoP of the LowState foot
     # forces): measured 0.043 m; the same drive in plain simulation reads 0.036 m from the

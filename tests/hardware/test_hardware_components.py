@@ -235,20 +235,36 @@ def test_cli_errors_without_url_and_for_bad_values(capsys):
 
 
 def test_cli_dry_run_logs_what_it_would_send_and_sim_robot_runs(tmp_path, capsys):
-    log = tmp_path / "dry.lcmlog"
+    import json
+
+    log, summary = tmp_path / "dry.lcmlog", tmp_path / "dry.json"
     assert cli_main(["bridge", str(HARDWARE_TROT), "--lcm-url", "memq://", "--dry-run",
-                     "--duration", "0.1", "--log", str(log), "--quiet"]) == 0
-    out = capsys.readouterr().out
-    assert "commands_sent: 0" in out and "safety_mode: waiting" in out
+                     "--duration", "0.1", "--log", str(log), "--quiet", "--json",
+                     str(summary)]) == 0
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == ""  # --quiet: nothing but warnings
+    report = json.loads(summary.read_text())
+    assert report["commands_sent"] == 0 and report["safety_mode"] == "waiting"
+    assert report["keepalive_damping_sent"] == 0 and report["shutdown_damping_sent"] == 0
     channels = [c for _, c, _ in read_lcm_log(log)]
     assert 49 <= channels.count(CHANNEL_LOW_CMD) <= 52  # 500 Hz for 0.1 s, logged not sent
     assert channels.count("DT_BRIDGE_STATUS") >= 5
     cmd = LowCmd.decode([d for _, c, d in read_lcm_log(log) if c == CHANNEL_LOW_CMD][-1])
     assert (cmd.kp[:12] == 0).all() and (cmd.kd[:12] == 8.0).all()  # no state yet: damping
+    # The keep-alive publishes damping every 2 ms (t = 0 ... 0.1 s) and 0.2 s more on the way out.
+    assert cli_main(["bridge", str(HARDWARE_TROT), "--lcm-url", "memq://", "--dry-run",
+                     "--keepalive", "--duration", "0.1"]) == 0
+    out = capsys.readouterr().out
+    assert "commands_sent: 0" in out and "keepalive_damping_sent: 51" in out
+    assert "shutdown_damping_sent: 100" in out
     assert cli_main(["sim-robot", str(HARDWARE_TROT), "--lcm-url", "memq://", "--duration",
-                     "0.05", "--quiet"]) == 0
-    assert "states_published: 25" in capsys.readouterr().out
-    assert cli_main(["estop", "--lcm-url", "memq://", "--reason", "test"]) == 0
+                     "1.2"]) == 0
+    captured = capsys.readouterr()
+    assert "states_published: 600" in captured.out
+    assert "warning: no LowCmd for 1.0 s" in captured.err  # nobody commands it
+    # memq:// reaches only its own process: an e-stop there would go nowhere.
+    assert cli_main(["estop", "--lcm-url", "memq://", "--reason", "test"]) == 2
+    assert "memq:// delivers only inside one process" in capsys.readouterr().err
 
 
 def test_policy_drive_needs_a_policy():
