@@ -191,16 +191,17 @@ class GapCurriculum:
 
 def latest_checkpoint(run_dir: Path):
     """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None.  A run
-    folder without checkpoints but with its final policy.zip (as shipped under
-    models/policies/) resumes from that, at the learning curve's last step count."""
+    folder without checkpoints but with its policy.zip (as shipped under models/policies/, or a
+    training/snapshot_run.py snapshot) resumes from that, at the step count saved in the zip."""
     final = run_dir / "policy.zip"
-    curve = run_dir / "learning_curve.csv"
-    if not (run_dir / "checkpoints").is_dir() and final.is_file() and curve.is_file():
-        with curve.open() as f:
-            rows = list(csv.DictReader(f))
-        if rows:
-            stats = run_dir / "vecnormalize.pkl"
-            return final, stats if stats.exists() else None, int(rows[-1]["timesteps"])
+    if not (run_dir / "checkpoints").is_dir() and final.is_file():
+        import json
+        import zipfile
+
+        with zipfile.ZipFile(final) as z:  # SB3's "data" entry is JSON with num_timesteps
+            steps = int(json.loads(z.read("data"))["num_timesteps"])
+        stats = run_dir / "vecnormalize.pkl"
+        return final, stats if stats.exists() else None, steps
     found = []
     for path in (run_dir / "checkpoints").glob("ppo_*_steps.zip"):
         match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)

@@ -1,0 +1,46 @@
+"""Copy a run's resumable state (newest checkpoint, its VecNormalize, the learning curve up to it,
+train.yaml, env.yaml) into a small folder that can be committed and resumed elsewhere.
+
+    python training/snapshot_run.py runs/gap_crossing training/runs/gap_crossing
+    # later, on any machine:
+    cp -r training/runs/gap_crossing runs/ && \\
+        dt-drake train training/configs/gap_crossing.yaml --run-name gap_crossing --resume
+
+The folder holds no checkpoints/: `--resume` starts from its policy.zip at the learning curve's
+last step count (dt_drake.training.train.latest_checkpoint), so the curve goes on as one.
+"""
+
+import argparse
+import csv
+import shutil
+import sys
+from pathlib import Path
+
+from dt_drake.training.train import latest_checkpoint
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("run", type=Path, help="run folder with checkpoints/")
+parser.add_argument("dest", type=Path, help="folder to write (replaced)")
+args = parser.parse_args()
+
+found = latest_checkpoint(args.run) if (args.run / "checkpoints").is_dir() else None
+if found is None:
+    sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
+policy, stats, steps = found
+if args.dest.exists():
+    shutil.rmtree(args.dest)
+args.dest.mkdir(parents=True)
+shutil.copy(policy, args.dest / "policy.zip")
+if stats is not None:
+    shutil.copy(stats, args.dest / "vecnormalize.pkl")
+for name in ("train.yaml", "env.yaml"):
+    shutil.copy(args.run / name, args.dest / name)
+with open(args.run / "learning_curve.csv") as f:
+    reader = csv.DictReader(f)
+    rows = [r for r in reader if int(r["timesteps"]) <= steps]
+    columns = reader.fieldnames
+with open(args.dest / "learning_curve.csv", "w", newline="") as f:
+    writer = csv.DictWriter(f, columns)
+    writer.writeheader()
+    writer.writerows(rows)
+print(f"{args.dest}: checkpoint at {steps:,} samples, {len(rows)} learning-curve rows")
