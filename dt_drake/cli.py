@@ -125,7 +125,8 @@ def _extra_commands():
     from dt_drake import hardware_cli, plot_cli, sweep_cli
     from dt_drake.training import cli as training_cli
 
-    return [training_cli.register, hardware_cli.register, plot_cli.register, sweep_cli.register]
+    return [training_cli.register, hardware_cli.register, plot_cli.register, sweep_cli.register,
+            __import__("dt_drake.experiments.cli", fromlist=["register"]).register]
 
 
 def main(argv=None) -> int:

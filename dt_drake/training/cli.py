@@ -1,7 +1,9 @@
 """`dt-drake train | evaluate | play`."""
 
 import argparse
+import contextlib
 import sys
+import tempfile
 from pathlib import Path
 
 from dt_drake.rates import PHYSICS_DT
@@ -37,9 +39,20 @@ def cmd_evaluate(args) -> int:
               + (f", gaps {episode['gaps_crossed']}/{episode['gaps_total']}"
                  if episode.get("gaps_total") else "") + gaits, flush=True)
 
-    result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
-                      time_step=args.time_step, overrides=args.set or [], progress=progress,
-                      log=args.log)
+    if args.plot is not None:
+        from dt_drake.plot_cli import prepare_out_dir
+
+        prepare_out_dir(args.plot)
+    with _episode_log(args.log, args.plot) as log:
+        result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
+                          time_step=args.time_step, overrides=args.set or [], progress=progress,
+                          log=log)
+        if args.plot is not None:
+            from dt_drake.plot_cli import load_log, write_plots
+
+            logs = load_log(log)
+            write_plots(logs, args.plot, gaps=logs.get("gaps"),
+                        title=f"{Path(str(args.policy)).name}, seed {args.seed}")
     s = result["summary"]
     speed = s["mean_forward_speed_mps"]
     print(f"{result['policy']} at {result['physics_step_s'] * 1e3:g} ms physics (trained at "
@@ -75,6 +88,17 @@ def cmd_evaluate(args) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _episode_log(log, plot):
+    """Where evaluate writes the first episode's signals: `log` (--log), else a temporary file
+    when --plot needs them, else None (nothing recorded)."""
+    if log is not None or plot is None:
+        yield log
+        return
+    with tempfile.TemporaryDirectory(prefix="dt_drake_eval_") as tmp:
+        yield str(Path(tmp) / "episode.npz")
+
+
 def cmd_play(args) -> int:
     import dataclasses as dc
 
@@ -88,8 +112,17 @@ def cmd_play(args) -> int:
                           duration=args.duration or policy.env_config.episode.duration)
     if args.terrain_seed is not None:
         scenario.terrain = dc.replace(scenario.terrain, seed=args.terrain_seed)
+    if args.plot is not None:
+        from dt_drake.plot_cli import prepare_out_dir
+
+        prepare_out_dir(args.plot)
     result = run_simulation(scenario, html=True)
     Path(args.html).write_text(result.html)
+    if args.plot is not None:
+        from dt_drake.plot_cli import write_plots
+
+        write_plots(result.logs, args.plot, gaps=result.diagram.terrain.gaps,
+                    title=Path(str(args.policy)).name)
     r = result.report
     print(f"{args.policy}: {r['duration_s']:.2f} s, {r['distance_m']:.2f} m, "
           f"{'FELL' if r['fell'] else 'no fall'}, gaps {r.get('gaps_crossed')}/{r.get('gaps_total')}"
@@ -143,6 +176,8 @@ def register(sub) -> None:
     ev.add_argument("--log", metavar="FILE.npz",
                     help="write the first episode's signals at 100 Hz (the keys of simulate "
                          "--log, plus the drive mu, omega, x_offset and the gaps)")
+    ev.add_argument("--plot", metavar="DIR",
+                    help="write the first episode's figures (as dt-drake plot) into DIR")
     ev.set_defaults(func=cmd_evaluate)
 
     play = sub.add_parser("play", help="a Meshcat replay of one rollout of a policy")
@@ -152,6 +187,8 @@ def register(sub) -> None:
     play.add_argument("--terrain-seed", dest="terrain_seed", type=int)
     play.add_argument("--time-step", dest="time_step", type=float, default=PHYSICS_DT,
                       help="physics step, s (default 0.001)")
+    play.add_argument("--plot", metavar="DIR",
+                      help="write the rollout's figures (as dt-drake plot) into DIR")
     play.set_defaults(func=cmd_play)
 
 

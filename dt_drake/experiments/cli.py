@@ -1,0 +1,196 @@
+"""`dt-drake experiment NAME`: one pipeline per result of the paper this project can produce.
+
+Each writes results.json, results.md (our numbers beside the paper's, only those its text or
+tables state) and PNG figures into --out (default out/experiments/NAME):
+
+    table1             Table 1: CV of stride duration / length and CoT before and after the gait
+                       transition of a gap policy over 8 gaps       (dt_drake.experiments.table1)
+    gap-crossing       Fig. 3 (one episode over 8 gaps) and the success over the 4-gap, 8-gap and
+                       6+6 test sets                           (dt_drake.experiments.gap_crossing)
+    hardware-course    the 0.30 / 0.21 / 0.18 / 0.14 m hardware course in simulation
+                                                            (dt_drake.experiments.hardware_course)
+    cot-speed          Fig. 2A-B: CoT, CV, DCM offset, peak force against speed for the flat walk
+                       and trot, CoT fits and the EOTS; --extended: Fig. 2C
+                                                                  (dt_drake.experiments.cot_speed)
+    observation-cases  Fig. 5 from a sweep's run folders  (dt_drake.experiments.observation_cases)
+    couplings          Fig. 5 cases 1, 11-13 from a sweep's run folders
+    reward-cases       Fig. 4 from a sweep's run folders
+
+--quick trains nothing and runs in well under a minute: few, short episodes at a coarse physics
+step; the gap pipelines without --policy judge an untrained PPO (a stand-in that tests the
+pipeline), the table pipelines without --runs judge untrained runs of two of their variants.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from dt_drake.config import ConfigError
+
+GAP_EXPERIMENTS = ("table1", "gap-crossing", "hardware-course")
+TABLES = {"observation-cases": "observation_cases", "couplings": "couplings",
+          "reward-cases": "reward_cases"}
+NAMES = (*GAP_EXPERIMENTS, "cot-speed", *TABLES)
+# --quick tables: two variants of each sweep (run folders <variant>_seed0), untrained.
+QUICK_VARIANTS = {
+    "observation_cases": ("01_all_feet_distances", "10_no_gap_information"),
+    "couplings": ("none", "walk"),
+    "reward_cases": ("19_viability-high_cot-low_force-low", "01_viability-low_cot-low_force-low"),
+}
+
+
+def _check(args) -> None:
+    """Options that do not apply to the experiment: a ConfigError naming them."""
+    name = args.name
+    wrong = []
+    if args.policy and name in TABLES:
+        wrong.append("--policy (a table reads the sweep's run folders: --runs)")
+    if args.policy and len(args.policy) > 1 and name != "cot-speed":
+        wrong.append("--policy more than once (only cot-speed takes one per gait)")
+    if args.runs is not None and name not in TABLES:
+        wrong.append("--runs (only observation-cases, couplings, reward-cases)")
+    if args.extended and name != "cot-speed":
+        wrong.append("--extended (only cot-speed)")
+    if args.episodes is not None and (name == "hardware-course" or
+                                      (name in TABLES and not args.quick)):
+        wrong.append("--episodes (hardware-course is one run; a table's sweep sets its episodes)")
+    if args.time_step is not None and name in TABLES:
+        wrong.append("--time-step (a table's sweep sets its physics step)")
+    if wrong:
+        raise ConfigError(f"experiment {name}: " + "; ".join(wrong) + " does not apply")
+    if args.time_step is not None:
+        from dt_drake.rates import CONTROL_DT, divides
+
+        if not (args.time_step > 0 and divides(args.time_step, CONTROL_DT)):
+            raise ConfigError(f"--time-step: must divide the {CONTROL_DT} s control period "
+                              f"(e.g. 0.001), got {args.time_step}")
+
+
+def cmd_experiment(args) -> int:
+    from dt_drake.experiments import common as c
+
+    _check(args)
+    out = Path(args.out) if args.out else Path("out") / "experiments" / args.name
+    settings = c.Settings(quick=args.quick, episodes=args.episodes, seed=args.seed,
+                          time_step=args.time_step)
+    policy = args.policy[0] if args.policy and args.name != "cot-speed" else None
+    if args.name == "table1":
+        from dt_drake.experiments import table1
+
+        r = table1.run(out, policy, settings)
+        t = r["table1"]
+        cells = []
+        for key in ("cv_stride_duration", "cv_stride_length", "cot"):
+            b, a = t["before"][key]["ours"], t["after"][key]["ours"]
+            cells.append(f"{key} {c.fmt(b)} -> {c.fmt(a)} (paper {t['before'][key]['paper']} "
+                         f"-> {t['after'][key]['paper']})")
+        print(f"table1: {r['episodes_with_split']} of {r['episodes']} episodes with a split; "
+              + "; ".join(cells))
+    elif args.name == "gap-crossing":
+        from dt_drake.experiments import gap_crossing
+
+        r = gap_crossing.run(out, policy, settings)
+        for name, s in r["test_sets"].items():
+            print(f"{name}: gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
+                  f"(success {c.fmt(s['success_rate'], '.1f', 100)} %), falls {s['falls']}")
+        f3 = r["fig3"]
+        print(f"Fig. 3 episode (seed {f3['seed']}): {f3['gaps_crossed']} / {f3['gaps_total']} "
+              f"gaps, gait {f3['run_up_gait']} -> {f3['gaps_gait']} over the gaps, "
+              f"{len(r['figures']) - 1} panels in {out / 'fig3'}")
+    elif args.name == "hardware-course":
+        from dt_drake.experiments import hardware_course
+
+        r = hardware_course.run(out, policy, settings)
+        print(f"hardware course: gaps crossed {r['gaps_crossed']} / {r['gaps_total']}, "
+              f"{'FELL' if r['fell'] else 'no fall'}, speed over the gaps "
+              f"{c.fmt(r['gaps_mean_speed_mps'])} m/s (paper: 4 / 4 at 1.3 m/s), transitions "
+              + (", ".join(f"{t['from']}->{t['to']}" for t in r["transitions"]) or "none"))
+    elif args.name == "cot-speed":
+        from dt_drake.experiments import cot_speed
+
+        r = cot_speed.run(out, args.policy, settings, extended=args.extended)
+        for gait, g in r["gaits"].items():
+            print(f"{gait}: " + ("missing (" + g["path"] + ")" if g["status"] == "missing" else
+                                 f"{len(g['speeds'])} speeds x {g['episodes_per_speed']} "
+                                 f"episode(s), {g['path']}"))
+        print(r["eots"]["statement"])
+    else:
+        r = _table(args, out, settings)
+        print(f"{args.name}: {len(r.get('missing', []))} case(s) missing; table from "
+              f"{r['runs_dir']}")
+    print(f"-> {out / 'results.md'}, {out / 'results.json'}")
+    return 0
+
+
+def _table(args, out: Path, settings) -> dict:
+    import importlib
+
+    from dt_drake.experiments import common as c
+
+    module_name = TABLES[args.name]
+    module = importlib.import_module(f"dt_drake.experiments.{module_name}")
+    if args.runs is not None:
+        runs = Path(args.runs)
+        if not runs.is_dir():
+            raise ConfigError(f"--runs: no such folder: {runs}")
+    elif not args.quick:
+        runs = Path("runs") / module_name
+        if not runs.is_dir():
+            raise ConfigError(f"no sweep folder {runs}: run `dt-drake sweep "
+                              f"training/sweeps/{module_name}.yaml` first, or pass --runs DIR "
+                              "(or --quick to try the pipeline on untrained runs)")
+    out = c.prepare_out(out)
+    if args.quick and args.runs is None:
+        runs = c.quick_sweep(module_name, QUICK_VARIANTS[module_name], out / "quick_runs",
+                             settings)
+    result = module.run(runs, out)
+    if args.quick and args.runs is None:  # say so in the table's own outputs
+        result["quick"] = {"untrained": True, "variants": list(QUICK_VARIANTS[module_name]),
+                           "runs": c.rel(runs)}
+        c.write_json(out / "results.json", result)
+        note = c.quick_note({"untrained": True}, settings)
+        note[0] += (f" Run folders: untrained runs of {', '.join(QUICK_VARIANTS[module_name])} "
+                    f"(seed 0) in `{c.rel(runs)}`, {settings.n_episodes(0)} episode(s) of "
+                    f"{c.QUICK_EPISODE_S:g} s at {settings.physics_step() * 1e3:g} ms on gaps of "
+                    "U[0.02, 0.04] m.")
+        md = (out / "results.md").read_text().split("\n", 2)
+        (out / "results.md").write_text("\n".join([md[0], md[1], *note, md[2]]))
+    return result
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
+    return value
+
+
+def register(sub) -> None:
+    p = sub.add_parser("experiment", help="reproduce one of the paper's results (tables, "
+                       "figures, markdown beside the paper's numbers)",
+                       description=__doc__.split("\n\n")[0],
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       epilog=__doc__.split("\n\n", 1)[1])
+    p.add_argument("name", choices=NAMES, metavar="NAME", help=", ".join(NAMES))
+    p.add_argument("--policy", action="append", metavar="RUN",
+                   help="policy run folder or .zip (gap experiments: default "
+                   "models/policies/gap_crossing; cot-speed: once per gait, default "
+                   "models/policies/flat_walk and flat_trot)")
+    p.add_argument("--quick", action="store_true",
+                   help="train nothing, few short episodes: a check of the pipeline (< 60 s)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default out/experiments/NAME)")
+    p.add_argument("--runs", metavar="DIR",
+                   help="tables: the sweep folder to read (default runs/<sweep name>)")
+    p.add_argument("--episodes", type=_positive_int, metavar="N",
+                   help="seeded episodes per test set / per speed (default: the experiment's)")
+    p.add_argument("--seed", type=int, default=1000, help="seed of the first episode (1000)")
+    p.add_argument("--time-step", dest="time_step", type=float, metavar="S",
+                   help="physics step, s (default 0.001; --quick: 0.005, cot-speed the "
+                   "policy's training step)")
+    p.add_argument("--extended", action="store_true",
+                   help="cot-speed: also the extended gaits of Fig. 2C")
+    p.set_defaults(func=cmd_experiment)
