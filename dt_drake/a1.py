@@ -1,7 +1,8 @@
-"""Unitree A1: the single source of truth for its physical constants.
+"""Unitree A1: the single source of truth for its physical constants, the gravity it walks in,
+and the study's thresholds on it (fall height, foot contact, peak force).
 
-Everything else (the URDF generator, the leg kinematics, the PD, the LCM bridge, the safety layer)
-asks this module.  Numbers are the public A1 description used by the paper's PyBullet experiments
+Everything else (the URDF generator, the leg kinematics, the PD, the LCM bridge, the safety layer,
+the metrics, the env) asks this module.  Numbers are the public A1 description used by the paper's PyBullet experiments
 (light 4.713 kg trunk, total about 12.45 kg).
 
 Conventions: legs in FR, FL, RR, RL order (as the Unitree SDK); joints per leg hip (abduction,
@@ -55,8 +56,16 @@ STANDING_BASE_HEIGHT = 0.30
 KP_DEFAULT = 100.0
 KD_DEFAULT = 2.0
 
+# Gravitational acceleration, m/s^2: Drake's MultibodyPlant default (tests/test_a1_model.py
+# checks the plant's), used wherever the code needs g (LIPM, CoT, IMU specific force).
+GRAVITY = 9.81
+
 # Base below this height counts as fallen (paper, Methods "Training ... Gap Crossing").
 FALL_HEIGHT = 0.15
+# A foot (or the trunk) is in contact when its normal force exceeds this, N (official code: > 1 N).
+CONTACT_THRESHOLD = 1.0
+# F_c,max of the peak-force reward term and metric, N (Supplementary S.2: 180 N).
+PEAK_FORCE_THRESHOLD = 180.0
 
 # Inertial data: mass kg, COM m, inertia (ixx, ixy, ixz, iyy, iyz, izz) kg m^2.
 TRUNK_MASS = 4.713

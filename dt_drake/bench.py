@@ -29,9 +29,10 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
 from dt_drake.config import require
-from dt_drake.diagram import add_a1, build_locomotion_diagram
+from dt_drake.builders.plant import add_a1, add_terrain_to_plant
+from dt_drake.diagram import build_locomotion_diagram
 from dt_drake.scenario import Scenario, load_scenario
-from dt_drake.terrain import TerrainMap, add_terrain_to_plant
+from dt_drake.terrain import TerrainMap
 
 # The open-loop trot of diagrams/flat_trot.yaml (2.5 Hz, duty 0.67), so the bench needs no file.
 TROT = ["cpg.gait=trot", "drive.mu=[1, 1, 1, 1]", "drive.omega_swing=[23.80, 23.80, 23.80, 23.80]",

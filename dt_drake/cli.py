@@ -11,38 +11,9 @@ import json
 import sys
 from pathlib import Path
 
+from dt_drake.cli_args import load_scenario_args as _load, positive as _positive
+from dt_drake.cli_args import writable as _writable
 from dt_drake.config import ConfigError
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _writable(path: str | None) -> Path | None:
-    if path is None:
-        return None
-    path = Path(path)
-    if not path.parent.exists():
-        raise ConfigError(f"output folder does not exist: {path.parent}")
-    return path
-
-
-def _load(args):
-    """The scenario of `args`; the hardware schema (a Scenario plus `hardware:` and `sim_robot:`)
-    so that one YAML serves simulate, sim-robot and bridge."""
-    from dt_drake.hardware import HardwareScenario
-    from dt_drake.scenario import load_scenario
-
-    overrides = list(args.set or [])
-    if getattr(args, "duration", None) is not None:
-        overrides.append(f"duration={args.duration}")
-    return load_scenario(args.scenario, overrides, HardwareScenario)
 
 
 def cmd_simulate(args) -> int:

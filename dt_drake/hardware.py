@@ -9,8 +9,10 @@
     BridgeTelemetry: bridge_status_t on DT_BRIDGE_STATUS, LowCmd / drive records in the log.
 
 The same scenario YAML as simulation, plus a `hardware:` section (`HardwareConfig`) and,
-for `dt-drake sim-robot`, a `sim_robot:` section (`dt_drake.sim_robot.SimRobotConfig`); load it
-with `load_hardware_scenario` (schema `HardwareScenario`, a `Scenario` subclass).
+for `dt-drake sim-robot`, a `sim_robot:` section (`SimRobotConfig`); load it with
+`load_hardware_scenario` (schema `HardwareScenario`, a `Scenario` subclass; all four in
+`dt_drake.hardware_config`).  The controller is `dt_drake.builders.controller`'s, the state
+estimation `dt_drake.builders.sensing`'s, both shared with the simulation Diagram.
 
 The A1 side is Unitree SDK v3.3's `lcm_server` (payloads are the SDK's packed C structs, see
 `dt_drake.lcm.unitree`) or `dt_drake.sim_robot.SimRobot` (the same interface, simulated).  In a
@@ -23,7 +25,6 @@ controller in one Diagram on one `DrakeLcm("memq://")` and step it in simulated 
 import dataclasses as dc
 import logging
 import math
-import re
 import threading
 import time
 from pathlib import Path
@@ -31,143 +32,19 @@ from pathlib import Path
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource, Multiplexer, PassThrough
+from pydrake.systems.primitives import ConstantValueSource, Multiplexer
 
-from dt_drake import a1, robot_state
+from dt_drake import robot_state
 from dt_drake.analysis.metrics import MIN_SWING_S
-from dt_drake.config import ConfigError, require, require_finite
-from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, DAMPING_KD, LowCmd
-from dt_drake.scenario import Scenario, load_scenario
-from dt_drake.sim_robot import SimRobotConfig
-from dt_drake.systems.policy_system import add_policy_system  # noqa: F401  (part of this API)
+from dt_drake.builders.controller import (DRIVE_PORTS, add_controller, check_drive,
+                                          load_scenario_policy)
+from dt_drake.builders.sensing import add_state_estimation, estimator_core
+from dt_drake.config import ConfigError
+from dt_drake.hardware_config import HardwareConfig, HardwareScenario, check_lcm_url
+from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd
 from dt_drake.systems.safety_layer import SafetyLimits
-from dt_drake.systems.state_estimator import ESTIMATORS
 
 _log = logging.getLogger("dt_drake.hardware")
-
-COMMAND_RATES = (500.0, 1000.0)
-LCM_SCHEMES = ("udpm", "memq", "tcpq")
-DEFAULT_ROBOT_URL = "udpm://239.255.76.67:7667?ttl=0"  # LCM's default; lcm_server uses it
-DRIVES = ("open_loop", "external", "policy")
-
-
-@dc.dataclass
-class HardwareConfig:
-    """The bridge's settings (the scenario's `hardware:` section)."""
-
-    # LCM URL; empty means it must come from `--lcm-url`.  The A1's lcm_server uses LCM's default
-    # udpm://239.255.76.67:7667?ttl=0 on the PC wired to the robot.
-    lcm_url: str = ""
-    # LowCmd rate, Hz: 500 (the SDK examples' and lcm_server's 2 ms loop) or 1000 (A1's maximum).
-    command_rate: float = 500.0
-    # Expected LowState period, s (tick steps over 1.5 x this count as gaps / drops).
-    state_period: float = 0.002
-    # No fresh LowState for this long -> damping, latched until a reset (s).
-    watchdog_timeout: float = 0.020
-    # |roll| or |pitch| of the IMU attitude beyond these -> damping (rad).
-    roll_limit: float = 0.6
-    pitch_limit: float = 0.6
-    # Soft start: smoothstep from the measured joints to the stance with the soft gains, then the
-    # gains blend to the scenario's pd gains over the ramp, then the CPG starts.
-    soft_start_duration: float = 2.0
-    soft_start_gain_ramp: float = 0.5
-    soft_kp: float = 20.0
-    soft_kd: float = 0.5
-    # Damping mode: servo mode, Kp = 0, Kd = damping_kd (N m s/rad), dq target 0.
-    damping_kd: float = DAMPING_KD
-    # Worst-case motor torque |tau| + Kp |q_cmd - q| + Kd |dq_cmd - dq| for the measured state is
-    # kept under torque_limit * power_level / 10 (power_level 1..10, the SDK's PowerProtect).
-    torque_limit: float = a1.EFFORT_LIMIT
-    power_level: int = 10
-    kp_max: float = 200.0
-    kd_max: float = 10.0
-    # Largest change of a joint target per command tick, rad (the SDK's PositionProtect).
-    jump_limit: float = 0.087
-    # Foot forces in newtons = max(footForce - foot_force_offset, 0) * foot_force_scale; the A1's
-    # sensors read raw counts (calibrate on your robot), the simulated robot sends newtons.
-    foot_force_scale: float = 1.0
-    foot_force_offset: float = 0.0
-    # Foot contact when that force exceeds this, N.
-    contact_force_threshold: float = 20.0
-    # "complementary" (leg kinematics + accelerometer) or "kinematic" (legs only).
-    estimator: str = "complementary"
-    velocity_time_constant: float = 0.05
-    # Odometry x axis along the robot's heading at start-up (the IMU yaw is arbitrary).
-    zero_initial_yaw: bool = True
-    # DriveGate: phase pull to a four-feet-down stance while not running, 1/s.
-    hold_gain: float = 10.0
-    safety_channel: str = "DT_SAFETY_CMD"
-    status_channel: str = "DT_BRIDGE_STATUS"
-    action_channel: str = "DT_POLICY_ACTION"
-    status_rate: float = 50.0
-    action_rate: float = 100.0
-    # A real-time run whose simulated time falls this far behind the wall clock e-stops itself.
-    max_realtime_lag: float = 0.05
-
-    @property
-    def command_period(self) -> float:
-        return 1.0 / self.command_rate
-
-    def effective_torque_limit(self) -> float:
-        return self.torque_limit * self.power_level / 10.0
-
-    def validate(self, prefix: str = "hardware") -> None:
-        if self.lcm_url:
-            check_lcm_url(self.lcm_url, f"{prefix}.lcm_url")
-        require(self.command_rate in COMMAND_RATES, f"{prefix}.command_rate",
-                f"expected one of {COMMAND_RATES} Hz, got {self.command_rate}")
-        positive = ("state_period", "watchdog_timeout", "roll_limit", "pitch_limit", "soft_kp",
-                    "foot_force_scale",
-                    "damping_kd", "torque_limit", "kp_max", "kd_max", "jump_limit",
-                    "velocity_time_constant", "status_rate", "action_rate", "max_realtime_lag")
-        for name in positive:
-            v = getattr(self, name)
-            require_finite(v, f"{prefix}.{name}")
-            require(v > 0, f"{prefix}.{name}", f"must be > 0, got {v}")
-        for name in ("soft_start_duration", "soft_start_gain_ramp", "soft_kd", "hold_gain",
-                     "contact_force_threshold", "foot_force_offset"):
-            v = getattr(self, name)
-            require_finite(v, f"{prefix}.{name}")
-            require(v >= 0, f"{prefix}.{name}", f"must be >= 0, got {v}")
-        require(self.soft_start_duration > 0, f"{prefix}.soft_start_duration",
-                f"must be > 0 s, got {self.soft_start_duration}")
-        require(self.torque_limit <= a1.EFFORT_LIMIT, f"{prefix}.torque_limit",
-                f"must be <= the A1's {a1.EFFORT_LIMIT} N m, got {self.torque_limit}")
-        require(1 <= self.power_level <= 10, f"{prefix}.power_level",
-                f"must be 1..10 (10 % .. 100 %), got {self.power_level}")
-        require(self.watchdog_timeout >= 2 * self.command_period, f"{prefix}.watchdog_timeout",
-                f"must cover at least two command periods ({2 * self.command_period} s)")
-        require(self.jump_limit <= 0.5, f"{prefix}.jump_limit",
-                f"must be <= 0.5 rad, got {self.jump_limit}")
-        require(self.soft_kp <= self.kp_max and self.soft_kd <= self.kd_max, f"{prefix}.soft_kp",
-                "soft gains must be within kp_max / kd_max")
-        require(self.estimator in ESTIMATORS, f"{prefix}.estimator",
-                f"expected one of {ESTIMATORS}, got {self.estimator!r}")
-        for name in ("safety_channel", "status_channel", "action_channel"):
-            v = getattr(self, name)
-            require(bool(v) and v not in (CHANNEL_LOW_CMD, CHANNEL_LOW_STATE), f"{prefix}.{name}",
-                    f"must be a non-empty channel other than the robot's, got {v!r}")
-
-
-@dc.dataclass
-class HardwareScenario(Scenario):
-    """A `Scenario` with the bridge's `hardware:` and the simulated robot's `sim_robot:` sections."""
-
-    hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
-    sim_robot: SimRobotConfig = dc.field(default_factory=SimRobotConfig)
-
-    def validate(self) -> None:
-        super().validate()
-        self.hardware.validate("hardware")
-        self.sim_robot.validate("sim_robot")
-        require(self.pd.kp <= self.hardware.kp_max and self.pd.kd <= self.hardware.kd_max, "pd",
-                f"gains ({self.pd.kp}, {self.pd.kd}) exceed hardware.kp_max / kd_max "
-                f"({self.hardware.kp_max}, {self.hardware.kd_max})")
-
-
-def load_hardware_scenario(path=None, overrides=()) -> HardwareScenario:
-    """`load_scenario` with the `HardwareScenario` schema (ConfigError names a bad key)."""
-    return load_scenario(path, overrides, HardwareScenario)
 
 
 def safety_limits(scenario: HardwareScenario) -> SafetyLimits:
@@ -181,38 +58,9 @@ def safety_limits(scenario: HardwareScenario) -> SafetyLimits:
         jump_limit=hw.jump_limit)
 
 
-def estimator_core(hw: HardwareConfig):
-    from dt_drake.systems.state_estimator import EstimatorCore
-
-    return EstimatorCore(hw.estimator, hw.contact_force_threshold, hw.velocity_time_constant,
-                         hw.zero_initial_yaw, force_scale=hw.foot_force_scale,
-                         force_offset=hw.foot_force_offset)
-
-
 # ------------------------------------------------------------------------------------------
 # LCM
 # ------------------------------------------------------------------------------------------
-_UDPM = re.compile(r"^udpm://(\d{1,3})\.(\d{1,3})\.(\d{1,3})\.(\d{1,3}):(\d{1,5})(\?[\w=&.]*)?$")
-
-
-def check_lcm_url(url: str, key: str = "--lcm-url") -> str:
-    """Raise ConfigError unless `url` is a usable LCM URL (udpm with a multicast address and a
-    port, memq, or tcpq).  DrakeLcm itself only prints an error for a bad URL and continues."""
-    require(isinstance(url, str) and "://" in url, key,
-            f"expected an LCM URL such as memq:// or {DEFAULT_ROBOT_URL}, got {url!r}")
-    scheme = url.split("://", 1)[0]
-    require(scheme in LCM_SCHEMES, key, f"unsupported LCM provider {scheme!r} in {url!r}; "
-            f"expected one of {', '.join(s + '://' for s in LCM_SCHEMES)}")
-    if scheme == "udpm":
-        m = _UDPM.match(url)
-        require(m is not None, key, f"expected udpm://A.B.C.D:PORT[?ttl=N], got {url!r}")
-        octets = [int(g) for g in m.groups()[:4]]
-        require(all(o <= 255 for o in octets) and 224 <= octets[0] <= 239, key,
-                f"{url!r}: not a multicast address (224.0.0.0 .. 239.255.255.255)")
-        require(0 < int(m.group(5)) < 65536, key, f"{url!r}: port out of range")
-    return url
-
-
 def make_lcm(url: str):
     """A DrakeLcm for a checked URL (ConfigError for a bad one)."""
     from pydrake.lcm import DrakeLcm
@@ -297,26 +145,6 @@ class HardwareController:
         return port.Eval(port.get_system().GetMyContextFromRoot(root_context))
 
 
-def add_state_estimation(builder: DiagramBuilder, low_state_port, hw: HardwareConfig | None = None,
-                         *, prefix: str = "", period: float | None = None):
-    """LowStateDecoder + StateEstimator fed by any abstract LowState output port: an
-    LcmSubscriberSystem (the bridge) or a simulated robot's `low_state` port (judge a policy on
-    estimated instead of true state in simulation).  Returns (decoder, estimator); the
-    estimator's robot_state (37), contact_forces and foot_contact ports match the simulation's."""
-    from dt_drake.systems.low_state_decoder import LowStateDecoder
-    from dt_drake.systems.state_estimator import StateEstimator
-
-    hw = hw or HardwareConfig()
-    period = period or hw.command_period
-    decoder = builder.AddNamedSystem(prefix + "low_state_decoder",
-                                     LowStateDecoder(period, hw.state_period))
-    estimator = builder.AddNamedSystem(prefix + "state_estimator",
-                                       StateEstimator(period, estimator_core(hw)))
-    builder.Connect(low_state_port, decoder.GetInputPort("low_state"))
-    builder.Connect(decoder.GetOutputPort("measurement"), estimator.GetInputPort("measurement"))
-    return decoder, estimator
-
-
 def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario, lcm, *,
                             dry_run: bool = False, keepalive: bool = False,
                             drive: str | None = None, policy=None, log: BridgeLog | None = None,
@@ -341,26 +169,17 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
     from dt_drake.systems.gap_sensor import GapSensor
     from dt_drake.systems.low_cmd_encoder import LowCmdEncoder
     from dt_drake.systems.low_state_decoder import ReceivedLowState
-    from dt_drake.systems.open_loop_drive import OpenLoopDrive
-    from dt_drake.systems.oscillator_network import OscillatorNetwork
-    from dt_drake.systems.pattern_formation import PatternFormation
     from dt_drake.systems.safety_layer import GuardedSafetyCmd, SafetyLayer
     from dt_drake.terrain import TerrainMap
 
-    if drive is None:
+    if policy is not None:
+        drive = "policy"
+    elif drive is None:
         drive = "policy" if scenario.policy else "open_loop"
-    if drive not in DRIVES:
-        raise ConfigError(f"drive: expected one of {DRIVES}, got {drive!r}")
+    check_drive(drive)
     scenario.validate()
-    loaded = None
     if policy is None and drive == "policy":
-        from dt_drake.diagram import with_policy_cpg
-        from dt_drake.policy import load_policy
-
-        if not scenario.policy:
-            raise ConfigError("policy: drive 'policy' needs scenario.policy (a run or a .zip)")
-        loaded = load_policy(scenario.policy)
-        scenario = with_policy_cpg(scenario, loaded)
+        scenario, policy = load_scenario_policy(scenario)
         scenario.validate()
     hw = scenario.hardware
     period = hw.command_period
@@ -375,54 +194,25 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
                                               prefix=prefix)
     rs = estimator.GetOutputPort("robot_state")
 
-    osc = add("oscillator_network", OscillatorNetwork(scenario.cpg))
-    pattern = add("pattern_formation", PatternFormation(scenario.pattern))
-    gate = add("drive_gate", DriveGate(hw.hold_gain))
-    builder.Connect(osc.get_output_port(), pattern.GetInputPort("cpg_state"))
-    builder.Connect(osc.get_output_port(), gate.GetInputPort("cpg_state"))
-    builder.Connect(gate.GetOutputPort("mu"), osc.GetInputPort("mu"))
-    builder.Connect(gate.GetOutputPort("omega"), osc.GetInputPort("omega"))
-    builder.Connect(gate.GetOutputPort("x_offset"), pattern.GetInputPort("x_offset"))
-
     terrain = TerrainMap.build(scenario.terrain)
     gap = add("gap_sensor", GapSensor(terrain))
     builder.Connect(rs, gap.GetInputPort("robot_state"))
-    observations = {
+    sensed = {
         "robot_state": rs,
         "foot_contact": estimator.GetOutputPort("foot_contact"),
         "contact_forces": estimator.GetOutputPort("contact_forces"),
-        "cpg_state": osc.get_output_port(),
         **{gap.get_output_port(i).get_name(): gap.get_output_port(i)
            for i in range(gap.num_output_ports())},
     }
-
-    drive_inputs = {}
-    if policy is not None:
-        source = None
-        ports = policy(builder, observations)
-        missing = {"mu", "omega", "x_offset"} - set(ports)
-        if missing:
-            raise ConfigError(f"policy: the factory returned no port for {sorted(missing)}")
-    elif loaded is not None:
-        ports = add_policy_system(builder, loaded, observations, name=name("policy"),
-                                  v_des=scenario.v_des)
-        source = ports["system"]
-    elif drive == "open_loop":
-        source = add("open_loop_drive", OpenLoopDrive(scenario.drive))
-        builder.Connect(osc.get_output_port(), source.GetInputPort("cpg_state"))
-        ports = {k: source.GetOutputPort(k) for k in ("mu", "omega", "x_offset")}
-    else:
-        source = None
-        ports = {}
-        for k in ("mu", "omega", "x_offset"):
-            p = add(f"drive_{k}", PassThrough(4))
-            drive_inputs[k] = p.get_input_port()
-            ports[k] = p.get_output_port()
-    for k in ("mu", "omega", "x_offset"):
-        builder.Connect(ports[k], gate.GetInputPort(k))
+    gate = add("drive_gate", DriveGate(hw.hold_gain))
+    ctrl = add_controller(builder, scenario, drive=drive, policy=policy, observations=sensed,
+                          gate=gate, external_passthrough=True, prefix=prefix)
+    osc, pattern, source, ports = ctrl.oscillators, ctrl.pattern, ctrl.drive_source, ctrl.drive
+    drive_inputs = ctrl.drive_inputs
+    observations = {**sensed, "cpg_state": ctrl.cpg_state}
     raw_drive = add("drive_mux", Multiplexer([4, 4, 4]))
     fed_drive = add("fed_drive_mux", Multiplexer([4, 4, 4]))
-    for i, k in enumerate(("mu", "omega", "x_offset")):
+    for i, k in enumerate(DRIVE_PORTS):
         builder.Connect(ports[k], raw_drive.get_input_port(i))
         builder.Connect(gate.GetOutputPort(k), fed_drive.get_input_port(i))
 

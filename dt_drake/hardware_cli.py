@@ -13,15 +13,11 @@ import sys
 import time
 from pathlib import Path
 
+from dt_drake.cli_args import load_scenario_args as _scenario, positive as _positive
+from dt_drake.cli_args import writable as _output
 from dt_drake.config import ConfigError
 
 ESTOP_REPEAT_INTERVAL = 0.01  # s between the copies of an e-stop datagram
-
-
-def _positive(text: str) -> float:
-    from dt_drake.cli import _positive as positive
-
-    return positive(text)
 
 
 def _count(text: str) -> int:
@@ -34,14 +30,8 @@ def _count(text: str) -> int:
     return value
 
 
-def _scenario(args):
-    from dt_drake.cli import _load
-
-    return _load(args)
-
-
 def _url(args, scenario) -> str:
-    from dt_drake.hardware import check_lcm_url
+    from dt_drake.hardware_config import check_lcm_url
 
     url = args.lcm_url or scenario.hardware.lcm_url
     if not url:
@@ -49,15 +39,6 @@ def _url(args, scenario) -> str:
                           "--lcm-url udpm://239.255.76.67:7667?ttl=0 for lcm_server, memq:// "
                           "for an in-process test")
     return check_lcm_url(url)
-
-
-def _output(path: str | None) -> Path | None:
-    if path is None:
-        return None
-    p = Path(path)
-    if not p.parent.exists():
-        raise ConfigError(f"output folder does not exist: {p.parent}")
-    return p
 
 
 def _logging(verbose: bool) -> None:
@@ -115,7 +96,8 @@ def cmd_sim_robot(args) -> int:
 
 
 def cmd_estop(args) -> int:
-    from dt_drake.hardware import HardwareConfig, check_lcm_url, make_lcm, send_safety_cmd
+    from dt_drake.hardware import make_lcm, send_safety_cmd
+    from dt_drake.hardware_config import HardwareConfig, check_lcm_url
 
     url = check_lcm_url(args.lcm_url)
     if url.startswith("memq://"):
@@ -134,7 +116,8 @@ def cmd_estop(args) -> int:
 
 
 def cmd_log_metrics(args) -> int:
-    from dt_drake.hardware import load_hardware_scenario, metrics_from_lcm_log
+    from dt_drake.hardware import metrics_from_lcm_log
+    from dt_drake.hardware_config import load_hardware_scenario
 
     scenario = load_hardware_scenario(args.scenario, args.set or []) if args.scenario else None
     js = _output(args.json)

@@ -257,6 +257,29 @@ _HIP_ORIGINS = a1.HIP_ORIGINS.tolist()
 _Y0_LIST = _Y0.tolist()
 
 
+def foot_motion_in_base(q: list, dq: list) -> list:
+    """Per leg ((x, y, z), (vx, vy, vz)): the foot-sphere centre in the trunk frame and its velocity
+    relative to the trunk, J(q) dq (`leg_jacobian`), for joint angles q and rates dq (12 Python
+    floats each, A1 order).  The FK and Jacobian rows written out on floats: the state estimator
+    calls it every command tick."""
+    out = []
+    for leg, (hx, hy, hz), y0 in zip(range(4), _HIP_ORIGINS, _Y0_LIST):
+        q1, q2, q3 = q[3 * leg:3 * leg + 3]
+        d1, d2, d3 = dq[3 * leg:3 * leg + 3]
+        s1, c1 = _sin(q1), _cos(q1)
+        s2, c2 = _sin(q2), _cos(q2)
+        s23, c23 = _sin(q2 + q3), _cos(q2 + q3)
+        xs = -_L3 * s23 - _L2 * s2
+        zs = -_L3 * c23 - _L2 * c2
+        y = c1 * y0 - s1 * zs
+        z = s1 * y0 + c1 * zs
+        out.append(((hx + xs, hy + y, hz + z),
+                    (zs * d2 - _L3 * c23 * d3,
+                     -z * d1 + s1 * xs * d2 - _L3 * s1 * s23 * d3,
+                     y * d1 - c1 * xs * d2 + _L3 * c1 * s23 * d3)))
+    return out
+
+
 def feet_in_world(base_pos: np.ndarray, base_quat_wxyz: np.ndarray, q12: np.ndarray) -> np.ndarray:
     """Foot-sphere centres (4, 3) in world for a base pose (position, unit quaternion w, x, y, z)."""
     return np.array(feet_in_world_rows(base_pos, base_quat_wxyz, q12))

@@ -8,11 +8,10 @@ and on the robot.
 
 import dataclasses as dc
 import pickle
-import re
-from pathlib import Path
 
 import numpy as np
 
+from dt_drake import run_folder
 from dt_drake.config import ConfigError
 
 _ACTIVATIONS = {"Tanh": np.tanh, "ReLU": lambda x: np.maximum(x, 0.0),
@@ -59,50 +58,23 @@ class LoadedPolicy:
         return np.clip(W @ h + b, -1.0, 1.0)
 
 
-def _paths(path: Path):
-    """(policy zip, vecnormalize pkl or None, run folder) for a run folder or a policy zip."""
-    if path.is_dir():
-        run = path
-        policy = run / "policy.zip"
-        if not policy.exists():
-            from dt_drake.training.train import latest_checkpoint
-
-            found = latest_checkpoint(run)
-            if found is None:
-                raise ConfigError(f"policy: no policy.zip or checkpoint in {run}")
-            return found[0], found[1], run
-        stats = run / "vecnormalize.pkl"
-        return policy, stats if stats.exists() else None, run
-    if path.suffix != ".zip" or not path.is_file():
-        raise ConfigError(f"policy: expected a run folder or a policy .zip, got {path}")
-    match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)
-    if match:
-        stats = path.parent / f"ppo_vecnormalize_{match.group(1)}_steps.pkl"
-        run = path.parent.parent
-    else:
-        stats, run = path.parent / "vecnormalize.pkl", path.parent
-    return path, stats if stats.exists() else None, run
-
-
 def load_env_config(env_id: str, path):
     """A run's resolved env.yaml, typed with the schema of its env id."""
-    from dt_drake.envs import FLAT_TERRAIN_ID
-    from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig
     from dt_drake.scenario import load_scenario
+    from dt_drake.task.config import env_config_schema
 
-    return load_scenario(path, (), FlatTerrainEnvConfig if env_id == FLAT_TERRAIN_ID else EnvConfig)
+    return load_scenario(path, (), env_config_schema(env_id))
 
 
 def load_policy(path) -> LoadedPolicy:
     from stable_baselines3 import PPO
 
-    policy_zip, stats_path, run = _paths(Path(path))
-    if not (run / "env.yaml").is_file() or not (run / "train.yaml").is_file():
-        raise ConfigError(f"policy: {run} lacks env.yaml / train.yaml (not a dt-drake run)")
-    from dt_drake.training.config import load_train_config
-
-    train = load_train_config(run / "train.yaml")
-    env_config = load_env_config(train.env_id, run / "env.yaml")
+    policy_zip, stats_path, run = run_folder.policy_files(path)
+    if not (run / run_folder.ENV_CONFIG).is_file() or not (run / run_folder.TRAIN_CONFIG).is_file():
+        raise ConfigError(f"policy: {run} lacks {run_folder.ENV_CONFIG} / "
+                          f"{run_folder.TRAIN_CONFIG} (not a dt-drake run)")
+    env_id = run_folder.read_env_id(run)
+    env_config = load_env_config(env_id, run / run_folder.ENV_CONFIG)
     try:
         model = PPO.load(str(policy_zip), device="cpu")
     except Exception as e:  # a truncated or foreign zip: say which file
@@ -120,7 +92,7 @@ def load_policy(path) -> LoadedPolicy:
             raise ConfigError(f"policy: unsupported layer {name} in {policy_zip}")
     head = (net.action_net.weight.detach().numpy().astype(np.float64),
             net.action_net.bias.detach().numpy().astype(np.float64))
-    loaded = LoadedPolicy(train.env_id, env_config, layers, activation or (lambda x: x), head,
+    loaded = LoadedPolicy(env_id, env_config, layers, activation or (lambda x: x), head,
                           source=str(policy_zip))
     if stats_path is not None:
         with open(stats_path, "rb") as f:

@@ -33,34 +33,57 @@ def as_floats(values) -> list:
     return [float(v) for v in values]
 
 
-def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Rotation matrix (base -> world) of a unit quaternion (w, x, y, z); normalises first."""
-    return np.array(rotation_rows(quat_wxyz))
+def rotation(w: float, x: float, y: float, z: float) -> tuple:
+    """Row-major 3x3 rotation (base -> world) of a quaternion (w, x, y, z), normalised first, as a
+    9-tuple of Python floats (identity for a zero quaternion).  The one implementation of the
+    quaternion's rotation: scalar math, a few microseconds, where numpy takes tens on 3-vectors
+    (the estimator and the safety layer call it every command tick)."""
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if n > 0:
+        w, x, y, z = w / n, x / n, y / n, z / n
+    else:
+        w, x, y, z = 1.0, 0.0, 0.0, 0.0
+    return (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+            2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+            2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y))
 
 
 def rotation_rows(quat_wxyz) -> tuple:
-    """`quat_to_rotation` as three row tuples of Python floats (for per-step float math)."""
-    w, x, y, z = as_floats(quat_wxyz)
-    n = math.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z = w / n, x / n, y / n, z / n
-    return (
-        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
-    )
+    """`rotation` of a quaternion array or sequence as three row tuples of Python floats."""
+    r = rotation(*as_floats(quat_wxyz))
+    return r[0:3], r[3:6], r[6:9]
+
+
+def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
+    """Rotation matrix (base -> world) of a quaternion (w, x, y, z); normalises first."""
+    return np.array(rotation_rows(quat_wxyz))
+
+
+def _rpy(r00: float, r10: float, r20: float, r21: float, r22: float) -> tuple:
+    return (math.atan2(r21, r22), math.asin(min(1.0, max(-1.0, -r20))), math.atan2(r10, r00))
+
+
+def rpy_from_rotation(R) -> np.ndarray:
+    """Extrinsic-XYZ roll, pitch, yaw (Drake's RollPitchYaw convention) of a rotation matrix
+    (3x3 array or rows): the one roll-pitch-yaw of the project."""
+    return np.array(_rpy(R[0][0], R[1][0], R[2][0], R[2][1], R[2][2]))
 
 
 def roll_pitch_yaw(quat_wxyz: np.ndarray) -> np.ndarray:
-    """Extrinsic-XYZ roll, pitch, yaw of the base (same convention as Drake's RollPitchYaw)."""
-    R = quat_to_rotation(quat_wxyz)
-    pitch = np.arcsin(np.clip(-R[2, 0], -1.0, 1.0))
-    roll = np.arctan2(R[2, 1], R[2, 2])
-    yaw = np.arctan2(R[1, 0], R[0, 0])
-    return np.array([roll, pitch, yaw])
+    """`rpy_from_rotation` of a quaternion (w, x, y, z)."""
+    r = rotation(*as_floats(quat_wxyz))
+    return np.array(_rpy(r[0], r[3], r[6], r[7], r[8]))
 
 
-def yaw(quat_wxyz: np.ndarray) -> float:
-    """The yaw of `roll_pitch_yaw`, on floats (the height scan needs only this, every policy step)."""
+def roll_pitch(w: float, x: float, y: float, z: float) -> tuple[float, float]:
+    """Roll and pitch of `roll_pitch_yaw` on Python floats (the safety layer's per-tick test)."""
+    r = rotation(w, x, y, z)
+    return _rpy(r[0], r[3], r[6], r[7], r[8])[:2]
+
+
+def yaw(quat_wxyz) -> float:
+    """The yaw of `roll_pitch_yaw`, on floats (the height scan needs only this, every policy step;
+    the estimator its start-up heading)."""
     w, x, y, z = as_floats(quat_wxyz)
     # atan2(R[1, 0], R[0, 0]) with both entries scaled by the squared norm, so no normalisation.
     return math.atan2(2 * (x * y + w * z), w * w + x * x - y * y - z * z)

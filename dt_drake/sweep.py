@@ -32,6 +32,7 @@ import time
 import traceback
 from pathlib import Path
 
+from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError, require
 from dt_drake.rates import CONTROL_DT, PHYSICS_DT, divides
 
@@ -195,20 +196,15 @@ def _plan_job(config: SweepConfig, variant: Variant, seed: int, base: Path, fold
     train_config.env_overrides = [*train_config.env_overrides, *config.env_overrides,
                                   *variant.env_overrides]
     train_config.validate()
-    env_schema = _env_schema(train_config.env_id)
+    from dt_drake.task.config import env_config_schema
+
+    env_schema = env_config_schema(train_config.env_id)
     _load_env(env_schema, train_config.env_config, train_config.env_overrides, "env config")
     ev = config.evaluation
     _load_env(env_schema, train_config.env_config,
               [*train_config.env_overrides, f"scenario.plant_config.time_step={ev.time_step}",
                *ev.overrides], "evaluation.overrides")
     return Job(name=name, variant=variant.name, seed=seed, config=train_config, evaluation=ev)
-
-
-def _env_schema(env_id: str):
-    from dt_drake.envs import FLAT_TERRAIN_ID
-    from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig
-
-    return FlatTerrainEnvConfig if env_id == FLAT_TERRAIN_ID else EnvConfig
 
 
 def _load_env(schema, env_config: str, overrides, what: str) -> None:
@@ -224,14 +220,12 @@ def _load_env(schema, env_config: str, overrides, what: str) -> None:
 
 def job_state(job: Job) -> dict:
     """What a run would do now: {"state": done | evaluate | resume | new, "steps": ...}."""
-    from dt_drake.training.train import latest_checkpoint
-
     run_dir = job.run_dir
     if (run_dir / EVAL_FILE).is_file():
         return {"state": "done"}
     if _trained(run_dir, job.config.total_timesteps):
         return {"state": "evaluate"}
-    checkpoint = latest_checkpoint(run_dir) if run_dir.is_dir() else None
+    checkpoint = rf.latest_checkpoint(run_dir) if run_dir.is_dir() else None
     if checkpoint:
         return {"state": "resume", "steps": checkpoint[2]}
     return {"state": "new"}
@@ -241,10 +235,10 @@ def _trained(run_dir: Path, total_timesteps: int) -> bool:
     """policy.zip written by a training of this budget (train() saves it only at the end)."""
     import yaml
 
-    if not ((run_dir / "policy.zip").is_file() and (run_dir / "train.yaml").is_file()):
+    if not ((run_dir / rf.POLICY).is_file() and (run_dir / rf.TRAIN_CONFIG).is_file()):
         return False
     try:
-        recorded = yaml.safe_load((run_dir / "train.yaml").read_text()) or {}
+        recorded = yaml.safe_load((run_dir / rf.TRAIN_CONFIG).read_text()) or {}
     except yaml.YAMLError:
         return False
     return recorded.get("total_timesteps") == total_timesteps
@@ -252,7 +246,7 @@ def _trained(run_dir: Path, total_timesteps: int) -> bool:
 
 # What a training sitting leaves in its run folder (train() refuses a folder holding any of them
 # without resume, and resume needs a checkpoint).
-TRAINING_LEFTOVERS = ("checkpoints", "policy.zip", "vecnormalize.pkl", "learning_curve.csv", "tb")
+TRAINING_LEFTOVERS = (rf.CHECKPOINTS, rf.POLICY, rf.VECNORMALIZE, rf.LEARNING_CURVE, rf.TENSORBOARD)
 
 
 def clear_stale(run_dir: Path) -> list[str]:

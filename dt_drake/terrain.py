@@ -1,4 +1,5 @@
-"""Terrain: the typed configuration, the geometry (`TerrainMap`) and its registration in a plant.
+"""Terrain: the typed configuration and the geometry (`TerrainMap`); its registration in a plant is
+`dt_drake.builders.plant.add_terrain_to_plant`.
 
 `TerrainMap` is the single source of truth for the terrain geometry: the plant's collision boxes,
 the gap sensor, the rewards and the metrics all ask it, so they cannot disagree.
@@ -381,48 +382,3 @@ class TerrainMap:
         if i == len(self._gap_ends_list):
             return None
         return self._gap_starts_list[i], self._gap_ends_list[i]
-
-
-def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
-    """Registers the terrain's collision and visual geometry on the plant's world body.
-
-    Call before plant.Finalize().  Flat: a half-space at z = 0.  Gaps / stepping stones: one box per
-    `terrain_map.platforms` entry (top at z = 0) and a floor half-space at z = -depth.  All surfaces
-    get CoulombFriction(friction, friction).  Returns {"collision": [GeometryId], "visual": [...],
-    "names": [str]} in registration order (platforms first, then the floor / ground).
-    """
-    from pydrake.geometry import Box as DrakeBox, HalfSpace
-    from pydrake.math import RigidTransform
-    from pydrake.multibody.plant import CoulombFriction
-
-    mu = terrain_map.config.friction
-    friction = CoulombFriction(mu, mu)
-    world = plant.world_body()
-    platform_color = np.array([0.55, 0.50, 0.42, 1.0])
-    floor_color = np.array([0.25, 0.25, 0.28, 1.0])
-    out = {"collision": [], "visual": [], "names": []}
-
-    def register(X, shape, name, color, X_visual=None, visual=None):
-        out["collision"].append(plant.RegisterCollisionGeometry(world, X, shape, name, friction))
-        out["visual"].append(plant.RegisterVisualGeometry(
-            world, X_visual or X, visual or shape, name + "_visual", color))
-        out["names"].append(name)
-
-    def register_plane(z, name, color):
-        # Meshcat does not draw half-spaces: show a large thin slab whose top is the plane.
-        slab = RigidTransform([_SLAB_CENTER_X, 0.0, z - _SLAB_SIZE[2] / 2])
-        register(RigidTransform([0.0, 0.0, z]), HalfSpace(), name, color, slab, DrakeBox(*_SLAB_SIZE))
-
-    for i, box in enumerate(terrain_map.platforms):
-        register(RigidTransform(np.asarray(box.center)), DrakeBox(*box.size),
-                 f"terrain_platform_{i}", platform_color)
-    if terrain_map.kind == "flat":
-        register_plane(0.0, "ground", platform_color)
-    else:
-        register_plane(terrain_map.floor_z, "terrain_floor", floor_color)
-    return out
-
-
-# Visual stand-in for a half-space: 100 m x 20 m, from 10 m behind the start.
-_SLAB_SIZE = (100.0, 20.0, 0.02)
-_SLAB_CENTER_X = 40.0

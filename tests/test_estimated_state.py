@@ -88,9 +88,9 @@ def test_policy_reads_the_estimated_ports(tmp_path, monkeypatch):
     """drive="policy" with state_source=estimated: every PolicySystem input is wired to the
     estimator (or its GapSensor), cpg_state to the CPG; a constant-output network keeps it cheap."""
     import dt_drake.policy
-    from dt_drake.envs import observations as groups
-    from dt_drake.envs.actions import ActionMap
-    from dt_drake.envs.config import EnvConfig
+    from dt_drake.task import observations as groups
+    from dt_drake.task.actions import ActionMap
+    from dt_drake.task.config import EnvConfig
     from dt_drake.policy import LoadedPolicy
 
     cfg = EnvConfig()

@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from dt_drake.terrain import Box, TerrainConfig, TerrainMap, add_terrain_to_plant
+from dt_drake.builders.plant import add_terrain_to_plant
+from dt_drake.terrain import Box, TerrainConfig, TerrainMap
 
 HARDWARE_WIDTHS = [0.30, 0.21, 0.18, 0.14]
 # run_up 3.0, platforms 0.14 between gaps: edges by hand.

@@ -9,14 +9,13 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
 from dt_drake import a1, lipm, robot_state
+from dt_drake.builders.plant import robot_state_permutation
 
 
 class CenterOfMass:
     """CoM position and velocity (world) of robot_state rows, from the A1 model's plant."""
 
     def __init__(self, model_path: str | None = None):
-        from dt_drake.diagram import robot_state_permutation
-
         self._plant = MultibodyPlant(0.0)
         Parser(self._plant).AddModels(str(model_path or a1.model_path()))
         self._plant.Finalize()

@@ -5,7 +5,7 @@ initialization events on reset and reports the time limit as `terminated`).
 
 One `step(a)`:
   1. a (clipped to [-1, 1]; non-finite entries -> 0 and info["action_nonfinite"], or ValueError
-     with action.nonfinite = "raise") is scaled to mu, omega, x_off (dt_drake.envs.actions) and
+     with action.nonfinite = "raise") is scaled to mu, omega, x_off (dt_drake.task.actions) and
      written into the Diagram's fixed input ports (after `randomisation.action_latency_steps`);
   2. one `Simulator.AdvanceTo(t + 0.01)`: the control period's physics / PD steps
      (scenario.plant_config.time_step, 1 ms by default; any step dividing 10 ms, e.g. 5 ms to
@@ -49,11 +49,11 @@ from gymnasium import spaces
 
 from dt_drake import a1, cpg, gaits, robot_state
 from dt_drake.config import ConfigError
-from dt_drake.envs import observations as obs_mod
-from dt_drake.envs.actions import ActionMap
-from dt_drake.envs.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
+from dt_drake.task import observations as obs_mod
+from dt_drake.task.actions import ActionMap
+from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
                                   omega_upper_bound)
-from dt_drake.envs.rewards import RewardSignals, compute_reward
+from dt_drake.task.rewards import RewardSignals, compute_reward
 from dt_drake.scenario import load_scenario, load_typed
 
 # Ports every step reads besides the observation's.
@@ -447,7 +447,7 @@ class LocomotionEnv(gym.Env):
 
         base = x[robot_state.POS]
         dx = float(base[0] - self._x_prev[robot_state.POS][0])
-        rpy = obs_mod.rpy_from_rotation(robot_state.quat_to_rotation(x[robot_state.QUAT]))
+        rpy = robot_state.roll_pitch_yaw(x[robot_state.QUAT])
         v_cap = cfg.reward.v_max if cfg.reward.v_max > 0 else self.v_des
         rs = RewardSignals(dx=dx, dt=CONTROL_DT, v_des=self.v_des, d_max=v_cap * CONTROL_DT,
                            joint_torque=signals["applied_torques"],
@@ -515,7 +515,7 @@ class LocomotionEnv(gym.Env):
 
 
 class GapCrossingEnv(LocomotionEnv):
-    """dt_drake/GapCrossing-v0: defaults = dt_drake.envs.config.EnvConfig."""
+    """dt_drake/GapCrossing-v0: defaults = dt_drake.task.config.EnvConfig."""
 
     config_schema = EnvConfig
 

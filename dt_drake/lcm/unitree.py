@@ -56,6 +56,8 @@ from collections import Counter
 
 import numpy as np
 
+from dt_drake.a1 import GRAVITY
+
 __all__ = [
     "LOW_LEVEL",
     "HIGH_LEVEL",
@@ -653,7 +655,7 @@ class LowState:
 
     @classmethod
     def from_joints(cls, q, dq=0.0, tau_est=0.0, *, quaternion=(1.0, 0.0, 0.0, 0.0),
-                    gyroscope=(0.0, 0.0, 0.0), accelerometer=(0.0, 0.0, 9.81), rpy=(0.0, 0.0, 0.0),
+                    gyroscope=(0.0, 0.0, 0.0), accelerometer=(0.0, 0.0, GRAVITY), rpy=(0.0, 0.0, 0.0),
                     foot_force=(0, 0, 0, 0), tick=0, mode=MODE_SERVO) -> "LowState":
         """A state with motors 0..11 from 12-vectors in A1 joint order (for simulated robots and
         tests); motors 12..19 stay zero."""

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from dt_drake import a1
 from dt_drake.lcm.unitree import NO_MESSAGE, NUM_USED_MOTORS, GuardedLowState
 from dt_drake.systems.shared_value import Shared, shared_copies
 
@@ -18,7 +19,7 @@ ReceivedLowState = shared_copies(GuardedLowState)
 MEAS_SIZE = 54
 QUAT = slice(0, 4)  # IMU quaternion (w, x, y, z), base -> world
 GYRO = slice(4, 7)  # body angular velocity in the body frame, rad/s
-ACCEL = slice(7, 10)  # specific force in the body frame, m/s^2 (at rest: +9.81 on z)
+ACCEL = slice(7, 10)  # specific force in the body frame, m/s^2 (at rest: +g on z)
 RPY = slice(10, 13)  # IMU roll, pitch, yaw, rad
 JOINT_Q = slice(13, 25)  # motors 0..11, A1 joint order
 JOINT_V = slice(25, 37)
@@ -37,7 +38,7 @@ def default_measurement() -> np.ndarray:
     """What the decoder reports before any valid state: identity attitude, gravity, zeros."""
     m = np.zeros(MEAS_SIZE)
     m[QUAT] = (1.0, 0.0, 0.0, 0.0)
-    m[ACCEL] = (0.0, 0.0, 9.81)
+    m[ACCEL] = (0.0, 0.0, a1.GRAVITY)
     return m
 
 

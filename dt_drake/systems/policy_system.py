@@ -3,9 +3,10 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake.envs import observations
-from dt_drake.envs.actions import ActionMap
-from dt_drake.envs.config import CONTROL_DT, omega_upper_bound
+from dt_drake.task import observations
+from dt_drake.task.actions import ActionMap
+from dt_drake.rates import CONTROL_DT
+from dt_drake.task.config import omega_upper_bound
 
 
 class PolicySystem(LeafSystem):

@@ -11,10 +11,11 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from dt_drake import a1, robot_state
+from dt_drake.hardware_config import HardwareConfig
 from dt_drake.lcm.dt_lcm import bridge_status_t
-from dt_drake.lcm.unitree import DAMPING_KD, NO_MESSAGE, POS_STOP_F
+from dt_drake.lcm.unitree import NO_MESSAGE, POS_STOP_F
+from dt_drake.robot_state import roll_pitch
 from dt_drake.systems.shared_value import Shared
-from dt_drake.systems.state_estimator import roll_pitch
 
 _log = logging.getLogger("dt_drake.safety")
 
@@ -92,25 +93,31 @@ class GuardedSafetyCmd:
         return cls(m)
 
 
+_HW = HardwareConfig()  # the `hardware:` section's defaults are the limits' defaults
+
+
 @dc.dataclass
 class SafetyLimits:
-    """The numbers the SafetyLayer enforces (dt_drake.hardware.HardwareConfig fills them)."""
+    """The numbers the SafetyLayer enforces; `dt_drake.hardware.safety_limits` fills them from a
+    scenario's `hardware:` section and PD, and the defaults are that section's
+    (`dt_drake.hardware_config.HardwareConfig`) with the A1's PD."""
 
-    period: float = 0.002  # update / command period, s
-    watchdog_timeout: float = 0.020  # s without a fresh LowState -> damping (latched)
-    roll_limit: float = 0.6  # rad, |roll| above -> damping
-    pitch_limit: float = 0.6  # rad
-    soft_start_duration: float = 2.0  # s, position ramp with soft gains
-    soft_start_gain_ramp: float = 0.5  # s, soft -> running gains at the nominal stance
-    soft_kp: float = 20.0
-    soft_kd: float = 0.5
+    period: float = _HW.command_period  # update / command period, s
+    watchdog_timeout: float = _HW.watchdog_timeout  # s without a fresh LowState -> damping (latched)
+    roll_limit: float = _HW.roll_limit  # rad, |roll| above -> damping
+    pitch_limit: float = _HW.pitch_limit  # rad
+    soft_start_duration: float = _HW.soft_start_duration  # s, position ramp with soft gains
+    soft_start_gain_ramp: float = _HW.soft_start_gain_ramp  # s, soft -> running gains at the stance
+    soft_kp: float = _HW.soft_kp
+    soft_kd: float = _HW.soft_kd
     run_kp: float = a1.KP_DEFAULT
     run_kd: float = a1.KD_DEFAULT
-    kp_max: float = 200.0
-    kd_max: float = 10.0
-    damping_kd: float = DAMPING_KD
-    torque_limit: float = a1.EFFORT_LIMIT  # N m, worst case |tau| + Kp |dq_err| + Kd |dv_err|
-    jump_limit: float = 0.087  # rad per command tick (SDK PositionProtect)
+    kp_max: float = _HW.kp_max
+    kd_max: float = _HW.kd_max
+    damping_kd: float = _HW.damping_kd
+    # N m, worst case |tau| + Kp |dq_err| + Kd |dv_err|
+    torque_limit: float = _HW.effective_torque_limit()
+    jump_limit: float = _HW.jump_limit  # rad per command tick (SDK PositionProtect)
     q_min: tuple = tuple(float(v) for v in a1.Q_MIN)
     q_max: tuple = tuple(float(v) for v in a1.Q_MAX)
 

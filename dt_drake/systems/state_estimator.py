@@ -7,11 +7,12 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1, robot_state
+from dt_drake import a1, kinematics, robot_state
+from dt_drake.hardware_config import ESTIMATORS, HardwareConfig
+from dt_drake.robot_state import rotation, yaw
 from dt_drake.systems import low_state_decoder as meas
 
-ESTIMATORS = ("complementary", "kinematic")
-GRAVITY = 9.81
+_DEFAULTS = HardwareConfig()  # the `hardware:` section's defaults are the estimator's
 
 # Estimator state layout (9 values).
 EST_SIZE = 9
@@ -22,66 +23,17 @@ EST_INIT = 7  # 1 once initialised from a valid measurement
 EST_STANCE = 8  # number of legs in contact at the last update
 
 
-_HIPS = [tuple(map(float, h)) for h in a1.HIP_ORIGINS]
-_Y0 = [float(v) for v in a1.LEG_SIDE * a1.L_HIP]
-_L2, _L3 = float(a1.L_THIGH), float(a1.L_CALF)
-
-
-def rotation(w: float, x: float, y: float, z: float) -> tuple:
-    """Row-major 3x3 rotation (base -> world) of a quaternion (w, x, y, z), normalised, as a
-    9-tuple (scalar math: a few microseconds, where numpy takes tens on 3-vectors)."""
-    n = math.sqrt(w * w + x * x + y * y + z * z)
-    if n > 0:
-        w, x, y, z = w / n, x / n, y / n, z / n
-    else:
-        w, x, y, z = 1.0, 0.0, 0.0, 0.0
-    return (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
-            2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
-            2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y))
-
-
-def roll_pitch(w: float, x: float, y: float, z: float) -> tuple[float, float]:
-    """Roll and pitch (Drake's RollPitchYaw convention, as dt_drake.robot_state.roll_pitch_yaw)."""
-    n = w * w + x * x + y * y + z * z
-    if not n > 0:
-        return 0.0, 0.0
-    r20 = 2 * (x * z - w * y) / n
-    r21 = 2 * (y * z + w * x) / n
-    r22 = 1 - 2 * (x * x + y * y) / n
-    return math.atan2(r21, r22), math.asin(max(-1.0, min(1.0, -r20)))
-
-
-def yaw(w: float, x: float, y: float, z: float) -> float:
-    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
-
-
 def leg_motion(R: tuple, gyro, q, dq):
     """Per leg: the base velocity (world) implied by a fixed foot, and the height of the base
-    over that foot's sphere centre, from joints q, dq (12 each) and the body gyro.
+    over that foot's sphere centre, from joints q, dq (12 floats each) and the body gyro.
 
-    v = -R (gyro x p + J(q) dq), with p the foot centre in the base frame (dt_drake.kinematics
-    FK and Jacobian, written out per leg); height = -(R p)_z.
+    v = -R (gyro x p + J(q) dq), with p the foot centre in the base frame and J dq its velocity
+    (`dt_drake.kinematics.foot_motion_in_base`); height = -(R p)_z.
     """
     wx, wy, wz = gyro
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
     vels, heights = [], []
-    for leg in range(4):
-        q1, q2, q3 = q[3 * leg], q[3 * leg + 1], q[3 * leg + 2]
-        d1, d2, d3 = dq[3 * leg], dq[3 * leg + 1], dq[3 * leg + 2]
-        s1, c1 = math.sin(q1), math.cos(q1)
-        s2, c2 = math.sin(q2), math.cos(q2)
-        s23, c23 = math.sin(q2 + q3), math.cos(q2 + q3)
-        y0 = _Y0[leg]
-        xs = -_L3 * s23 - _L2 * s2
-        zs = -_L3 * c23 - _L2 * c2
-        fy = c1 * y0 - s1 * zs
-        fz = s1 * y0 + c1 * zs
-        hx, hy, hz = _HIPS[leg]
-        px, py, pz = hx + xs, hy + fy, hz + fz
-        # J dq (rows of kinematics.leg_jacobian)
-        jx = zs * d2 - _L3 * c23 * d3
-        jy = -fz * d1 + s1 * xs * d2 - _L3 * s1 * s23 * d3
-        jz = fy * d1 - c1 * xs * d2 + _L3 * c1 * s23 * d3
+    for (px, py, pz), (jx, jy, jz) in kinematics.foot_motion_in_base(q, dq):
         bx = -(wy * pz - wz * py + jx)
         by = -(wz * px - wx * pz + jy)
         bz = -(wx * py - wy * px + jz)
@@ -109,10 +61,12 @@ class EstimatorCore:
     Scalar Python math throughout (this runs every command tick).
     """
 
-    def __init__(self, kind: str = "complementary", contact_threshold: float = 20.0,
-                 time_constant: float = 0.05, zero_initial_yaw: bool = True,
-                 ground_height: float = 0.0, force_scale: float = 1.0,
-                 force_offset: float = 0.0):
+    def __init__(self, kind: str = _DEFAULTS.estimator,
+                 contact_threshold: float = _DEFAULTS.contact_force_threshold,
+                 time_constant: float = _DEFAULTS.velocity_time_constant,
+                 zero_initial_yaw: bool = _DEFAULTS.zero_initial_yaw,
+                 ground_height: float = 0.0, force_scale: float = _DEFAULTS.foot_force_scale,
+                 force_offset: float = _DEFAULTS.foot_force_offset):
         if kind not in ESTIMATORS:
             raise ValueError(f"estimator: expected one of {ESTIMATORS}, got {kind!r}")
         self.kind = kind
@@ -157,7 +111,7 @@ class EstimatorCore:
         q, dq, gyro = ml[13:25], ml[25:37], ml[4:7]
         g0 = self.ground_height + a1.FOOT_RADIUS
         if new[EST_INIT] <= 0:
-            new[EST_YAW0] = yaw(*ml[0:4])
+            new[EST_YAW0] = yaw(ml[0:4])
             new[EST_INIT] = 1.0
             R = rotation(*self.orientation(new[EST_YAW0], ml))
             _, hs = leg_motion(R, gyro, q, dq)
@@ -171,7 +125,7 @@ class EstimatorCore:
             fx, fy, fz = ml[7:10]
             ax = R[0] * fx + R[1] * fy + R[2] * fz
             ay = R[3] * fx + R[4] * fy + R[5] * fz
-            az = R[6] * fx + R[7] * fy + R[8] * fz - GRAVITY
+            az = R[6] * fx + R[7] * fy + R[8] * fz - a1.GRAVITY
             ux, uy, uz = vx + ax * dt, vy + ay * dt, vz + az * dt
         else:
             ux, uy, uz = vx, vy, vz

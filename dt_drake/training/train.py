@@ -1,24 +1,18 @@
-"""PPO training over SubprocVecEnv workers, resumable, with the run folder as the record.
-
-A run folder holds:
-    train.yaml          the resolved training config
-    env.yaml            the resolved env config (what evaluate / play / PolicySystem rebuild)
-    policy.zip          the final policy (SB3 PPO)           vecnormalize.pkl  observation stats
-    checkpoints/        ppo_<steps>_steps.zip + ppo_vecnormalize_<steps>_steps.pkl
-    tb/                 TensorBoard logs                     learning_curve.csv  per-rollout means
-"""
+"""PPO training over SubprocVecEnv workers, resumable, with the run folder as the record
+(its layout: `dt_drake.run_folder`)."""
 
 import collections
 import csv
 import os
-import re
 import time
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
 
+from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError
+from dt_drake.run_folder import latest_checkpoint
 from dt_drake.training.config import TrainConfig
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
@@ -189,31 +183,6 @@ class GapCurriculum:
             print(f"curriculum: level {self.level}, gap widths U{self.widths} m", flush=True)
 
 
-def latest_checkpoint(run_dir: Path):
-    """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None.  A run
-    folder without checkpoints but with its policy.zip (as shipped under models/policies/, or a
-    training/snapshot_run.py snapshot) resumes from that, at the step count saved in the zip."""
-    final = run_dir / "policy.zip"
-    if not (run_dir / "checkpoints").is_dir() and final.is_file():
-        import json
-        import zipfile
-
-        with zipfile.ZipFile(final) as z:  # SB3's "data" entry is JSON with num_timesteps
-            steps = int(json.loads(z.read("data"))["num_timesteps"])
-        stats = run_dir / "vecnormalize.pkl"
-        return final, stats if stats.exists() else None, steps
-    found = []
-    for path in (run_dir / "checkpoints").glob("ppo_*_steps.zip"):
-        match = re.fullmatch(r"ppo_(\d+)_steps\.zip", path.name)
-        if match:
-            found.append((int(match.group(1)), path))
-    if not found:
-        return None
-    steps, policy = max(found)
-    stats = run_dir / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
-    return policy, stats if stats.exists() else None, steps
-
-
 def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
     checkpoint (same config); without it an existing run folder with checkpoints, a policy or a
@@ -228,17 +197,17 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
 
     run_dir = Path(config.run_root) / config.run_name
     checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None
-    used = [name for name in ("checkpoints", "policy.zip", "learning_curve.csv")
+    used = [name for name in (rf.CHECKPOINTS, rf.POLICY, rf.LEARNING_CURVE)
             if (run_dir / name).exists()]
     if used and not resume:
         raise ConfigError(f"run folder {run_dir} is not new ({', '.join(used)}); pass --resume "
                           "to continue it or choose another run_name")
     if resume and checkpoint is None:
-        raise ConfigError(f"--resume: no checkpoint in {run_dir / 'checkpoints'}")
+        raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "train.yaml").write_text(yaml_dump_typed(config))
+    (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
     env_config = resolved_env_config(config)
-    (run_dir / "env.yaml").write_text(yaml_dump_typed(env_config))
+    (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
 
     factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
                  for i in range(config.n_envs)]
@@ -258,7 +227,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     p = config.ppo
     if checkpoint:
         model = PPO.load(str(checkpoint[0]), env=venv, device="cpu",
-                         tensorboard_log=str(run_dir / "tb"))
+                         tensorboard_log=str(run_dir / rf.TENSORBOARD))
     else:
         activation = getattr(torch.nn, ACTIVATIONS[p.activation])
         model = PPO(
@@ -267,13 +236,13 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             ent_coef=p.ent_coef, gamma=p.gamma, gae_lambda=p.gae_lambda, target_kl=p.target_kl,
             policy_kwargs=dict(net_arch=dict(pi=list(p.hidden_layers), vf=list(p.hidden_layers)),
                                activation_fn=activation),
-            tensorboard_log=str(run_dir / "tb"), seed=config.seed, device="cpu", verbose=0)
+            tensorboard_log=str(run_dir / rf.TENSORBOARD), seed=config.seed, device="cpu", verbose=0)
     curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
     callbacks = CallbackList([
         CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
-                           save_path=str(run_dir / "checkpoints"), name_prefix="ppo",
+                           save_path=str(run_dir / rf.CHECKPOINTS), name_prefix=rf.CHECKPOINT_PREFIX,
                            save_vecnormalize=config.normalize_observations),
-        LearningCurve(run_dir / "learning_curve.csv", curriculum=curriculum,
+        LearningCurve(run_dir / rf.LEARNING_CURVE, curriculum=curriculum,
                       resume_at=checkpoint[2] if checkpoint else None),
     ])
     if curriculum is not None:  # its level is the learning curve's last (a resumed run)
@@ -288,13 +257,13 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
                         reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)
-        model.save(str(run_dir / "policy.zip"))
-        final = run_dir / "checkpoints" / f"ppo_{model.num_timesteps}_steps.zip"
+        model.save(str(run_dir / rf.POLICY))
+        final = rf.checkpoint_zip(run_dir, model.num_timesteps)
         final.parent.mkdir(exist_ok=True)
         model.save(str(final))
         if config.normalize_observations:
-            venv.save(str(run_dir / "vecnormalize.pkl"))
-            venv.save(str(final.parent / f"ppo_vecnormalize_{model.num_timesteps}_steps.pkl"))
+            venv.save(str(run_dir / rf.VECNORMALIZE))
+            venv.save(str(rf.checkpoint_stats(run_dir, model.num_timesteps)))
     finally:
         venv.close()
     print(f"{run_dir}: {model.num_timesteps:,} samples trained", flush=True)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from dt_drake.config import ConfigError
-from dt_drake.envs.actions import ActionMap, scale
-from dt_drake.envs.config import ActionConfig, EnvConfig, FlatTerrainEnvConfig, omega_upper_bound
+from dt_drake.task.actions import ActionMap, scale
+from dt_drake.task.config import ActionConfig, EnvConfig, FlatTerrainEnvConfig, omega_upper_bound
 
 
 def test_scale_function():
@@ -48,7 +48,7 @@ def test_flat_omega_bound_follows_v_des():
 
 
 def test_walk_schedule():
-    from dt_drake.envs.config import FlatWalkEnvConfig
+    from dt_drake.task.config import FlatWalkEnvConfig
 
     cfg = FlatWalkEnvConfig()
     assert cfg.scenario.cpg.gait == "walk"

@@ -8,7 +8,7 @@ import gymnasium as gym
 import pytest
 
 from dt_drake.config import ConfigError
-from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig
+from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig
 from dt_drake.envs.locomotion_env import load_env_config
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dt_drake import a1, robot_state
-from dt_drake.envs import observations as om
-from dt_drake.envs.config import EnvConfig
+from dt_drake.task import observations as om
+from dt_drake.task.config import EnvConfig
 from dt_drake.envs.locomotion_env import load_env_config
 
 CASES = Path(__file__).resolve().parents[2] / "training" / "configs" / "observation_cases"

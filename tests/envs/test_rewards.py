@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from dt_drake.config import ConfigError
-from dt_drake.envs import rewards
-from dt_drake.envs.config import EnvConfig, FlatTerrainEnvConfig, RewardConfig
+from dt_drake.task import rewards
+from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig, RewardConfig
 
 
 def signals(**kw):

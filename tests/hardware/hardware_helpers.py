@@ -23,7 +23,7 @@ class Loop:
     """A built closed loop with its Simulator; `raw` records (channel, bytes) in delivery order."""
 
     def __init__(self, overrides=(), drive="open_loop", log=None, record=(), policy=None):
-        from dt_drake.hardware import load_hardware_scenario
+        from dt_drake.hardware_config import load_hardware_scenario
         from dt_drake.sim_robot import build_closed_loop
 
         self.scenario = load_hardware_scenario(HARDWARE_TROT, list(overrides))

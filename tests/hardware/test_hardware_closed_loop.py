@@ -84,10 +84,10 @@ def test_the_trot_over_lcm_tolerates_imu_and_encoder_noise(make_loop):
 def test_a_policy_system_drives_the_cpg_on_the_estimated_state(make_loop, tmp_path):
     """The policy hook: a PolicySystem (here a constant-output network) fed by the bridge's
     estimated observations; its drive reaches the CPG and the policy_action_t log."""
-    from dt_drake.envs import observations as obs_groups
-    from dt_drake.envs.actions import ActionMap
-    from dt_drake.envs.config import EnvConfig
-    from dt_drake.hardware import add_policy_system
+    from dt_drake.task import observations as obs_groups
+    from dt_drake.task.actions import ActionMap
+    from dt_drake.task.config import EnvConfig
+    from dt_drake.systems.policy_system import add_policy_system
     from dt_drake.lcm.dt_lcm import policy_action_t
     from dt_drake.policy import LoadedPolicy
 

@@ -14,14 +14,16 @@ from pydrake.systems.lcm import LcmInterfaceSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import ConstantValueSource
 
 from dt_drake import a1, robot_state
+from dt_drake.builders.sensing import add_state_estimation
 from dt_drake.cli import main as cli_main
 from dt_drake.config import ConfigError
-from dt_drake.hardware import (HardwareConfig, add_state_estimation, check_lcm_url,
-                               load_hardware_scenario, read_lcm_log)
+from dt_drake.hardware import read_lcm_log
+from dt_drake.hardware_config import HardwareConfig, check_lcm_url, load_hardware_scenario
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd, LowState
-from dt_drake.sim_robot import SimRobot, motor_law
+from dt_drake.sim_robot import SimRobot
 from dt_drake.systems import low_state_decoder as dec
 from dt_drake.systems.low_state_decoder import ReceivedLowState
+from dt_drake.systems.unitree_motors import motor_law
 
 
 def robot_alone(overrides=(), lcm=None):

@@ -44,7 +44,7 @@ def test_diagram_rollout_matches_the_env_step_for_step():
 
 
 def test_scenario_v_des_commands_the_policy():
-    from dt_drake.envs.config import omega_upper_bound
+    from dt_drake.task.config import omega_upper_bound
 
     loaded = load_policy(RUN)
     scenario = dc.replace(loaded.env_config.scenario, policy=str(RUN), v_des=1.2)

@@ -51,7 +51,6 @@ No normalisation is applied (SB3's VecNormalize or the policy can do it).
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
@@ -59,7 +58,6 @@ import numpy as np
 
 from dt_drake import a1, robot_state
 from dt_drake.gap_features import GapFeaturesConfig
-from dt_drake.systems.contact_sensor import CONTACT_THRESHOLD
 
 _DEFAULT_FEATURES = GapFeaturesConfig()
 DEFAULT_FEATURE_SIZES = {"lidar": _DEFAULT_FEATURES.lidar.num_rays,
@@ -92,14 +90,8 @@ class _Frame:
         return self._R
 
 
-def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (dt_drake.robot_state.roll_pitch_yaw's convention) of a rotation matrix."""
-    return np.array([math.atan2(R[2, 1], R[2, 2]), math.asin(min(1.0, max(-1.0, -R[2, 0]))),
-                     math.atan2(R[1, 0], R[0, 0])])
-
-
 def _rpy(f: _Frame) -> np.ndarray:
-    return rpy_from_rotation(f.R)
+    return robot_state.rpy_from_rotation(f.R)
 
 
 def _cpg(f: _Frame) -> np.ndarray:
@@ -129,7 +121,7 @@ _GROUP_LIST = [
     Group("joint_pos", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_Q] - a1.STANDING_Q),
     Group("joint_vel", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_V]),
     Group("foot_contact", 4, ("contact_forces",),
-          lambda f: (np.asarray(f.signals["contact_forces"]) > CONTACT_THRESHOLD).astype(float)),
+          lambda f: (np.asarray(f.signals["contact_forces"]) > a1.CONTACT_THRESHOLD).astype(float)),
     Group("previous_action", "action", (), lambda f: f.previous_action),
     Group("cpg_r", 4, ("cpg_state",), lambda f: _cpg(f)[0:4]),
     Group("cpg_r_dot", 4, ("cpg_state",), lambda f: _cpg(f)[4:8]),

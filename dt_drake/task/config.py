@@ -4,8 +4,8 @@ One YAML file (loaded with `dt_drake.scenario.load_scenario(path, overrides, sch
 
     scenario:      the embedded `dt_drake.scenario.Scenario` (plant, CPG, pattern, PD, terrain)
     action:        ranges of mu, omega, x_off and the flat-terrain omega upper bound f(v_des)
-    observation:   the feature groups (dt_drake.envs.observations)
-    reward:        term weights (dt_drake.envs.rewards) and term options
+    observation:   the feature groups (dt_drake.task.observations)
+    reward:        term weights (dt_drake.task.rewards) and term options
     episode:       length, termination, v_des, terrain reseeding, metrics
     randomisation: domain randomisation, everything off by default
 
@@ -101,7 +101,7 @@ BLIND = ["blind"]
 
 @dc.dataclass
 class ObservationConfig:
-    """Feature groups (names or macros of dt_drake.envs.observations.GROUPS / MACROS).
+    """Feature groups (names or macros of dt_drake.task.observations.GROUPS / MACROS).
 
     The observation is the concatenation of the groups in the registry's canonical order, whatever
     the order listed here (so two configs with the same groups give the same layout).
@@ -110,7 +110,7 @@ class ObservationConfig:
     groups: list[str] = dc.field(default_factory=lambda: ["blind", "feet_gap_distances"])
 
     def validate(self, prefix: str = "observation") -> None:
-        from dt_drake.envs.observations import resolve_groups
+        from dt_drake.task.observations import resolve_groups
 
         try:
             resolve_groups(self.groups)
@@ -133,7 +133,7 @@ def _flat_weights() -> dict[str, float]:
 
 @dc.dataclass
 class RewardConfig:
-    """Reward = sum over terms of weight * term (dt_drake.envs.rewards); weight 0 skips a term."""
+    """Reward = sum over terms of weight * term (dt_drake.task.rewards); weight 0 skips a term."""
 
     weights: dict[str, float] = dc.field(default_factory=_gap_weights)
     # Forward-progress clip d_max = v_max * dt_control.  0 (default) uses the episode's v_des: the
@@ -150,7 +150,7 @@ class RewardConfig:
     power_mode: str = "power"
 
     def validate(self, prefix: str = "reward") -> None:
-        from dt_drake.envs.rewards import TERMS
+        from dt_drake.task.rewards import TERMS
 
         for name, w in self.weights.items():
             require(name in TERMS, f"{prefix}.weights.{name}",
@@ -347,6 +347,21 @@ def omega_upper_bound(action: ActionConfig, v_des: float, v_des_range) -> float:
     return float((w2 - w1) / (v_max - v_min) * (v_des - v_min) + w1)
 
 
-__all__ = ["CONTROL_DT", "ActionConfig", "ObservationConfig", "RewardConfig", "EpisodeConfig",
+# The registered env ids (dt_drake.envs registers them) and the schema of each one's env.yaml.
+GAP_CROSSING_ID = "dt_drake/GapCrossing-v0"
+FLAT_TERRAIN_ID = "dt_drake/FlatTerrain-v0"
+ENV_IDS = (GAP_CROSSING_ID, FLAT_TERRAIN_ID)
+
+
+def env_config_schema(env_id: str):
+    """The schema of an `env_id` run's env.yaml (a flat walk run's file is a FlatTerrainEnvConfig
+    too: its gait, ranges and schedule are all written out)."""
+    schemas = {GAP_CROSSING_ID: EnvConfig, FLAT_TERRAIN_ID: FlatTerrainEnvConfig}
+    require(env_id in schemas, "env_id",
+            f"unknown env id {env_id!r}; expected one of {', '.join(ENV_IDS)}")
+    return schemas[env_id]
+
+
+__all__ = ["CONTROL_DT", "GAP_CROSSING_ID", "FLAT_TERRAIN_ID", "ENV_IDS", "env_config_schema", "ActionConfig", "ObservationConfig", "RewardConfig", "EpisodeConfig",
            "RandomisationConfig", "EnvConfig", "FlatTerrainEnvConfig", "FlatWalkEnvConfig",
            "omega_upper_bound", "gap_scenario", "flat_scenario", "ENV_STEP_LENGTH"]

@@ -1,0 +1,42 @@
+"""Argument helpers shared by the `dt-drake` subcommands (dt_drake.cli, dt_drake.hardware_cli)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from dt_drake.config import ConfigError
+
+
+def positive(text: str) -> float:
+    """An argparse type: a number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
+def writable(path: str | None) -> Path | None:
+    """An output file whose folder exists (ConfigError otherwise), or None."""
+    if path is None:
+        return None
+    path = Path(path)
+    if not path.parent.exists():
+        raise ConfigError(f"output folder does not exist: {path.parent}")
+    return path
+
+
+def load_scenario_args(args):
+    """The scenario of `args` (`scenario`, `--set`, `--duration`); the hardware schema (a
+    Scenario plus `hardware:` and `sim_robot:`) so that one YAML serves simulate, sim-robot and
+    bridge."""
+    from dt_drake.hardware_config import HardwareScenario
+    from dt_drake.scenario import load_scenario
+
+    overrides = list(args.set or [])
+    if getattr(args, "duration", None) is not None:
+        overrides.append(f"duration={args.duration}")
+    return load_scenario(args.scenario, overrides, HardwareScenario)
