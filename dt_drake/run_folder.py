@@ -12,8 +12,9 @@ Plain file-system code: no torch, no SB3, no env.
 
 from __future__ import annotations
 
-import csv
+import json
 import re
+import zipfile
 from pathlib import Path
 
 from dt_drake.config import ConfigError
@@ -47,17 +48,15 @@ def checkpoint_steps(path: Path) -> int | None:
 
 def latest_checkpoint(run_dir: Path):
     """(policy zip, vecnormalize pkl or None, steps) of the newest checkpoint, or None.  A run
-    folder without checkpoints but with its final policy.zip (as shipped under
-    models/policies/) resumes from that, at the learning curve's last step count."""
+    folder without checkpoints but with its policy.zip (as shipped under models/policies/, or a
+    training/snapshot_run.py snapshot) resumes from that, at the step count saved in the zip."""
     run_dir = Path(run_dir)
     final = run_dir / POLICY
-    curve = run_dir / LEARNING_CURVE
-    if not (run_dir / CHECKPOINTS).is_dir() and final.is_file() and curve.is_file():
-        with curve.open() as f:
-            rows = list(csv.DictReader(f))
-        if rows:
-            stats = run_dir / VECNORMALIZE
-            return final, stats if stats.exists() else None, int(rows[-1]["timesteps"])
+    if not (run_dir / CHECKPOINTS).is_dir() and final.is_file():
+        with zipfile.ZipFile(final) as z:  # SB3's "data" entry is JSON with num_timesteps
+            steps = int(json.loads(z.read("data"))["num_timesteps"])
+        stats = run_dir / VECNORMALIZE
+        return final, stats if stats.exists() else None, steps
     found = []
     for path in (run_dir / CHECKPOINTS).glob(f"{CHECKPOINT_PREFIX}_*_steps.zip"):
         steps = checkpoint_steps(path)
