@@ -28,19 +28,25 @@ from pydrake.systems.primitives import (ConstantVectorSource, LogVectorOutput, M
 from pydrake.trajectories import PiecewisePolynomial
 
 from dt_drake import robot_state
-from dt_drake.config import require
+from dt_drake.config import CpgConfig, open_loop_trot, require
 from dt_drake.builders.plant import add_a1, add_terrain_to_plant
 from dt_drake.diagram import build_locomotion_diagram
 from dt_drake.scenario import Scenario, load_scenario
-from dt_drake.terrain import TerrainMap
+from dt_drake.terrain import TerrainConfig, TerrainMap
 
-# The open-loop trot of diagrams/flat_trot.yaml (2.5 Hz, duty 0.67), so the bench needs no file.
-TROT = ["cpg.gait=trot", "drive.mu=[1, 1, 1, 1]", "drive.omega_swing=[23.80, 23.80, 23.80, 23.80]",
-        "drive.omega_stance=[11.72, 11.72, 11.72, 11.72]", "terrain.kind=flat"]
 
 SENSOR_PORTS = ("contact_forces", "foot_contact", "dcm_offset", "feet_gap_distances",
                 "front_feet_gap_distances", "base_gap_distances", "feet_in_gap", "lidar",
                 "height_scan")
+
+
+def trot_scenario() -> Scenario:
+    """The open-loop trot on flat ground (`dt_drake.config.open_loop_trot`, the drive of
+    diagrams/flat_trot.yaml), so the bench needs no file."""
+    scenario = Scenario(cpg=CpgConfig(gait="trot"), drive=open_loop_trot(),
+                        terrain=TerrainConfig(kind="flat"))
+    scenario.validate()
+    return scenario
 
 
 def trot_targets(scenario: Scenario, seconds: float) -> PiecewisePolynomial:
@@ -176,7 +182,7 @@ def pull_breakdown(scenario: Scenario, seconds: float, pulled=SENSOR_PORTS) -> d
 
 def main(args) -> int:
     scenario = load_scenario(args.scenario) if getattr(args, "scenario", None) else \
-        load_scenario(None, TROT)
+        trot_scenario()
     dt = scenario.plant_config.time_step
     pulled = tuple(args.ports.split(",")) if getattr(args, "ports", None) else SENSOR_PORTS
     full_diagram(scenario, pulled)  # a bad --ports fails here, before any timing

@@ -120,3 +120,14 @@ class DriveConfig:
         for name in ("mu", "omega_swing", "omega_stance", "x_offset"):
             require_four(getattr(self, name), f"{prefix}.{name}")
         require(min(self.mu) > 0, f"{prefix}.mu", f"must be > 0, got {self.mu}")
+
+
+def open_loop_trot() -> DriveConfig:
+    """The tuned open-loop trot: stride frequency f = 2.5 Hz with duty factor 0.67, so omega =
+    pi f / (1 - duty) = 23.80 rad/s while a leg swings and pi f / duty = 11.72 rad/s in stance
+    (two decimals, as the scenario files write them), mu = 1, no x offset.  `dt-drake bench`
+    runs it; the scenario files that trot open loop (diagrams/flat_trot.yaml, gaps_open_loop.yaml,
+    gaps_hardware.yaml, hardware_trot.yaml) write the same drive out, and
+    tests/test_scenario.py holds them to it."""
+    return DriveConfig(mu=[1.0] * 4, omega_swing=[23.80] * 4, omega_stance=[11.72] * 4,
+                       x_offset=[0.0] * 4)

@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
+from dt_drake.a1 import CONTACT_THRESHOLD, GRAVITY
 from dt_drake.robot_state import as_floats
 
-GRAVITY = 9.81
 MIN_HEIGHT = 0.05  # below this the pendulum model is meaningless; dz is clamped to it
 
 
@@ -28,7 +28,7 @@ def divergent_component(com_xy, com_vel_xy, omega0):
     return np.asarray(com_xy) + np.asarray(com_vel_xy) / omega0
 
 
-def center_of_pressure(points, normal_forces, threshold: float = 1.0):
+def center_of_pressure(points, normal_forces, threshold: float = CONTACT_THRESHOLD):
     """Force-weighted mean of the contact points (N, 2 or 3) whose force exceeds `threshold`;
     None when nothing is loaded (airborne).  From contact results in simulation, from foot
     kinematics and foot-force sensors on hardware logs."""

@@ -214,3 +214,13 @@ def test_model_loads_from_built_wheel(tmp_path):
     assert Path(model).is_relative_to(unzipped) and Path(model).is_file()
     assert Path(model).read_text() == a1_urdf_text()
     assert n_actuators == "12"
+
+
+def test_the_plants_gravity_is_a1_gravity():
+    """a1.GRAVITY (the LIPM, the CoT, the IMU's specific force, the estimator) is the g the
+    simulated A1 falls with: the scenario's plant, built as every Diagram builds it."""
+    from dt_drake.builders.plant import add_a1_plant
+    from dt_drake.scenario import Scenario
+
+    plant = add_a1_plant(DiagramBuilder(), Scenario()).plant
+    np.testing.assert_array_equal(plant.gravity_field().gravity_vector(), [0.0, 0.0, -a1.GRAVITY])

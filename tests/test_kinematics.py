@@ -229,3 +229,40 @@ def test_foot_positions_in_base_and_world():
     world = feet_in_world(pos, quat, q)
     expected = np.stack([-base[:, 1], base[:, 0], base[:, 2]], axis=1) + pos
     np.testing.assert_allclose(world, expected, atol=1e-12)
+
+
+def test_scalar_foot_motion_is_the_fk_and_jacobian():
+    # The state estimator's per-tick FK and J dq (kinematics.foot_motion_in_base) are the
+    # vectorised FK and Jacobian.
+    from dt_drake.kinematics import foot_motion_in_base
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        q = random_q(rng, 1)[0]
+        dq = rng.uniform(-10, 10, size=(4, 3))
+        rows = foot_motion_in_base(q.ravel().tolist(), dq.ravel().tolist())
+        p = np.array([r[0] for r in rows])
+        v = np.array([r[1] for r in rows])
+        np.testing.assert_allclose(p, a1.HIP_ORIGINS + leg_fk(q), atol=1e-14)
+        np.testing.assert_allclose(v, np.einsum("lij,lj->li", leg_jacobian(q), dq), atol=1e-12)
+
+
+def test_rotation_and_roll_pitch_yaw_are_drakes():
+    # robot_state's one rotation and one roll-pitch-yaw (used by the observation, the estimator,
+    # the safety layer and the simulated IMU) against Drake's.
+    from pydrake.common.eigen_geometry import Quaternion
+    from pydrake.math import RollPitchYaw, RotationMatrix
+
+    from dt_drake import robot_state
+
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        rpy = rng.uniform([-1.2, -1.2, -3.1], [1.2, 1.2, 3.1])
+        q = RollPitchYaw(rpy).ToQuaternion().wxyz() * rng.uniform(0.5, 2.0)  # not unit
+        R = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
+        np.testing.assert_allclose(robot_state.quat_to_rotation(q), R, atol=1e-14)
+        np.testing.assert_allclose(robot_state.roll_pitch_yaw(q), rpy, atol=1e-12)
+        np.testing.assert_allclose(robot_state.rpy_from_rotation(R), rpy, atol=1e-12)
+        np.testing.assert_allclose(robot_state.roll_pitch(*q), rpy[:2], atol=1e-12)
+        assert robot_state.yaw(q) == pytest.approx(rpy[2], abs=1e-12)
+    assert robot_state.rotation(0.0, 0.0, 0.0, 0.0) == (1, 0, 0, 0, 1, 0, 0, 0, 1)

@@ -6,6 +6,7 @@ report's gait_per_stride).  The committed trot policy in the Diagram is held to 
 import numpy as np
 import pytest
 
+from dt_drake import a1
 from dt_drake.analysis import metrics
 from dt_drake.scenario import load_scenario
 from dt_drake.simulate import run_simulation
@@ -42,7 +43,7 @@ def settled_labels(result, after=1.0):
     """Labels of FR's strides starting at or after `after` s, computed from the logs as the report
     does; they are the report's gait_per_stride, the strides before `after` left out."""
     logs = result.logs
-    contact = logs["contact_forces"] > metrics.DEFAULT_CONTACT_THRESHOLD
+    contact = logs["contact_forces"] > a1.CONTACT_THRESHOLD
     labelled = metrics.classify_strides(logs["t"], contact, min_swing=metrics.MIN_SWING_S,
                                         min_stance=metrics.MIN_STANCE_S)
     assert [lab for _, lab in labelled] == result.report["gait_per_stride"]

@@ -2,7 +2,7 @@
 
 import pytest
 
-from dt_drake.config import ConfigError
+from dt_drake.config import ConfigError, open_loop_trot
 from dt_drake.scenario import Scenario, load_scenario
 from tests.conftest import scenario_file
 
@@ -21,6 +21,18 @@ def test_shipped_scenarios_load():
         assert s.cpg.gait == gait
     gaps = load_scenario(scenario_file("gaps_hardware.yaml"))
     assert gaps.terrain.widths == [0.30, 0.21, 0.18, 0.14]
+
+
+@pytest.mark.parametrize("name", ["flat_trot.yaml", "gaps_open_loop.yaml", "gaps_hardware.yaml",
+                                  "hardware_trot.yaml"])
+def test_open_loop_trot_files_carry_the_one_trot_drive(name):
+    # dt_drake.config.open_loop_trot is the drive's home; these files write it out, the bench runs it.
+    from dt_drake.bench import trot_scenario
+    from dt_drake.hardware_config import HardwareScenario
+
+    s = load_scenario(scenario_file(name), schema=HardwareScenario)
+    assert s.cpg.gait == "trot"
+    assert s.drive == open_loop_trot() == trot_scenario().drive
 
 
 def test_overrides_reach_nested_values():

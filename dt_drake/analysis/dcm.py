@@ -31,7 +31,7 @@ class CenterOfMass:
 
 
 def dcm_offsets(x: np.ndarray, foot_pos: np.ndarray, foot_force: np.ndarray,
-                threshold: float = 1.0, terrain_map=None,
+                threshold: float = a1.CONTACT_THRESHOLD, terrain_map=None,
                 com: CenterOfMass | None = None) -> np.ndarray:
     """(N, 2) horizontal DCM offset xi - CoP of N robot_state rows.
 

@@ -41,8 +41,6 @@ from dt_drake import a1, gaits
 OTHER = "other"
 AMBIGUOUS = "ambiguous"
 NOT_A_GAIT = (OTHER, AMBIGUOUS)
-DEFAULT_CONTACT_THRESHOLD = 1.0  # N: contact boolean = normal force > this
-DEFAULT_FORCE_THRESHOLD = 180.0  # N: peak-force threshold (same as the peak-force reward term)
 # Stride classification: a foot may be this far (fraction of a cycle) from the pattern, after the
 # best common time shift of the four footfalls; the best pattern must beat the runner-up by the
 # margin, or the stride is ambiguous.
@@ -125,7 +123,7 @@ def _as_contact(contact) -> np.ndarray:
 # energy
 
 
-def cost_of_transport(tau, qdot, t, base_x, mass: float, g: float = 9.81) -> float | None:
+def cost_of_transport(tau, qdot, t, base_x, mass: float, g: float = a1.GRAVITY) -> float | None:
     """Dimensionless Cost of Transport, CoT = P / (m g v) (Methods, "Energy Efficiency").
 
     P = mean over samples of sum_j |tau_j * qdot_j| (mechanical joint power, negative work counted as
@@ -314,7 +312,7 @@ def peak_force(fn) -> float | None:
     return _finite_or_none(f.max())
 
 
-def mean_force_excess(fn, threshold: float = DEFAULT_FORCE_THRESHOLD) -> float | None:
+def mean_force_excess(fn, threshold: float = a1.PEAK_FORCE_THRESHOLD) -> float | None:
     """Mean over samples of sum_i max(0, F_i - threshold): the quantity the peak-force reward penalises.
 
     `fn` (N, n_feet) normal contact forces (N); `threshold` 180 N by default.  None when N = 0.
@@ -607,13 +605,13 @@ def episode_metrics(
     gaps: Sequence[tuple[float, float]] = (),
     fall_height: float = a1.FALL_HEIGHT,
     fell: bool = False,
-    contact_threshold: float = DEFAULT_CONTACT_THRESHOLD,
-    force_threshold: float = DEFAULT_FORCE_THRESHOLD,
+    contact_threshold: float = a1.CONTACT_THRESHOLD,
+    force_threshold: float = a1.PEAK_FORCE_THRESHOLD,
     gait_tolerance: float = DEFAULT_GAIT_TOLERANCE,
     min_strides: int = 2,
     min_swing: float = MIN_SWING_S,
     min_stance: float = MIN_STANCE_S,
-    g: float = 9.81,
+    g: float = a1.GRAVITY,
 ) -> dict:
     """All metrics of one episode as a JSON-serialisable dict (plain floats / ints / lists / None).
 

@@ -15,7 +15,7 @@ Figures (PNG files in the output folder):
 * ``drive.png``: the supraspinal drive mu, omega, x_offset per leg;
 * ``base.png``: base forward speed and height, the time over each gap shaded (paper Fig. 3d);
 * ``contact_forces.png``: normal contact force per leg with the peak-force threshold
-  (`metrics.DEFAULT_FORCE_THRESHOLD`, 180 N) (paper Fig. 3e);
+  (`a1.PEAK_FORCE_THRESHOLD`, 180 N) (paper Fig. 3e);
 * ``dcm_offset.png``: the horizontal DCM offset (Supplementary S.3).
 """
 
@@ -79,7 +79,7 @@ class PlotResult:
 def _stride_segments(t: np.ndarray, contact_forces: np.ndarray) -> list[Stride]:
     """FR's whole strides with the labels of `metrics.classify_strides` at the metrics' own contact
     threshold and stride debounce (the report's gait_per_stride is these labels, in order)."""
-    contact = np.asarray(contact_forces, dtype=float) > metrics.DEFAULT_CONTACT_THRESHOLD
+    contact = np.asarray(contact_forces, dtype=float) > a1.CONTACT_THRESHOLD
     debounce = dict(min_swing=metrics.MIN_SWING_S, min_stance=metrics.MIN_STANCE_S)
     labels = metrics.classify_strides(t, contact, **debounce)
     ref = metrics.touchdowns(t, contact, **debounce)[metrics.REFERENCE_FOOT]
@@ -129,7 +129,7 @@ def _shade(ax, intervals, label: str | None = "base over a gap") -> None:
 
 def _footfall(fig: Figure, t, fn, strides: list[Stride], gap_intervals, title: str) -> None:
     ax = fig.add_subplot()
-    contact = np.asarray(fn) > metrics.DEFAULT_CONTACT_THRESHOLD
+    contact = np.asarray(fn) > a1.CONTACT_THRESHOLD
     dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.01
     legs = a1.LEG_NAMES
     n = len(legs)
@@ -238,7 +238,7 @@ def _base(fig: Figure, t, x, gap_intervals, gaps_known: bool, title: str) -> Non
 
 def _forces(fig: Figure, t, fn, gap_intervals, title: str) -> None:
     axes = fig.subplots(4, 1, sharex=True, sharey=True)
-    threshold = metrics.DEFAULT_FORCE_THRESHOLD
+    threshold = a1.PEAK_FORCE_THRESHOLD
     for i, (ax, leg) in enumerate(zip(axes, a1.LEG_NAMES)):
         _shade(ax, gap_intervals, label=None)
         ax.plot(t, fn[:, i], color=LEG_COLORS[i], lw=0.8)

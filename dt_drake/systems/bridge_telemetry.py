@@ -7,9 +7,12 @@ import math
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from dt_drake.hardware_config import HardwareConfig
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, LowCmd
 from dt_drake.systems import low_state_decoder as dec
 from dt_drake.systems import safety_layer as sl
+
+_HW = HardwareConfig()  # the `hardware:` section's defaults are the telemetry's
 
 
 class BridgeTelemetry(LeafSystem):
@@ -35,9 +38,11 @@ class BridgeTelemetry(LeafSystem):
     in the Python object, not in the Context).
     """
 
-    def __init__(self, lcm, log, *, command_period: float, status_period: float = 0.02,
-                 action_period: float = 0.01, publish: bool = True, commands_published: bool = True,
-                 status_channel: str = "DT_BRIDGE_STATUS", action_channel: str = "DT_POLICY_ACTION"):
+    def __init__(self, lcm, log, *, command_period: float,
+                 status_period: float = 1.0 / _HW.status_rate,
+                 action_period: float = 1.0 / _HW.action_rate, publish: bool = True,
+                 commands_published: bool = True, status_channel: str = _HW.status_channel,
+                 action_channel: str = _HW.action_channel):
         super().__init__()
         self._lcm, self._log = lcm, log
         self._publish = bool(publish)

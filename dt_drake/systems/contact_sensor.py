@@ -9,8 +9,6 @@ from pydrake.systems.framework import LeafSystem
 from dt_drake import a1
 from dt_drake.systems.packed_outputs import PackedOutputs
 
-CONTACT_THRESHOLD = 1.0  # N; a foot is in contact above this (official code: force > 1 N)
-
 
 class ContactSensor(PackedOutputs):
     """Normal contact forces of the four feet (and of the trunk) from point contact results.
@@ -21,7 +19,7 @@ class ContactSensor(PackedOutputs):
     - contact_results (abstract ContactResults)
     output_ports:
     - contact_forces (4): normal force on each foot, N (FR, FL, RR, RL)
-    - foot_contact (4): 1 where the force exceeds 1 N
+    - foot_contact (4): 1 where the force exceeds a1.CONTACT_THRESHOLD (1 N)
     - trunk_contact_force (1): normal force on the trunk, N (a fall on the body)
     - center_of_pressure (4): x, y, z of the force-weighted mean contact point of the loaded feet
       (world), then their total normal force (0 when airborne: the point is then meaningless)
@@ -31,7 +29,7 @@ class ContactSensor(PackedOutputs):
     `readings`), made only when a port is pulled (e.g. at the 100 Hz policy or log rate).
     """
 
-    def __init__(self, plant, threshold: float = CONTACT_THRESHOLD):
+    def __init__(self, plant, threshold: float = a1.CONTACT_THRESHOLD):
         slices = {"contact_forces": slice(0, 4), "foot_contact": slice(4, 8),
                   "trunk_contact_force": slice(8, 9), "center_of_pressure": slice(9, 13)}
         super().__init__(_ContactReadings(plant, threshold), "readings", slices, list(slices))
@@ -57,7 +55,7 @@ class _ContactReadings(LeafSystem):
         output.SetFromVector(readings(forces, moments, self.threshold))
 
 
-def readings(forces, moments, threshold: float = CONTACT_THRESHOLD) -> list:
+def readings(forces, moments, threshold: float = a1.CONTACT_THRESHOLD) -> list:
     """The sensor's 13 outputs from `normal_forces`' per-slot sums (plain floats): the four foot
     forces, their contact flags, the trunk force, and the centre of pressure of the loaded feet
     (x, y, z, then their total force; zeros when airborne)."""

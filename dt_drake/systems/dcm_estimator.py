@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import lipm
-from dt_drake.systems.contact_sensor import CONTACT_THRESHOLD
+from dt_drake import a1, lipm
 from dt_drake.systems.packed_outputs import PackedOutputs
 
 
@@ -28,7 +27,7 @@ class DcmEstimator(PackedOutputs):
     pulled; all outputs are slices of one evaluation.
     """
 
-    def __init__(self, plant, terrain_map, threshold: float = CONTACT_THRESHOLD):
+    def __init__(self, plant, terrain_map, threshold: float = a1.CONTACT_THRESHOLD):
         slices = {"com": slice(0, 6), "dcm": slice(6, 8), "cop": slice(8, 10),
                   "dcm_offset": slice(10, 12)}
         super().__init__(_DcmEstimate(plant, terrain_map, threshold), "estimate", slices,

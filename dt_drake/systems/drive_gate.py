@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from dt_drake import cpg
+from dt_drake.hardware_config import HardwareConfig
 
 
 class DriveGate(LeafSystem):
@@ -32,7 +33,7 @@ class DriveGate(LeafSystem):
     non-finite drive passes through untouched in both states (the SafetyLayer sees it and damps).
     """
 
-    def __init__(self, hold_gain: float = 10.0):
+    def __init__(self, hold_gain: float = HardwareConfig.hold_gain):
         super().__init__()
         self.hold_gain = float(hold_gain)
         self._mu = self.DeclareVectorInputPort("mu", 4)

@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
 from dt_drake import a1
+from dt_drake.hardware_config import HardwareConfig
 from dt_drake.lcm.unitree import NO_MESSAGE, NUM_USED_MOTORS, GuardedLowState
 from dt_drake.systems.shared_value import Shared, shared_copies
 
@@ -84,7 +85,7 @@ class LowStateDecoder(LeafSystem):
     JOINT_Q, JOINT_V, JOINT_TAU, FOOT_FORCE, VALID) and ST_* indices.
     """
 
-    def __init__(self, period: float, state_period: float = 0.002):
+    def __init__(self, period: float, state_period: float = HardwareConfig.state_period):
         super().__init__()
         self.period = float(period)
         self._gap_us = 1.5 * state_period * 1e6

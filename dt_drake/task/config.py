@@ -21,6 +21,7 @@ changes only the keys it names; a weight of 0 disables a term.
 
 import dataclasses as dc
 
+from dt_drake import a1
 from dt_drake.config import ConfigError, CpgConfig, PatternConfig, require, require_finite
 from dt_drake.scenario import Scenario
 from dt_drake.terrain import TerrainConfig
@@ -143,7 +144,7 @@ class RewardConfig:
     # exp(-|v_des - v|^2 / velocity_tracking_scale) (Supplementary S.2: 0.25).
     velocity_tracking_scale: float = 0.25
     # F_c,max of the peak-force term, N (Supplementary S.2: 180 N).
-    contact_force_threshold: float = 180.0
+    contact_force_threshold: float = a1.PEAK_FORCE_THRESHOLD
     # "power" = |tau . q_dot| (default: what the text calls the term and what both official codes
     # compute), "abs_power" = sum_j |tau_j q_dot_j| (the CoT metric's power), "paper_formula" =
     # |tau . (q_dot^t - q_dot^(t-1))| as printed in Supplementary S.2 (q_dot at control steps).
@@ -172,9 +173,9 @@ class EpisodeConfig:
     # the official Isaac code uses 20 s).  The time limit is reported as `truncated`.
     duration: float = 10.0
     # Fall: base below this height terminates (paper Methods "Training ... Gap Crossing": 15 cm).
-    fall_height: float = 0.15
+    fall_height: float = a1.FALL_HEIGHT
     # Fall on the body: trunk normal contact force above this (N) terminates; < 0 disables.
-    trunk_contact_threshold: float = 1.0
+    trunk_contact_threshold: float = a1.CONTACT_THRESHOLD
     # v_des ~ U[v_min, v_max] at each reset (gap crossing: 1 m/s).
     v_des_range: list[float] = dc.field(default_factory=lambda: [1.0, 1.0])
     # A fixed commanded speed (m/s) for every episode instead of the draw (evaluating a policy

@@ -84,7 +84,7 @@ def _window_values(signals: metrics.EpisodeSignals, start: float, end: float) ->
 
 
 def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
-                contact_threshold: float = metrics.DEFAULT_CONTACT_THRESHOLD) -> dict:
+                contact_threshold: float = a1.CONTACT_THRESHOLD) -> dict:
     """Strides, transitions, segment gaits and Table 1 of one episode (see the module docstring).
 
     `gaps` [(x_start, x_end)] in travel order.  Strides use this project's debounce
