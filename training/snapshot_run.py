@@ -16,7 +16,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from dt_drake.training.train import latest_checkpoint
+from dt_drake.run_folder import latest_checkpoint
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
