@@ -12,7 +12,7 @@ from dt_drake.scenario import load_scenario
 from dt_drake.simulate import run_simulation
 from tests.conftest import REPO, scenario_file
 
-TROT_RUN = REPO / "training" / "results" / "flat_trot_400k"
+TROT_RUN = REPO / "models" / "policies" / "flat_trot"
 
 
 def oscillator_stance_onset_errors(logs, gait, seconds=2.0):

@@ -1,7 +1,7 @@
 """Plot a run's learning curve: mean episode return, forward speed and, on gap terrains, the
 fraction of gaps crossed (with the gap-width curriculum's level) per PPO rollout.
 
-    python training/plot_learning_curve.py runs/flat_trot_400k docs/flat_trot_learning_curve.png
+    python training/plot_learning_curve.py models/policies/flat_trot models/policies/flat_trot/learning_curve.png
 """
 
 import argparse

@@ -12,7 +12,7 @@ from dt_drake.diagram import build_locomotion_diagram
 from dt_drake.policy import load_policy
 from tests.conftest import REPO
 
-RUN = REPO / "training" / "results" / "flat_trot_400k"
+RUN = REPO / "models" / "policies" / "flat_trot"
 
 
 def test_diagram_rollout_matches_the_env_step_for_step():

@@ -19,7 +19,7 @@ from dt_drake.training import evaluate as ev
 from tests.conftest import REPO
 
 DT = 0.01  # evaluate samples at the 100 Hz control rate
-TROT_RUN = REPO / "training" / "results" / "flat_trot_400k"
+TROT_RUN = REPO / "models" / "policies" / "flat_trot"
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
          "ppo.n_epochs=1", "checkpoint_every=256",
