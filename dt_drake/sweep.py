@@ -39,7 +39,7 @@ from dt_drake.rates import CONTROL_DT, PHYSICS_DT, divides
 # Experiment tables a sweep can end with (dt_drake.experiments.<name>.run(runs_dir, out_dir)).
 TABLES = ("observation_cases", "couplings", "reward_cases")
 NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-EVAL_FILE = "eval.json"
+EVAL_FILE = rf.EVALUATION
 ERROR_FILE = "error.log"
 SUMMARY_JSON = "sweep_summary.json"
 SUMMARY_MD = "sweep_summary.md"

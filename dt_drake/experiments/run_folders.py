@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from dt_drake import run_folder as rf
+
 RUN_NAME = re.compile(r"^(?P<variant>.+)_seed(?P<seed>\d+)$")
 
 # Per-run numbers taken from eval.json's summary (means over its episodes): our name -> the
@@ -60,11 +62,11 @@ def scan(runs_dir) -> list[Run]:
         if not match:
             continue
         ev = env = None
-        if (path / "eval.json").is_file():
-            ev = json.loads((path / "eval.json").read_text())
-        if (path / "env.yaml").is_file():
+        if (path / rf.EVALUATION).is_file():
+            ev = json.loads((path / rf.EVALUATION).read_text())
+        if (path / rf.ENV_CONFIG).is_file():
             try:
-                env = yaml.safe_load((path / "env.yaml").read_text())
+                env = yaml.safe_load((path / rf.ENV_CONFIG).read_text())
             except yaml.YAMLError:
                 env = None
         runs.append(Run(match["variant"], int(match["seed"]), path, ev, env))
