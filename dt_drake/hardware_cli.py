@@ -6,7 +6,6 @@ ConfigError (`error: ...`, exit status 2), never a traceback.
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 import sys
@@ -14,20 +13,10 @@ import time
 from pathlib import Path
 
 from dt_drake.cli_args import load_scenario_args as _scenario, positive as _positive
-from dt_drake.cli_args import writable as _output
+from dt_drake.cli_args import positive_int, writable as _output
 from dt_drake.config import ConfigError
 
 ESTOP_REPEAT_INTERVAL = 0.01  # s between the copies of an e-stop datagram
-
-
-def _count(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
 
 
 def _url(args, scenario) -> str:
@@ -175,7 +164,7 @@ def register(sub) -> None:
     e.add_argument("--reset", action="store_true", help="clear a latched stop (soft start again)")
     e.add_argument("--reason", default="operator", help="text logged by the bridge")
     e.add_argument("--channel", help="safety channel (default DT_SAFETY_CMD)")
-    e.add_argument("--repeat", type=_count, default=5,
+    e.add_argument("--repeat", type=positive_int, default=5,
                    help=f"copies sent, {ESTOP_REPEAT_INTERVAL * 1e3:g} ms apart (default 5)")
     e.set_defaults(func=cmd_estop)
 

@@ -1,6 +1,6 @@
 """`dt-drake sweep SWEEP.yaml`: train + evaluate jobs (variants x seeds) on Ray (dt_drake.sweep)."""
 
-import argparse
+from dt_drake.cli_args import positive_int
 
 
 def cmd_sweep(args) -> int:
@@ -19,16 +19,6 @@ def cmd_sweep(args) -> int:
     return 1 if summary["counts"]["failed"] else 0
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
-
-
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="train + evaluate a sweep's jobs (variants x seeds) on Ray")
     p.add_argument("sweep", help="sweep YAML (training/sweeps/*.yaml)")
@@ -36,7 +26,7 @@ def register(sub) -> None:
                    help="override a sweep value, e.g. total_timesteps=200000 or seeds=[0]")
     p.add_argument("--address", help="join a running Ray cluster (e.g. auto, ray://head:10001); "
                    "default: a local Ray started for the sweep, one job per core")
-    p.add_argument("--max-parallel", dest="max_parallel", type=_positive_int,
+    p.add_argument("--max-parallel", dest="max_parallel", type=positive_int,
                    help="at most N jobs at once (local Ray: N x the job's CPUs)")
     p.add_argument("--runs-root", dest="runs_root",
                    help="folder of sweep folders (default: the sweep's runs_root, runs)")

@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from dt_drake.cli_args import positive_int
 from dt_drake.config import ConfigError
 
 GAP_EXPERIMENTS = ("table1", "gap-crossing", "hardware-course")
@@ -159,16 +160,6 @@ def _table(args, out: Path, settings) -> dict:
     return result
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
-
-
 def register(sub) -> None:
     p = sub.add_parser("experiment", help="reproduce one of the paper's results (tables, "
                        "figures, markdown beside the paper's numbers)",
@@ -185,7 +176,7 @@ def register(sub) -> None:
     p.add_argument("--out", metavar="DIR", help="output folder (default out/experiments/NAME)")
     p.add_argument("--runs", metavar="DIR",
                    help="tables: the sweep folder to read (default runs/<sweep name>)")
-    p.add_argument("--episodes", type=_positive_int, metavar="N",
+    p.add_argument("--episodes", type=positive_int, metavar="N",
                    help="seeded episodes per test set / per speed (default: the experiment's)")
     p.add_argument("--seed", type=int, default=1000, help="seed of the first episode (1000)")
     p.add_argument("--time-step", dest="time_step", type=float, metavar="S",

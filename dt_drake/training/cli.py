@@ -6,6 +6,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from dt_drake.cli_args import positive_int
 from dt_drake.rates import PHYSICS_DT
 
 
@@ -130,16 +131,6 @@ def cmd_play(args) -> int:
     return 0
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {text!r}")
-    return value
-
-
 def _policy_path(text: str) -> Path:
     path = Path(text)
     if not path.exists():
@@ -163,7 +154,7 @@ def register(sub) -> None:
 
     ev = sub.add_parser("evaluate", help="the paper's metrics over seeded episodes of a policy")
     ev.add_argument("policy", type=_policy_path, help="run folder or policy .zip")
-    ev.add_argument("--episodes", type=_positive_int, default=5,
+    ev.add_argument("--episodes", type=positive_int, default=5,
                     help="seeded episodes (default 5)")
     ev.add_argument("--seed", type=int, default=1000,
                     help="seed of the first episode (default 1000; training seeds its workers from 0)")
