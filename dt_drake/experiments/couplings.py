@@ -12,12 +12,11 @@ not state.  Run folders are `<coupling>_seed<k>` with coupling none / walk / tro
 table also reads an observation_cases sweep.  Missing couplings are listed, never filled in.
 """
 
-import re
 import sys
 from pathlib import Path
 
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, check_claim, claim, env_value,
-                                              figure, fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim, claim,
+                                              env_value, figure, fmt_bool, fmt_stat, scan, write_json)
 
 COUPLINGS = ("none", "walk", "trot", "bound")
 OBSERVATION_CASE = {"none": 1, "walk": 11, "trot": 12, "bound": 13}
@@ -27,17 +26,13 @@ PAPER_SUCCESS = {
     "trot": claim("13 %", 0.13, 0.13),
     "bound": claim("25 %", 0.25, 0.25),
 }
-_PREFIX = re.compile(r"^(\d+)_")
-
-
 def coupling_of(variant: str) -> str | None:
     if variant in COUPLINGS:
         return variant
-    match = _PREFIX.match(variant)
-    if match:
-        for name, case in OBSERVATION_CASE.items():
-            if int(match.group(1)) == case:
-                return name
+    number = case_number(variant)
+    for name, case in OBSERVATION_CASE.items():
+        if number == case:
+            return name
     return None
 
 

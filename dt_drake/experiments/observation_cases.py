@@ -14,12 +14,11 @@ The paper's numbers are those its text states (Results, "The Role of Sensory Fea
 Oscillator Couplings"); the rest of Fig. 5 is a plot whose values the text does not give.
 """
 
-import re
 import sys
 from pathlib import Path
 
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, check_claim, claim, env_value,
-                                              figure, fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim, claim,
+                                              env_value, figure, fmt_bool, fmt_stat, scan, write_json)
 
 CASES = {
     1: ("01_all_feet_distances", "blind + distances of all feet to the gap"),
@@ -54,12 +53,9 @@ PAPER_SUCCESS = {
     12: claim("13 %", 0.13, 0.13),
     13: claim("25 %", 0.25, 0.25),
 }
-CASE_PREFIX = re.compile(r"^(\d+)_")
-
 
 def case_of(variant: str) -> int | None:
-    match = CASE_PREFIX.match(variant)
-    number = int(match.group(1)) if match else None
+    number = case_number(variant)
     return number if number in CASES else None
 
 

@@ -13,14 +13,13 @@ peak_force_excess_n).  The paper's success numbers are those its text states (Re
 of Gait Transitions in Gap Crossing Scenarios"); cases with no finished run are listed as missing.
 """
 
-import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from dt_drake.experiments.run_folders import (case_entry, check_claim, claim, env_value, figure,
-                                              fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (case_entry, case_number, check_claim, claim, env_value,
+                                              figure, fmt_bool, fmt_stat, scan, write_json)
 
 LEVELS = ("low", "medium", "high")
 # Supplementary Table S.2 (the weights of training/configs/reward_cases/).
@@ -49,12 +48,9 @@ PAPER_SUCCESS.update({
     19: claim("100 % (best)", 1.0, 1.0),
     23: claim("99.2 % (second best)", 0.992, 0.992),
 })
-_PREFIX = re.compile(r"^(\d+)_")
-
 
 def case_of(variant: str) -> int | None:
-    match = _PREFIX.match(variant)
-    number = int(match.group(1)) if match else None
+    number = case_number(variant)
     return number if number in CASES else None
 
 

@@ -183,3 +183,12 @@ def bar_panel(ax, labels, stats, title: str, ylabel: str, scale: float = 1.0,
         ax.set_ylim(*ylim)
     ax.set_title(title, fontsize=9)
     ax.set_ylabel(ylabel, fontsize=8)
+
+
+_CASE_PREFIX = re.compile(r"^(\d+)_")
+
+
+def case_number(variant: str) -> int | None:
+    """The leading case number of a variant name ("03_lidar" -> 3), or None."""
+    match = _CASE_PREFIX.match(variant)
+    return int(match.group(1)) if match else None
