@@ -126,3 +126,19 @@ def model_path() -> Path:
     if not path.is_file():
         raise FileNotFoundError(f"A1 model file not found at {path}; reinstall dt_drake")
     return path
+
+
+def trunk_spatial_inertia(default, added_mass: float, com_offset):
+    """The trunk's SpatialInertia (body frame) with `added_mass` kg more and its CoM moved by
+    `com_offset` (m, trunk frame), the rotational inertia scaled with the mass (domain
+    randomisation of the base; the env's plant and the DcmEstimator's model both take it)."""
+    import numpy as np
+    from pydrake.multibody.tree import SpatialInertia
+
+    m0, c0 = default.get_mass(), np.asarray(default.get_com())
+    central = default.CalcRotationalInertia().ShiftToCenterOfMass(m0, c0)
+    m = m0 + float(added_mass)
+    if m <= 0:
+        raise ValueError(f"trunk mass {m} kg is not positive")
+    return SpatialInertia.MakeFromCentralInertia(m, c0 + np.asarray(com_offset, dtype=float),
+                                                 central * (m / m0))

@@ -148,17 +148,16 @@ class _Sim:
             sg.AssignRole(sg_context, source, gid, props, RoleAssign.kReplace)
 
     def set_trunk_inertia(self, added_mass: float, com_offset) -> None:
-        from pydrake.multibody.tree import SpatialInertia
-
-        M0 = self.default_inertia
-        m0, c0 = M0.get_mass(), np.asarray(M0.get_com())
-        central = M0.CalcRotationalInertia().ShiftToCenterOfMass(m0, c0)
-        m = m0 + added_mass
-        if m <= 0:
-            raise ConfigError(f"randomisation.added_base_mass: trunk mass {m} kg is not positive")
-        M = SpatialInertia.MakeFromCentralInertia(m, c0 + np.asarray(com_offset),
-                                                  central * (m / m0))
+        """The trunk's mass and CoM in the plant and in the DCM estimator's model of it."""
+        try:
+            M = a1.trunk_spatial_inertia(self.default_inertia, added_mass, com_offset)
+        except ValueError as e:
+            raise ConfigError(f"randomisation.added_base_mass: {e}") from None
         self.trunk.SetSpatialInertiaInBodyFrame(self.plant_context, M)
+        if self.diagram.HasSubsystemNamed("dcm_estimator"):
+            dcm = self.diagram.GetSubsystemByName("dcm_estimator")
+            dcm.set_trunk_offset(dcm.GetMyMutableContextFromRoot(self.context), added_mass,
+                                 com_offset)
 
     def set_gain_scale(self, scale: float) -> None:
         """Scale Kp, Kd of every joint (model-level gains, re-set at every reset)."""

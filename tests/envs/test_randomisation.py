@@ -75,3 +75,27 @@ def test_unknown_noise_group():
 
     with pytest.raises(ConfigError, match="observation_noise.lidar"):
         make(randomisation__observation_noise={"lidar": 0.1})
+
+
+def test_dcm_estimator_follows_the_randomised_trunk():
+    """3 kg added and a 5 cm CoM offset: the estimator's com is the plant's own CoM (it was
+    13 mm off when the estimator modelled the default trunk), and the default is restored."""
+    env = make(randomisation__added_base_mass=[3.0, 3.0],
+               randomisation__base_com_offset=[0.05, 0.05, 0.05])
+    for seed in (0, 1):
+        env.reset(seed=seed)
+        for _ in range(20):
+            env.step(np.zeros(env.action_space.shape))
+        sim = env._sim
+        plant = sim.locomotion.plant
+        com = sim.locomotion.port("com").Eval(env.context)
+        np.testing.assert_allclose(com[:3], plant.CalcCenterOfMassPositionInWorld(
+            sim.plant_context), atol=1e-12)
+        np.testing.assert_allclose(com[3:], plant.CalcCenterOfMassTranslationalVelocityInWorld(
+            sim.plant_context), atol=1e-12)
+    plain = make()
+    plain.reset(seed=0)
+    sim = plain._sim
+    np.testing.assert_allclose(sim.locomotion.port("com").Eval(plain.context)[:3],
+                               sim.locomotion.plant.CalcCenterOfMassPositionInWorld(
+                                   sim.plant_context), atol=1e-12)
