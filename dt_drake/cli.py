@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 
 from dt_drake.cli_args import load_scenario_args as _load, positive as _positive
-from dt_drake.cli_args import writable as _writable
+from dt_drake.cli_args import positive_int, writable as _writable
 from dt_drake.config import ConfigError
 
 
@@ -77,7 +77,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     bench = sub.add_parser("bench", help="microseconds per 1 ms step: plant alone vs full diagram")
     bench.add_argument("--seconds", type=_positive, default=2.0, help="simulated seconds per run")
-    bench.add_argument("--runs", type=int, default=5, help="runs per case (median reported)")
+    bench.add_argument("--runs", type=positive_int, default=5,
+                       help="runs per case (median reported; default 5)")
     bench.add_argument("--scenario", help="scenario YAML to time (default: the open-loop trot)")
     bench.add_argument("--json", help="write the figures as JSON")
     bench.add_argument("--ports", help="comma-separated ports the sensors case pulls "

@@ -14,7 +14,7 @@ import pytest
 from dt_drake.analysis.plots import plot_run
 from dt_drake.cli import main
 from dt_drake.plot_cli import load_log
-from tests.conftest import scenario_file
+from tests.conftest import REPO, scenario_file
 
 REPORT_KEYS = {"duration_s", "distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell",
                "realtime_factor", "gait", "cot", "cv_stride_duration", "cv_stride_length",
@@ -164,3 +164,27 @@ def test_console_script_is_installed():
     assert all(flag in result.stdout for flag in ("--duration", "--graph", "--plot"))
     result = subprocess.run([exe, "plot", "--help"], capture_output=True, text=True, check=True)
     assert "--out" in result.stdout
+
+
+@pytest.mark.parametrize("args, message", [
+    (["bench", "--runs", "0"], "--runs: expected a whole number >= 1, got '0'"),
+    (["evaluate", str(REPO / "models/policies/flat_trot"), "--episodes", "0"], "whole number >= 1"),
+    (["train", str(REPO / "training/configs/flat_trot.yaml"), "--n-envs", "0"],
+     "whole number >= 1"),
+])
+def test_bad_counts_are_argument_errors(capsys, args, message):
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_play_checks_its_output_folder_before_simulating(capsys, monkeypatch):
+    import dt_drake.simulate
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("play simulated before checking --html")
+
+    monkeypatch.setattr(dt_drake.simulate, "run_simulation", no_simulation)
+    policy = str(REPO / "models/policies/flat_trot")
+    assert main(["play", policy, "--html", "/nonexistent/replay.html"]) == 2
+    assert "--html: output folder does not exist: /nonexistent" in capsys.readouterr().err

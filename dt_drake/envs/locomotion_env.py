@@ -19,6 +19,12 @@ physics failure (a RuntimeError from the Simulator: info["termination_reason"] =
 info["physics_error"] = the message; the observation is the last valid one and the reward 0), or on
 a non-finite robot state ("nonfinite_state").  The final step's info carries
 info["episode_metrics"] (dt_drake.analysis.metrics.episode_metrics of the episode's 100 Hz buffers).
+The metrics use the control rate on purpose: it is the rate at which the policy and the reward
+see the robot (the paper penalises the peak force once per control cycle), and it exists at every
+physics step (at the 2.5 ms training step there is no 1 kHz signal).  Its cost: stride times are
+resolved to 10 ms (2-3 % of a 0.4 s stride; the CV of stride duration carries that quantisation)
+and a contact-force peak between two samples is missed, so `peak_force_n` is a lower bound of
+the 1 kHz peak.
 Calling step() after the end raises RuntimeError: call reset().
 
 Reset: `reset(seed=s)` reseeds the env's RNG; every random draw of an episode (terrain seed, v_des,

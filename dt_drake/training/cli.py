@@ -7,6 +7,7 @@ import tempfile
 from pathlib import Path
 
 from dt_drake.cli_args import positive_int
+from dt_drake.config import ConfigError
 from dt_drake.rates import PHYSICS_DT
 
 
@@ -107,6 +108,9 @@ def cmd_play(args) -> int:
     from dt_drake.scenario import with_time_step
     from dt_drake.simulate import run_simulation
 
+    html = Path(args.html)
+    if not html.parent.is_dir():  # before minutes of simulation, not after
+        raise ConfigError(f"--html: output folder does not exist: {html.parent}")
     policy = load_policy(args.policy)
     scenario = dc.replace(with_time_step(policy.env_config.scenario, args.time_step),
                           policy=str(args.policy),
@@ -143,11 +147,16 @@ def register(sub) -> None:
     train.add_argument("config", help="training config YAML (training/configs/*.yaml)")
     train.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                        help="override a training config value (env config: env_overrides)")
-    train.add_argument("--total-timesteps", dest="total_timesteps", type=int)
-    train.add_argument("--n-envs", dest="n_envs", type=int)
-    train.add_argument("--seed", type=int)
-    train.add_argument("--run-name", dest="run_name")
-    train.add_argument("--run-root", dest="run_root")
+    train.add_argument("--total-timesteps", dest="total_timesteps", type=positive_int,
+                       help="samples to train to (default: the config's total_timesteps, the "
+                            "paper's 3.5e7; rounded up to whole PPO batches)")
+    train.add_argument("--n-envs", dest="n_envs", type=positive_int,
+                       help="SubprocVecEnv workers (default: the config's n_envs, 4)")
+    train.add_argument("--seed", type=int, help="training seed (default: the config's, 0)")
+    train.add_argument("--run-name", dest="run_name",
+                       help="run folder name (default: the config file's stem)")
+    train.add_argument("--run-root", dest="run_root",
+                       help="folder of run folders (default: runs)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
     train.set_defaults(func=cmd_train)
