@@ -165,22 +165,13 @@ def initial_state(phases, amplitude_max=0.1, rng=None):
 
 
 def foot_targets(cpg_state, x_offset, *, step_length, height, clearance, penetration):
-    """Eqs. 3-4: desired foot positions (4, 3) in each leg's hip frame, or (m, 4, 3) for a batch of
-    m cpg states (m, 16).
+    """Eqs. 3-4: desired foot positions (4, 3) in each leg's hip frame.
 
     x = x_off - L_step r cos(theta), with L_step(r) = step_length * r;
     z = -h + L_clrnc sin(theta) in swing (sin > 0), -h + L_pntr sin(theta) in stance;
-    y = side * l1 (the foot stays under the thigh).  One state uses plain floats (several times
-    faster than numpy on four legs); a batch is vectorised.
+    y = side * l1 (the foot stays under the thigh).  Plain floats: this runs at every physics
+    step (per tick) or for each physics step of a drive period (held drive).
     """
-    if np.ndim(cpg_state) == 2:
-        r, theta = cpg_state[:, R], cpg_state[:, THETA]
-        st = np.sin(theta)
-        out = np.empty(r.shape + (3,))
-        out[..., 0] = x_offset - step_length * r * np.cos(theta)
-        out[..., 1] = _FOOT_Y
-        out[..., 2] = -height + np.where(st > 0.0, clearance, penetration) * st
-        return out
     s = cpg_state.tolist()
     sin, cos = math.sin, math.cos
     rows = []
