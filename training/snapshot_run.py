@@ -20,16 +20,15 @@ from dt_drake.run_folder import latest_checkpoint
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
-parser.add_argument("dest", type=Path, help="folder to write (replaced)")
+parser.add_argument("dest", type=Path,
+                    help="folder to write (its files are overwritten; others, e.g. README.md, kept)")
 args = parser.parse_args()
 
 found = latest_checkpoint(args.run) if (args.run / "checkpoints").is_dir() else None
 if found is None:
     sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
 policy, stats, steps = found
-if args.dest.exists():
-    shutil.rmtree(args.dest)
-args.dest.mkdir(parents=True)
+args.dest.mkdir(parents=True, exist_ok=True)
 shutil.copy(policy, args.dest / "policy.zip")
 if stats is not None:
     shutil.copy(stats, args.dest / "vecnormalize.pkl")
