@@ -6,7 +6,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dt_drake.cli_args import positive_int
+from dt_drake.cli_args import positive, positive_int
 from dt_drake.config import ConfigError
 from dt_drake.rates import PHYSICS_DT
 
@@ -22,7 +22,8 @@ def cmd_train(args) -> int:
         if value is not None:
             overrides.append(f"{key}={value}")
     config = load_train_config(args.config, overrides)
-    train(config, resume=args.resume, progress_bar=not args.no_progress)
+    train(config, resume=args.resume, progress_bar=not args.no_progress,
+          action_std=args.action_std)
     return 0
 
 
@@ -159,6 +160,9 @@ def register(sub) -> None:
                        help="folder of run folders (default: runs)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
+    train.add_argument("--action-std", type=positive, metavar="S",
+                       help="set the policy's exploration std (every action, [-1, 1] scale) to S "
+                            "before training, e.g. when resuming a run whose noise has grown")
     train.set_defaults(func=cmd_train)
 
     ev = sub.add_parser("evaluate", help="the paper's metrics over seeded episodes of a policy")

@@ -17,7 +17,12 @@ from dt_drake.training.config import TrainConfig
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
-           "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level"]
+           "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level",
+           "action_std"]
+# The PPO settings a resumed run takes from its config (the saved ones are replaced, a change is
+# printed); the network and the batch layout are the checkpoint's and must match.
+RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda", "target_kl",
+                 "n_epochs")
 
 
 def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
@@ -60,7 +65,8 @@ class LearningCurve:
     """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
     the samples per second of that rollout plus the update before it, the training wall time so
     far (summed over resumed sittings), the mean fraction of gaps crossed over the same episodes
-    (gap terrains) and the gap-width curriculum's level.  A run resumed from a checkpoint at
+    (gap terrains), the gap-width curriculum's level and the policy's mean action std (its
+    exploration noise, on the [-1, 1] action scale).  A run resumed from a checkpoint at
     `resume_at` samples drops the rows logged after it (a sitting stopped between checkpoints),
     so the curve stays one curve; an older file (fewer columns) gets today's header.
 
@@ -142,7 +148,8 @@ class LearningCurve:
                        round(rate, 1), round(self.wall, 1),
                        float(np.mean(self.successes[-len(episodes):]))
                        if self.successes and episodes else "",
-                       self.curriculum.level if self.curriculum is not None else ""]
+                       self.curriculum.level if self.curriculum is not None else "",
+                       round(mean_action_std(self.model), 4)]
                 self.writer.writerow(row)
                 self.file.flush()
                 for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level"):
@@ -154,6 +161,41 @@ class LearningCurve:
                 self.file.close()
 
         return _Curve()
+
+
+def mean_action_std(model) -> float:
+    """Mean std of the PPO policy's diagonal Gaussian over its actions."""
+    return float(model.policy.log_std.detach().exp().mean())
+
+
+def set_action_std(model, std: float) -> None:
+    """Every action's std set to `std` (SB3 keeps log std as a state-independent parameter)."""
+    import torch
+
+    with torch.no_grad():
+        model.policy.log_std.fill_(float(np.log(std)))
+
+
+def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
+    """The checkpoint's PPO with the config's RESUMABLE_PPO settings; ConfigError when the config's
+    network or batch layout is not the checkpoint's."""
+    from stable_baselines3 import PPO
+
+    p = config.ppo
+    settings = {name: getattr(p, name) for name in RESUMABLE_PPO}
+    model = PPO.load(str(path), env=venv, device="cpu", tensorboard_log=tensorboard_log,
+                     custom_objects=settings)
+    arch = model.policy.net_arch
+    layout = {"ppo.hidden_layers": (list(arch["pi"] if isinstance(arch, dict) else arch),
+                                    list(p.hidden_layers)),
+              "ppo.activation": (model.policy.activation_fn.__name__, ACTIVATIONS[p.activation]),
+              "ppo.batch_size": (model.n_steps * model.n_envs, p.batch_size),
+              "ppo.minibatch_size": (model.batch_size, p.minibatch_size)}
+    for key, (saved, configured) in layout.items():
+        if saved != configured:
+            raise ConfigError(f"{key}: the checkpoint {path} has {saved}, the config {configured}; "
+                              "a resumed run keeps its network and batch layout")
+    return model
 
 
 class GapCurriculum:
@@ -183,14 +225,34 @@ class GapCurriculum:
             print(f"curriculum: level {self.level}, gap widths U{self.widths} m", flush=True)
 
 
-def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True) -> Path:
-    """Train PPO as configured; returns the run folder.  `resume` continues from its newest
-    checkpoint (same config); without it an existing run folder with checkpoints, a policy or a
-    learning curve is refused.  The end of a run is saved as a checkpoint too, so every run can
-    be resumed (e.g. to a larger total_timesteps); a resumed run reseeds its workers from its
-    step count, so it meets new terrains rather than replaying the first sitting's."""
+def _ppo(config: TrainConfig, venv, checkpoint, tensorboard_log: str):
+    """A new PPO with the config's Table S.1 settings, or the checkpoint's (resume_ppo)."""
     import torch
     from stable_baselines3 import PPO
+
+    if checkpoint:
+        return resume_ppo(checkpoint[0], venv, config, tensorboard_log)
+    p = config.ppo
+    activation = getattr(torch.nn, ACTIVATIONS[p.activation])
+    return PPO(
+        "MlpPolicy", venv, n_steps=p.batch_size // config.n_envs, batch_size=p.minibatch_size,
+        n_epochs=p.n_epochs, learning_rate=p.learning_rate, clip_range=p.clip_range,
+        ent_coef=p.ent_coef, gamma=p.gamma, gae_lambda=p.gae_lambda, target_kl=p.target_kl,
+        policy_kwargs=dict(net_arch=dict(pi=list(p.hidden_layers), vf=list(p.hidden_layers)),
+                           activation_fn=activation),
+        tensorboard_log=tensorboard_log, seed=config.seed, device="cpu", verbose=0)
+
+
+def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True,
+          action_std: float | None = None) -> Path:
+    """Train PPO as configured; returns the run folder.  `resume` continues from its newest
+    checkpoint (same network and batch layout; the config's RESUMABLE_PPO settings replace the
+    saved ones); without it an existing run folder with checkpoints, a policy or a
+    learning curve is refused.  `action_std` sets the policy's exploration std before training
+    (a one-off: the learning curve's action_std column records it).  The end of a run is saved
+    as a checkpoint too, so every run can be resumed (e.g. to a larger total_timesteps); a
+    resumed run reseeds its workers from its step count, so it meets new terrains rather than
+    replaying the first sitting's."""
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed
@@ -205,9 +267,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     if resume and checkpoint is None:
         raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
     env_config = resolved_env_config(config)
-    (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
 
     factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
                  for i in range(config.n_envs)]
@@ -217,43 +277,37 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     else:
         venv = DummyVecEnv(factories)
     done = checkpoint[2] if checkpoint else 0
-    venv.seed(config.seed + done)
-    if config.normalize_observations:
-        if checkpoint and checkpoint[1]:
-            venv = VecNormalize.load(str(checkpoint[1]), venv)
-        else:
-            venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
-
-    p = config.ppo
-    if checkpoint:
-        model = PPO.load(str(checkpoint[0]), env=venv, device="cpu",
-                         tensorboard_log=str(run_dir / rf.TENSORBOARD))
-    else:
-        activation = getattr(torch.nn, ACTIVATIONS[p.activation])
-        model = PPO(
-            "MlpPolicy", venv, n_steps=p.batch_size // config.n_envs, batch_size=p.minibatch_size,
-            n_epochs=p.n_epochs, learning_rate=p.learning_rate, clip_range=p.clip_range,
-            ent_coef=p.ent_coef, gamma=p.gamma, gae_lambda=p.gae_lambda, target_kl=p.target_kl,
-            policy_kwargs=dict(net_arch=dict(pi=list(p.hidden_layers), vf=list(p.hidden_layers)),
-                               activation_fn=activation),
-            tensorboard_log=str(run_dir / rf.TENSORBOARD), seed=config.seed, device="cpu", verbose=0)
-    curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
-    callbacks = CallbackList([
-        CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
-                           save_path=str(run_dir / rf.CHECKPOINTS), name_prefix=rf.CHECKPOINT_PREFIX,
-                           save_vecnormalize=config.normalize_observations),
-        LearningCurve(run_dir / rf.LEARNING_CURVE, curriculum=curriculum,
-                      resume_at=checkpoint[2] if checkpoint else None),
-    ])
-    if curriculum is not None:  # its level is the learning curve's last (a resumed run)
-        curriculum.apply(venv)
-    remaining = config.total_timesteps - done
-    h = env_config.scenario.plant_config.time_step
-    print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
-          f"({max(remaining, 0):,} to go; PPO collects {p.batch_size} per update, so the count "
-          f"rounds up to a whole update), {config.n_envs} workers, physics step {h * 1e3:g} ms",
-          flush=True)
     try:
+        venv.seed(config.seed + done)
+        if config.normalize_observations:
+            if checkpoint and checkpoint[1]:
+                venv = VecNormalize.load(str(checkpoint[1]), venv)
+            else:
+                venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
+        model = _ppo(config, venv, checkpoint, str(run_dir / rf.TENSORBOARD))
+        # Written once the config is known to fit the checkpoint.
+        (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
+        (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
+        if action_std is not None:
+            print(f"action std {mean_action_std(model):.3f} -> {action_std:g}", flush=True)
+            set_action_std(model, action_std)
+        curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
+        callbacks = CallbackList([
+            CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
+                               save_path=str(run_dir / rf.CHECKPOINTS),
+                               name_prefix=rf.CHECKPOINT_PREFIX,
+                               save_vecnormalize=config.normalize_observations),
+            LearningCurve(run_dir / rf.LEARNING_CURVE, curriculum=curriculum,
+                          resume_at=checkpoint[2] if checkpoint else None),
+        ])
+        if curriculum is not None:  # its level is the learning curve's last (a resumed run)
+            curriculum.apply(venv)
+        remaining = config.total_timesteps - done
+        h = env_config.scenario.plant_config.time_step
+        print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
+              f"({max(remaining, 0):,} to go; PPO collects {config.ppo.batch_size} per update, so "
+              f"the count rounds up to a whole update), {config.n_envs} workers, physics step "
+              f"{h * 1e3:g} ms", flush=True)
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
                         reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)

@@ -7,6 +7,7 @@ import pytest
 
 from dt_drake.cli import main
 from dt_drake.policy import load_policy
+from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO, scenario_file
 
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
@@ -31,12 +32,7 @@ def test_run_folder_has_everything(run_dir):
     checkpoints = sorted(p.name for p in (run_dir / "checkpoints").glob("ppo_*_steps.zip"))
     assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
-    import csv
-
-    from dt_drake.training.train import COLUMNS
-
-    with (run_dir / "learning_curve.csv").open() as f:
-        rows = list(csv.DictReader(f))
+    rows = _curve(run_dir / "learning_curve.csv")
     assert list(rows[0]) == COLUMNS and len(rows) == 2  # one row per 128-sample rollout
     assert float(rows[-1]["samples_per_s"]) > 0 and float(rows[-1]["wall_s"]) > 0
     assert 0 <= float(rows[-1]["gap_success"]) <= 1 and rows[-1]["curriculum_level"] == "0"
@@ -106,7 +102,7 @@ def test_a_run_shorter_than_its_checkpoint_interval_resumes(tmp_path, capsys):
     assert main(args + first) == 2  # a second run into the same folder is refused
     # A sitting stopped between checkpoints leaves rows past the last one: resuming drops them.
     curve = tmp_path / "short" / "learning_curve.csv"
-    curve.write_text(curve.read_text() + "200,9,0,0,0,1,1,,0\n")
+    curve.write_text(curve.read_text() + "200,9,0,0,0,1,1,,0,1\n")
     more = [a for s in smoke for a in ("--set", s)]
     assert main(args + more + ["--resume"]) == 0
     assert "256 samples trained" in capsys.readouterr().out
@@ -143,21 +139,52 @@ def test_gap_curriculum_promotes_on_success_and_moves_every_worker():
     venv.close()
 
 
+def _curve(path):
+    import csv
+
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
 def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path):
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "curriculum",
             "--no-progress"]
     sets = SMOKE + ["curriculum.gap_widths=[[0.02, 0.04], [0.06, 0.08]]"]
     assert main(args + [a for s in sets for a in ("--set", s)]) == 0
     curve = tmp_path / "curriculum" / "learning_curve.csv"
-    rows = curve.read_text().splitlines()
-    assert rows[0].split(",")[-2:] == ["gap_success", "curriculum_level"]
-    assert rows[-1].split(",")[-1] == "0"
+    assert _curve(curve)[-1]["curriculum_level"] == "0"
     # As if the run had been promoted before it stopped.
-    curve.write_text("\n".join(rows[:-1] + [rows[-1][:-1] + "1"]) + "\n")
+    level = COLUMNS.index("curriculum_level")
+    lines = curve.read_text().splitlines()
+    last = lines[-1].split(",")
+    last[level] = "1"
+    curve.write_text("\n".join(lines[:-1] + [",".join(last)]) + "\n")
     more = [s.replace("total_timesteps=256", "total_timesteps=384") for s in sets]
     assert main(args + [a for s in more for a in ("--set", s)] + ["--resume"]) == 0
-    rows = (tmp_path / "curriculum" / "learning_curve.csv").read_text().splitlines()
-    assert rows[-1].split(",")[-1] == "1"
+    assert _curve(curve)[-1]["curriculum_level"] == "1"
+
+
+def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_dir, tmp_path,
+                                                                          capsys):
+    import shutil
+
+    from stable_baselines3 import PPO
+
+    shutil.copytree(run_dir, tmp_path / "std")
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "std",
+            "--no-progress", "--resume"]
+    sets = [s.replace("total_timesteps=256", "total_timesteps=512") for s in SMOKE]
+    sets += ["ppo.ent_coef=0.0", "ppo.learning_rate=5e-5"]
+    assert main(args + [a for s in sets for a in ("--set", s)] + ["--action-std", "0.5"]) == 0
+    assert "-> 0.5" in capsys.readouterr().out
+    model = PPO.load(str(tmp_path / "std" / "policy.zip"), device="cpu")
+    assert model.ent_coef == 0.0 and model.learning_rate == 5e-5
+    rows = _curve(tmp_path / "std" / "learning_curve.csv")
+    # The std is logged after each rollout: 0.5 then what the (noise-free) updates make of it.
+    assert abs(float(rows[-1]["action_std"]) - 0.5) < 0.02
+    bad = sets + ["ppo.hidden_layers=[64, 64]"]
+    assert main(args + [a for s in bad for a in ("--set", s)]) == 2
+    assert "ppo.hidden_layers" in capsys.readouterr().err
 
 
 def test_a_shipped_policy_folder_resumes_from_its_policy(run_dir, tmp_path):

@@ -9,8 +9,11 @@
 # evaluation runs at 1 ms.  Run-up 1.5 m instead of the terrain's 3 m (the paper gives none): the
 # episodes meet the gaps twice as early, and the observation (distances to the next gap) does not
 # depend on where the run-up starts.  A gap-width curriculum (not in the paper): narrow gaps first,
-# the paper's U[0.14, 0.20] m from the fourth level on, each level once 75 % of the gaps of the
-# last 100 episodes were crossed (measured against the plain setting in docs/training.md).
+# the paper's U[0.14, 0.20] m from the fourth level on, each level once 60 % of the gaps of the
+# last 100 episodes were crossed (measured against the plain setting in docs/training.md).  The
+# first 2.4M samples promoted at 75 %: the 8-12 cm level then plateaued at 55-64 % of its gaps
+# with the stochastic training policy while the deterministic policy already crossed 50-68 % of
+# the paper's 14-20 cm gaps at 1 ms, so the bar was lowered to 60 % from 2.4M samples on.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:
@@ -26,7 +29,14 @@ total_timesteps: 35000000
 n_envs: 4
 seed: 0
 checkpoint_every: 100000
+# Exploration (from 2.5M samples on; Table S.1's entropy 0.01 before): with the entropy bonus the
+# policy's action std had grown from 1.0 to 1.14-1.36 on the [-1, 1] action scale by 2.4M, so
+# about half the sampled actions were clipped (mean 0) and the deterministic policy did better than
+# the training episodes showed; at 2.5M the std was set to 0.5 (`dt-drake train ... --resume
+# --action-std 0.5`, see the learning curve's action_std column) and the bonus dropped.
+ppo:
+  ent_coef: 0.0
 curriculum:
   gap_widths: [[0.04, 0.08], [0.08, 0.12], [0.11, 0.16], [0.14, 0.20]]
-  promote_at: 0.75
+  promote_at: 0.6
   window: 100
