@@ -29,13 +29,10 @@ total_timesteps: 35000000
 n_envs: 4
 seed: 0
 checkpoint_every: 100000
-# Exploration (from 2.5M samples on; Table S.1's entropy 0.01 before): with the entropy bonus the
-# policy's action std had grown from 1.0 to 1.14-1.36 on the [-1, 1] action scale by 2.4M, so
-# about half the sampled actions were clipped (mean 0) and the deterministic policy did better than
-# the training episodes showed; at 2.5M the std was set to 0.5 (`dt-drake train ... --resume
-# --action-std 0.5`, see the learning curve's action_std column) and the bonus dropped.
-ppo:
-  ent_coef: 0.0
+# Exploration: Table S.1's entropy bonus 0.01; with it the action std grew from 1.0 to 1.25 (on
+# the [-1, 1] action scale) by 2.5M samples.  Tried and undone (docs/training.md): from 2.5M, std
+# 0.5 and no bonus; 400k samples later the deterministic policy crossed 9 of 40 of the paper's
+# gaps at 1 ms against 18 of 40 before, so the run went on from 2.5M with the bonus and std kept.
 curriculum:
   gap_widths: [[0.04, 0.08], [0.08, 0.12], [0.11, 0.16], [0.14, 0.20]]
   promote_at: 0.6

@@ -1,0 +1,20 @@
+# The gap-crossing policy (models/policies/gap_crossing) over 4 consecutive gaps, widths
+# ~ U[0.14, 0.20] m with 0.14 m platforms (paper Methods "Training ... Gap Crossing"), at the
+# paper's 1 kHz.  The policy sees the distances of its feet to the next gap (observation case 1,
+# Fig. 5) and drives mu, omega and x_offset of the uncoupled oscillators at 100 Hz; v_des = 1 m/s.
+# Run from the repository root (the policy path is relative to it):
+#   dt-drake simulate diagrams/gaps_policy.yaml --json gaps_policy.json
+# Another course: --set terrain.seed=7, or the hardware one: diagrams/gaps_hardware.yaml.
+duration: 10.0
+policy: models/policies/gap_crossing
+v_des: 1.0
+# The CPG (no coupling), the pattern formation and the PD gains are the policy's own (its env.yaml).
+terrain:
+  kind: gaps
+  num_gaps: 4
+  gap_width_min: 0.14
+  gap_width_max: 0.20
+  platform_length: 0.14
+  # The policy's training run-up (training/configs/gap_crossing.yaml).
+  run_up: 1.5
+  seed: 0
