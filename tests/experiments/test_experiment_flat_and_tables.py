@@ -1,5 +1,5 @@
-"""`dt-drake experiment cot-speed --quick --extended` on the shipped flat trot (flat_walk is not
-shipped: reported missing), the EOTS arithmetic, the three sweep tables on --quick untrained run
+"""`dt-drake experiment cot-speed --quick --extended` on the shipped flat walk and trot (a gait
+whose policy is not shipped is reported missing), the EOTS arithmetic, the three sweep tables on --quick untrained run
 folders, and `evaluate --plot` / `play --plot`."""
 
 import json
@@ -13,7 +13,7 @@ from dt_drake.experiments.cli import QUICK_VARIANTS
 from tests.experiments.helpers_experiments import assert_png, run_quick
 
 
-def test_cot_speed_quick_extended_sweeps_the_trot_and_reports_the_missing_walk(tmp_path):
+def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
     out = tmp_path / "cot"
     r, wall = run_quick("cot-speed", out, "--extended")
     walk, trot = r["gaits"]["walk"], r["gaits"]["trot"]
@@ -39,6 +39,15 @@ def test_cot_speed_quick_extended_sweeps_the_trot_and_reports_the_missing_walk(t
     if walk["status"] == "missing":
         assert r["missing"] == ["walk"] and r["eots"]["status"] == "one_gait"
         assert r["eots"]["speed_mps"] is None and "one gait" in r["eots"]["statement"]
+    else:
+        assert walk["v_des_range"] == [0.3, 1.0] and r["missing"] == []
+        assert [row["v_des"] for row in walk["speeds"]] == pytest.approx(np.linspace(0.3, 1.0, 8))
+        # The shipped walk tracks its command (0.03 m/s at 1 ms); 2 s at 2.5 ms here.
+        assert all(abs(row["mean_forward_speed_mps"]["mean"] - row["v_des"]) < 0.15
+                   for row in walk["speeds"] if row["falls"] == 0)
+        assert r["eots"]["status"] in ("crossing", "no_crossing")
+        if r["eots"]["status"] == "crossing":
+            assert 0.3 <= r["eots"]["speed_mps"] <= 2.1
     ext = r["extended"]["trot"]
     assert [row["v_des"] for row in ext["speeds"]] == cot_speed.EXTENDED["trot"][::2]  # quick
     assert max(cot_speed.EXTENDED["trot"]) < 0.9  # below the trained range
