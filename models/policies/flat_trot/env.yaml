@@ -86,6 +86,7 @@ episode:
   fall_height: 0.15
   trunk_contact_threshold: 1.0
   v_des_range: [0.9, 2.1]
+  v_des: 0.0
   terrain_pool: 0
   terrain_cache_size: 8
   metrics: true

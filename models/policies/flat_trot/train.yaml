@@ -1,13 +1,13 @@
 env_id: dt_drake/FlatTerrain-v0
 env_config: ''
 env_overrides: [scenario.plant_config.time_step=0.0025]
-total_timesteps: 400000
+total_timesteps: 800000
 n_envs: 4
 seed: 0
 checkpoint_every: 100000
 normalize_observations: true
 run_root: runs
-run_name: flat_trot_2p5ms
+run_name: flat_trot
 ppo:
   batch_size: 4096
   minibatch_size: 128
