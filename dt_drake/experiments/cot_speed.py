@@ -20,10 +20,13 @@ minus the trot fit changes sign from negative to positive inside the speeds both
 (together), else the result says they do not cross there.
 
 `--extended` (Fig. 2C): the walk commanded at EXTENDED["walk"] (above its 1.0 m/s) and the trot
-at EXTENDED["trot"] (below its 0.9 m/s), f(v_des) extrapolated along the trained schedule.  The
-paper extended its gaits differently: policies trained at 0.4-0.5 (walk) and 0.85-0.95 m/s (trot),
-then L_step changed by hand after training; here the shipped wide-range policies are commanded
-outside their range, so the policy meets commands (v_des observations) it never saw.
+at EXTENDED["trot"] (below its 0.9 m/s), f(v_des) extrapolated along the trained schedule, and,
+as the paper extends its gaits ("we manually altered the stride length mapping parameter",
+Methods), the pattern formation's step length scaled by v_des / the range's edge (the walk's
+1.0 m/s, the trot's 0.9 m/s): longer steps for the faster walk, shorter for the slower trot.  The
+paper's policies were trained at one speed (walk 0.4-0.5, trot 0.85-0.95 m/s) and only the step
+length changed; the shipped policies cover wide ranges, so they are also commanded outside them
+and meet commands (v_des observations) they never saw.
 
 `--quick`: one 2 s episode a speed at the policy's training step (flat_trot: 2.5 ms), every other
 extended speed.
@@ -156,18 +159,30 @@ def eots(walk_fit: dict | None, trot_fit: dict | None) -> dict:
 # ----------------------------------------------------------------------------------- measuring
 
 
-def measure(path, speeds, settings: c.Settings, episodes: int, time_step: float) -> list[dict]:
-    """One entry per commanded speed: per-episode values and their stats."""
+def extended_step_length(trained: float, v_des: float, v_des_range) -> float:
+    """The step length of an extended gait at v_des: the trained one scaled by v_des over the
+    nearer edge of the trained range."""
+    lo, hi = map(float, v_des_range)
+    return trained * v_des / (hi if v_des > hi else lo)
+
+
+def measure(path, speeds, settings: c.Settings, episodes: int, time_step: float,
+            step_length=None) -> list[dict]:
+    """One entry per commanded speed: per-episode values and their stats; `step_length(v)`, when
+    given, sets the pattern formation's step length at commanded speed v."""
     rows = []
     duration = QUICK_DURATION_S if settings.quick else DURATION_S
     for v in speeds:
-        ev = c.evaluate(path, c.Settings(seed=settings.seed), episodes, time_step,
-                        [f"episode.v_des={v}", f"episode.duration={duration}"])
+        overrides = [f"episode.v_des={v}", f"episode.duration={duration}"]
+        if step_length is not None:
+            overrides.append(f"scenario.pattern.step_length={step_length(v):.6g}")
+        ev = c.evaluate(path, c.Settings(seed=settings.seed), episodes, time_step, overrides)
         eps = [{"seed": e["seed"], "v_des": e.get("v_des"), "fell": bool(e.get("fell")),
                 "termination_reason": e.get("termination_reason"),
                 **{k: e.get(k) for k in METRICS}} for e in ev["episodes"]]
         standing = [e for e in eps if not e["fell"]]
         rows.append({"v_des": v, "episodes": len(eps), "falls": len(eps) - len(standing),
+                     **({"step_length_m": round(step_length(v), 6)} if step_length else {}),
                      **{k: c.stat(e[k] for e in standing) for k in METRICS},
                      "per_episode": eps})
     return rows
@@ -245,8 +260,10 @@ def run(out_dir, policies=None, settings: c.Settings | None = None,
                        "episodes_per_speed": episodes, "speeds": rows,
                        "fit": fit_cot(_points(rows))}
         if extended:
+            trained_length = policy.env_config.scenario.pattern.step_length
             erows = measure(path, extended_speeds(gait, settings.quick), settings, episodes,
-                            time_step)
+                            time_step, step_length=lambda v: extended_step_length(
+                                trained_length, v, v_range))
             ext[gait] = {"speeds": erows, "fit": fit_cot(_points(erows) + _points(rows))}
     transition = eots(gaits["walk"].get("fit"), gaits["trot"].get("fit"))
     result = {
@@ -434,7 +451,8 @@ def _markdown(result: dict) -> str:
               for s in result["statements"]]
     if result["extended"] is not None:
         lines += ["", "## Extended gaits (Fig. 2C-style)", "",
-                  "Commanded outside the trained range; the paper instead trained at "
+                  "Commanded outside the trained range, with the step length scaled by v_des "
+                  "over the range's edge (the `step length` of each row); the paper trained at "
                   f"{PAPER['extended_training_range']['walk']} m/s (walk) and "
                   f"{PAPER['extended_training_range']['trot']} m/s (trot) and changed L_step "
                   "by hand.", ""]
@@ -444,7 +462,9 @@ def _markdown(result: dict) -> str:
                 lines += [f"- {gait}: no policy.", ""]
                 continue
             v = [row["v_des"] for row in x["speeds"]]
-            lines += [f"### {gait} at {min(v):g}-{max(v):g} m/s", ""]
+            lengths = [row["step_length_m"] for row in x["speeds"]]
+            lines += [f"### {gait} at {min(v):g}-{max(v):g} m/s (step length "
+                      f"{min(lengths) * 100:.1f}-{max(lengths) * 100:.1f} cm)", ""]
             lines += c.md_table(HEADER, _rows(x["speeds"]))
             lines += ["", f"Fit over trained + extended speeds: {_fit_text(x['fit'])}.", ""]
         lines += ["![Fig. 2C](fig2c.png)"]

@@ -46,11 +46,15 @@ def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
         assert all(abs(row["mean_forward_speed_mps"]["mean"] - row["v_des"]) < 0.15
                    for row in walk["speeds"] if row["falls"] == 0)
         assert r["eots"]["status"] in ("crossing", "no_crossing")
+        assert all(row["step_length_m"] > 0.05 for row in r["extended"]["walk"]["speeds"])
         if r["eots"]["status"] == "crossing":
             assert 0.3 <= r["eots"]["speed_mps"] <= 2.1
     ext = r["extended"]["trot"]
     assert [row["v_des"] for row in ext["speeds"]] == cot_speed.EXTENDED["trot"][::2]  # quick
     assert max(cot_speed.EXTENDED["trot"]) < 0.9  # below the trained range
+    # shorter steps in proportion (the trained 5 cm at the range's 0.9 m/s edge)
+    assert [row["step_length_m"] for row in ext["speeds"]] == pytest.approx(
+        [0.05 * v / 0.9 for v in cot_speed.EXTENDED["trot"][::2]])
     for name in ("fig2a", "fig2b", "fig2c"):
         assert_png(out / f"{name}.png")
     md = (out / "results.md").read_text()
