@@ -19,8 +19,8 @@ ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
            "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level",
            "action_std"]
-# The PPO settings a resumed run takes from its config (the saved ones are replaced, a change is
-# printed); the network and the batch layout are the checkpoint's and must match.
+# The PPO settings a resumed run takes from its config (they replace the checkpoint's); the
+# network and the batch layout are the checkpoint's and must match.
 RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda", "target_kl",
                  "n_epochs")
 
@@ -189,7 +189,8 @@ def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
     layout = {"ppo.hidden_layers": (list(arch["pi"] if isinstance(arch, dict) else arch),
                                     list(p.hidden_layers)),
               "ppo.activation": (model.policy.activation_fn.__name__, ACTIVATIONS[p.activation]),
-              "ppo.batch_size": (model.n_steps * model.n_envs, p.batch_size),
+              "ppo.batch_size (= steps per worker x n_envs)": (model.n_steps * model.n_envs,
+                                                              p.batch_size),
               "ppo.minibatch_size": (model.batch_size, p.minibatch_size)}
     for key, (saved, configured) in layout.items():
         if saved != configured:

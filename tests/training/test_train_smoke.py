@@ -183,8 +183,10 @@ def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_d
     # The std is logged after each rollout: 0.5 then what the (noise-free) updates make of it.
     assert abs(float(rows[-1]["action_std"]) - 0.5) < 0.02
     bad = sets + ["ppo.hidden_layers=[64, 64]"]
+    before = (tmp_path / "std" / "train.yaml").read_text()
     assert main(args + [a for s in bad for a in ("--set", s)]) == 2
     assert "ppo.hidden_layers" in capsys.readouterr().err
+    assert (tmp_path / "std" / "train.yaml").read_text() == before  # the record is kept
 
 
 def test_a_shipped_policy_folder_resumes_from_its_policy(run_dir, tmp_path):

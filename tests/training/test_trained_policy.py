@@ -1,4 +1,4 @@
-"""The shipped flat-trot policy (models/policies/flat_trot: 400k samples at 2.5 ms) in the Diagram."""
+"""The shipped flat-trot and gap policies (models/policies/, trained at 2.5 ms) in the Diagram."""
 
 from dt_drake.scenario import load_scenario
 from dt_drake.simulate import run_simulation
@@ -12,10 +12,30 @@ def test_trained_policy_trots_in_the_diagram():
     result = run_simulation(scenario)
     report = result.report
     # The PolicySystem asks for the middle of the trained range, v_des = 1.5 m/s; the open-loop
-    # trot of the same scenario manages 0.25 m/s.  Measured at 1 ms: 4.68 m in 3 s, 11 of 14
-    # strides "trot" (trained at 2.5 ms).
+    # trot of the same scenario manages 0.25 m/s.  Measured at 1 ms (803k samples, trained at
+    # 2.5 ms): 4.46 m in 3 s, 11 of 11 strides "trot".
     assert result.diagram.extra["policy"].v_des == 1.5
     assert not report["fell"]
     assert report["mean_forward_speed_mps"] > 1.0
     assert report["physics_step_s"] == 0.001
     assert report["gait_per_stride"].count("trot") >= 8
+
+
+GAP_RUN = REPO / "models" / "policies" / "gap_crossing"
+# A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that the shipped gap policy
+# crosses in the Diagram at 1 ms; it does not cross every course (models/policies/gap_crossing/
+# README.md has its success rate).
+GAP_SEED = 1
+
+
+def test_shipped_gap_policy_crosses_a_four_gap_course_in_the_diagram():
+    scenario = load_scenario(scenario_file("gaps_policy.yaml"),
+                             ["duration=4", f"policy={GAP_RUN}", f"terrain.seed={GAP_SEED}"])
+    result = run_simulation(scenario)
+    report = result.report
+    assert report["physics_step_s"] == 0.001
+    assert scenario.terrain.num_gaps == 4 and report["gaps_total"] == 4
+    assert report["gaps_crossed"] == 4
+    # past the last gap's far edge, at about the commanded 1 m/s
+    assert report["distance_m"] > result.diagram.terrain.gap_ends[-1]
+    assert report["mean_forward_speed_mps"] > 0.5
