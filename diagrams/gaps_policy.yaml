@@ -4,7 +4,8 @@
 # Fig. 5) and drives mu, omega and x_offset of the uncoupled oscillators at 100 Hz; v_des = 1 m/s.
 # Run from the repository root (the policy path is relative to it):
 #   dt-drake simulate diagrams/gaps_policy.yaml --json gaps_policy.json
-# Another course: --set terrain.seed=7, or the hardware one: diagrams/gaps_hardware.yaml.
+# Another course: --set terrain.seed=1 (one the shipped policy crosses; on seed 0 it crosses 2 of
+# the 4 gaps), or the hardware one: diagrams/gaps_hardware.yaml.
 duration: 10.0
 policy: models/policies/gap_crossing
 v_des: 1.0

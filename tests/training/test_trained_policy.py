@@ -23,8 +23,9 @@ def test_trained_policy_trots_in_the_diagram():
 
 GAP_RUN = REPO / "models" / "policies" / "gap_crossing"
 # A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that the shipped gap policy
-# crosses in the Diagram at 1 ms; it does not cross every course (models/policies/gap_crossing/
-# README.md has its success rate).
+# crosses in the Diagram at 1 ms: measured, all four gaps by 4 s (3.43 m, 0.86 m/s), then a fall
+# on the landing.  It crosses about half of the gaps over courses (seeds 0-7 in the Diagram: 4, 4,
+# 4 of 4 on seeds 1, 2, 6; models/policies/gap_crossing/README.md has its success rate).
 GAP_SEED = 1
 
 
