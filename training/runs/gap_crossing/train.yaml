@@ -27,5 +27,5 @@ curriculum:
   - [0.08, 0.12]
   - [0.11, 0.16]
   - [0.14, 0.2]
-  promote_at: 0.75
+  promote_at: 0.6
   window: 100
