@@ -1,6 +1,6 @@
 """`dt-drake experiment cot-speed --quick --extended` on the shipped flat walk and trot (a gait
-whose policy is not shipped is reported missing), the EOTS arithmetic, the three sweep tables on --quick untrained run
-folders, and `evaluate --plot` / `play --plot`."""
+whose policy is not shipped is reported missing), the EOTS arithmetic, the three sweep tables on
+--quick untrained run folders, and `evaluate --plot` / `play --plot`."""
 
 import json
 
@@ -10,6 +10,7 @@ import pytest
 from dt_drake.cli import main
 from dt_drake.experiments import common, cot_speed
 from dt_drake.experiments.cli import QUICK_VARIANTS
+from dt_drake.policy import load_policy
 from tests.experiments.helpers_experiments import assert_png, run_quick
 
 
@@ -46,15 +47,19 @@ def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
         assert all(abs(row["mean_forward_speed_mps"]["mean"] - row["v_des"]) < 0.15
                    for row in walk["speeds"] if row["falls"] == 0)
         assert r["eots"]["status"] in ("crossing", "no_crossing")
-        assert all(row["step_length_m"] > 0.05 for row in r["extended"]["walk"]["speeds"])
+        walk_length = load_policy(common.FLAT_POLICIES["walk"]).env_config.scenario.pattern \
+            .step_length
+        assert [row["step_length_m"] for row in r["extended"]["walk"]["speeds"]] == pytest.approx(
+            [walk_length * v / 1.0 for v in cot_speed.EXTENDED["walk"][::2]], abs=1e-6)  # longer
         if r["eots"]["status"] == "crossing":
             assert 0.3 <= r["eots"]["speed_mps"] <= 2.1
     ext = r["extended"]["trot"]
     assert [row["v_des"] for row in ext["speeds"]] == cot_speed.EXTENDED["trot"][::2]  # quick
     assert max(cot_speed.EXTENDED["trot"]) < 0.9  # below the trained range
-    # shorter steps in proportion (the trained 5 cm at the range's 0.9 m/s edge)
+    # shorter steps in proportion (the trained step length at the range's 0.9 m/s edge)
+    trot_length = load_policy(common.FLAT_POLICIES["trot"]).env_config.scenario.pattern.step_length
     assert [row["step_length_m"] for row in ext["speeds"]] == pytest.approx(
-        [0.05 * v / 0.9 for v in cot_speed.EXTENDED["trot"][::2]])
+        [trot_length * v / 0.9 for v in cot_speed.EXTENDED["trot"][::2]], abs=1e-6)
     for name in ("fig2a", "fig2b", "fig2c"):
         assert_png(out / f"{name}.png")
     md = (out / "results.md").read_text()
