@@ -256,7 +256,9 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
     policy in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
     whatever step it was trained at), with the DCM metric on and env `overrides`
-    ("key.path=value") on top.  `progress(k, episode)` is called after each episode; `log`, a
+    ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
+    (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
+    terrain.seed + k, k < pool per worker), unless an override says otherwise.  `progress(k, episode)` is called after each episode; `log`, a
     path, receives the first episode's signals (numpy .npz, see the module docstring)."""
     import dt_drake.envs  # noqa: F401
 
@@ -264,7 +266,9 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     trained_step = policy.env_config.scenario.plant_config.time_step
     env = gym.make(policy.env_id, config=policy.env_config,
                    overrides=[f"scenario.plant_config.time_step={time_step}",
-                              "episode.metrics=true", "episode.metrics_dcm=true", *overrides])
+                              "episode.metrics=true", "episode.metrics_dcm=true",
+                              *([] if policy.env_config.scenario.terrain.kind == "flat"
+                                else ["episode.terrain_pool=0"]), *overrides])
     results = []
     try:
         for k in range(episodes):

@@ -54,6 +54,16 @@ def resolved_env_config(config: TrainConfig):
         env.close()
 
 
+def worker_terrain_overrides(env_config, worker: int) -> list[str]:
+    """Worker `worker`'s own terrain pool: seeds terrain.seed + worker * pool + k, k < pool, so
+    n workers train on n * pool distinct terrains instead of the same pool each (nothing for
+    flat terrain or a fresh terrain per episode)."""
+    pool = env_config.episode.terrain_pool
+    if pool == 0 or env_config.scenario.terrain.kind == "flat" or worker == 0:
+        return []
+    return [f"scenario.terrain.seed={env_config.scenario.terrain.seed + worker * pool}"]
+
+
 def pin_worker_threads() -> None:
     """One BLAS / OpenMP thread in every process started from here on (the env workers): each
     worker owns one core; their numpy and torch must not spin extra threads against each other."""
@@ -270,7 +280,9 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     run_dir.mkdir(parents=True, exist_ok=True)
     env_config = resolved_env_config(config)
 
-    factories = [make_env(config.env_id, config.env_config, config.env_overrides, config.seed + i)
+    factories = [make_env(config.env_id, config.env_config,
+                          [*config.env_overrides, *worker_terrain_overrides(env_config, i)],
+                          config.seed + i)
                  for i in range(config.n_envs)]
     if config.n_envs > 1:
         pin_worker_threads()

@@ -23,7 +23,8 @@ TROT_RUN = REPO / "models" / "policies" / "flat_trot"
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
          "ppo.n_epochs=1", "checkpoint_every=256",
-         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]"]
+         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005, "
+         "episode.terrain_pool=100]"]
 
 
 # ------------------------------------------------------------------- gait report (synthetic)
@@ -218,6 +219,27 @@ def test_evaluate_tiny_run_reports_gaps_dcm_strides_and_writes_the_log(tiny_run,
         assert again[key] == pytest.approx(first[key], rel=1e-12), key
     assert again["gaps_crossed"] == first["gaps_crossed"]
     assert again["gait_per_stride"] == first["gait_per_stride"]
+
+
+def test_evaluate_draws_fresh_courses_not_the_training_pool(tiny_run, tmp_path):
+    """The run trained on terrain seeds 0..199 (two workers, pools of 100): evaluate's courses
+    come from each episode's own seed, so none of its episodes repeats a training terrain."""
+    from dt_drake.policy import load_policy
+    from dt_drake.terrain import TerrainMap
+
+    terrain = load_policy(tiny_run).env_config.scenario.terrain
+    assert load_policy(tiny_run).env_config.episode.terrain_pool == 100
+    pool = {tuple(np.round(TerrainMap(terrain, seed).gaps, 9).ravel()) for seed in range(200)}
+    out = tmp_path / "eval.json"
+    assert main(["evaluate", str(tiny_run), "--episodes", "3", "--seed", "11", "--json",
+                 str(out)]) == 0
+    courses = [tuple(np.round(e["gaps"], 9).ravel()) for e in json.loads(out.read_text())["episodes"]]
+    assert len(set(courses)) == 3 and not set(courses) & pool
+    # an explicit override still wins: a pool of one is the training terrain of seed 0
+    assert main(["evaluate", str(tiny_run), "--episodes", "1", "--json", str(out),
+                 "--set", "episode.terrain_pool=1"]) == 0
+    course = tuple(np.round(json.loads(out.read_text())["episodes"][0]["gaps"], 9).ravel())
+    assert course == tuple(np.round(TerrainMap(terrain, terrain.seed).gaps, 9).ravel())
 
 
 # ------------------------------------------------------------- the committed flat trot policy

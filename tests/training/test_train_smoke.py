@@ -139,6 +139,24 @@ def test_gap_curriculum_promotes_on_success_and_moves_every_worker():
     venv.close()
 
 
+def test_each_worker_trains_on_its_own_terrain_pool():
+    from dt_drake.training.train import make_env, resolved_env_config, worker_terrain_overrides
+    from dt_drake.training.config import load_train_config
+
+    config = load_train_config(CONFIG, ["env_overrides=[episode.duration=0.1, "
+                                        "episode.terrain_pool=5, episode.terrain_cache_size=5]"])
+    env_config = resolved_env_config(config)
+    assert worker_terrain_overrides(env_config, 0) == []
+    assert worker_terrain_overrides(env_config, 2) == ["scenario.terrain.seed=10"]
+    env = make_env(config.env_id, config.env_config,
+                   [*config.env_overrides, *worker_terrain_overrides(env_config, 2)])()
+    seeds = {env.reset(seed=k)[1]["terrain_seed"] for k in range(30)}
+    env.close()
+    assert seeds == set(range(10, 15))  # worker 2 draws seeds 10..14, workers 0 and 1 0..9
+    flat = resolved_env_config(load_train_config(REPO / "training" / "configs" / "flat_trot.yaml"))
+    assert worker_terrain_overrides(flat, 3) == []
+
+
 def _curve(path):
     import csv
 
