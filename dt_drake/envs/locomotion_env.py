@@ -65,7 +65,10 @@ from dt_drake.scenario import load_scenario, load_typed
 # Ports every step reads besides the observation's.
 _BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
                "trunk_contact_force")
-_RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push")
+# Appended only: SeedSequence children are per index, so a new stream leaves the others' draws.
+_RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push", "start")
+# A1 feet reach up to 0.18 m (hip) + 0.17 m (step amplitude and x_off) ahead of or behind the base.
+START_MARGIN = 0.35
 
 
 # ------------------------------------------------------------------------------------------ config
@@ -235,6 +238,7 @@ class LocomotionEnv(gym.Env):
                                          else cfg.scenario.cpg.gait)
         self._done = True
         self.v_des = float(cfg.episode.v_des_range[0])
+        self._start_x_range = None  # set_start_x_range (training only)
 
     def _schema(self, settings):
         return self.config_schema
@@ -273,6 +277,24 @@ class LocomotionEnv(gym.Env):
         terrain.validate("gap width range")
         self.config.scenario.terrain = terrain
         self._cache.clear()
+
+    def set_start_x_range(self, low: float, high: float) -> None:
+        """Start the next episodes' robot at base x ~ U[low, high] m instead of x = 0, i.e. with a
+        run-up of run_up - x (a training aid, not in the paper: episodes meet the gaps sooner, so
+        fewer samples go to the run-up).  The robot's front feet must stay on the run-up
+        platform: high <= run_up - START_MARGIN, low >= the platform's start + START_MARGIN."""
+        terrain = self.config.scenario.terrain
+        if self._flat:
+            raise ConfigError("set_start_x_range: this env's terrain has no run-up")
+        low, high = float(low), float(high)
+        if not (math.isfinite(low) and math.isfinite(high) and low <= high):
+            raise ConfigError(f"start x range: needs finite [low, high] with low <= high, got "
+                              f"[{low}, {high}]")
+        if high > terrain.run_up - START_MARGIN or low < terrain.start_x + START_MARGIN:
+            raise ConfigError(f"start x range [{low}, {high}] m: the robot must start on the "
+                              f"run-up, within [{terrain.start_x + START_MARGIN:g}, "
+                              f"{terrain.run_up - START_MARGIN:g}] m")
+        self._start_x_range = (low, high)
 
     def set_robot_state(self, x: np.ndarray) -> None:
         """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging)."""
@@ -377,7 +399,10 @@ class LocomotionEnv(gym.Env):
         cpg0 = cpg.initial_state(self._phases, cfg.scenario.cpg.initial_amplitude_max,
                                  self._rng["cpg"])
         sim.locomotion.set_cpg_state(ctx, cpg0)
-        sim.locomotion.set_robot_state(ctx, sim.locomotion.initial_robot_state(cpg0))
+        x0 = sim.locomotion.initial_robot_state(cpg0)
+        if self._start_x_range is not None:
+            x0[robot_state.POS.start] += self._rng["start"].uniform(*self._start_x_range)
+        sim.locomotion.set_robot_state(ctx, x0)
         drawn = self._randomise(sim)
         if r.pd_gain_scale:
             drawn["pd_gain_scale"] = gain_scale

@@ -76,6 +76,10 @@ class TrainConfig:
     run_name: str = ""
     ppo: PpoConfig = dc.field(default_factory=PpoConfig)
     curriculum: CurriculumConfig = dc.field(default_factory=CurriculumConfig)
+    # Gap terrains, a training aid (not in the paper): each training episode starts the robot at
+    # base x ~ U[min, max] m on the run-up instead of x = 0 (a run-up of run_up - x), so fewer
+    # samples go to the run-up.  Evaluation always starts at x = 0.  Empty = off.
+    start_x_range: list[float] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -93,6 +97,10 @@ class TrainConfig:
         self.curriculum.validate("curriculum")
         require(not self.curriculum.gap_widths or self.env_id == envs.GAP_CROSSING_ID,
                 "curriculum.gap_widths", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
+        require(not self.start_x_range or len(self.start_x_range) == 2, "start_x_range",
+                f"needs [min, max], got {self.start_x_range!r}")
+        require(not self.start_x_range or self.env_id == envs.GAP_CROSSING_ID,
+                "start_x_range", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
 
 
 def load_train_config(path, overrides=()) -> TrainConfig:

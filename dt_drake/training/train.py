@@ -46,9 +46,12 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
 
 
 def resolved_env_config(config: TrainConfig):
-    """The env config the run trains on (its file, overrides and defaults resolved)."""
+    """The env config the run trains on (its file, overrides and defaults resolved); a
+    start_x_range that does not fit its terrain is refused here, before any worker starts."""
     env = make_env(config.env_id, config.env_config, config.env_overrides)()
     try:
+        if config.start_x_range:
+            env.unwrapped.set_start_x_range(*config.start_x_range)
         return env.unwrapped.config
     finally:
         env.close()
@@ -315,6 +318,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)
+        if config.start_x_range:
+            venv.env_method("set_start_x_range", *config.start_x_range)
         remaining = config.total_timesteps - done
         h = env_config.scenario.plant_config.time_step
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "

@@ -97,3 +97,31 @@ def test_fixed_v_des_outside_the_range_keeps_the_trained_omega_schedule():
     assert info["v_des"] == 2.4 and info["omega_max"] == pytest.approx(80.0)
     with pytest.raises(ConfigError, match="episode.v_des: must be >= 0"):
         gym.make("dt_drake/FlatTerrain-v0", episode__v_des=-1.0)
+
+
+def test_start_x_range_moves_the_start_and_keeps_the_other_draws():
+    env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.1)
+    u = env.unwrapped
+    _, plain = env.reset(seed=4)
+    x_plain = u.locomotion.plant.GetPositions(u.locomotion.plant.GetMyContextFromRoot(u.context))
+    u.set_start_x_range(0.5, 1.0)
+    starts = []
+    for seed in (4, 5, 6, 4):
+        _, info = env.reset(seed=seed)
+        q = u.locomotion.plant.GetPositions(u.locomotion.plant.GetMyContextFromRoot(u.context))
+        starts.append(float(q[4]))
+        if seed == 4:  # the same terrain, CPG and v_des draws as without the range
+            assert info["gaps"] == plain["gaps"] and info["v_des"] == plain["v_des"]
+            np.testing.assert_array_equal(np.delete(q, 4), np.delete(x_plain, 4))
+    assert all(0.5 <= x <= 1.0 for x in starts) and len(set(starts[:3])) == 3
+    assert starts[3] == starts[0]  # seeded
+    run_up = u.config.scenario.terrain.run_up
+    with pytest.raises(ConfigError, match="must start on the run-up"):
+        u.set_start_x_range(0.0, run_up - 0.1)
+    with pytest.raises(ConfigError, match="low <= high"):
+        u.set_start_x_range(1.0, 0.5)
+    env.close()
+    flat = gym.make("dt_drake/FlatTerrain-v0")
+    with pytest.raises(ConfigError, match="no run-up"):
+        flat.unwrapped.set_start_x_range(0.0, 0.5)
+    flat.close()

@@ -157,6 +157,15 @@ def test_each_worker_trains_on_its_own_terrain_pool():
     assert worker_terrain_overrides(flat, 3) == []
 
 
+def test_start_x_range_is_checked_against_the_terrain_before_training(tmp_path, capsys):
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
+            "--set", "start_x_range=[0.0, 1.4]"]  # the config's run-up is 1.5 m
+    assert main(args) != 0
+    assert "must start on the run-up, within [-0.65, 1.15] m" in capsys.readouterr().err
+    assert not (tmp_path / "gap_crossing").exists() or \
+        not any((tmp_path / "gap_crossing").iterdir())
+
+
 def _curve(path):
     import csv
 
