@@ -483,7 +483,8 @@ class LocomotionEnv(gym.Env):
                            joint_torque=signals["applied_torques"],
                            joint_vel=x[robot_state.JOINT_V],
                            prev_joint_vel=self._x_prev[robot_state.JOINT_V],
-                           contact_forces=signals["contact_forces"], roll_pitch=rpy[:2])
+                           contact_forces=signals["contact_forces"], roll_pitch=rpy[:2],
+                           action=a, prev_action=self._prev_action)
         reward, terms = compute_reward(cfg.reward.weights, rs, cfg.reward)
         self._x_prev = x
         self._prev_action = a

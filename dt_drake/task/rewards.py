@@ -13,6 +13,8 @@ signals sampled at its end (and the step's base displacement):
                         (tau = applied joint torques, q_dot joint velocities at control steps)
     peak_contact_force  sum_i max(0, F_i - F_c,max), F_i the feet's normal forces, F_c,max = 180 N
     base_orientation    ||o_base - o_zero||: Euclidean norm of (roll, pitch), o_zero = 0
+    action_rate         ||a_t - a_(t-1)||^2 on the policy's [-1, 1] scale (not in the paper; off by
+                        default: a smoothness penalty as in legged_gym, for ablations)
 
 Weights carry the sign (penalties are negative in Table S.2).
 """
@@ -39,6 +41,8 @@ class RewardSignals:
     prev_joint_vel: np.ndarray  # (12,) at the end of the previous step
     contact_forces: np.ndarray  # (4,) feet normal forces, N
     roll_pitch: np.ndarray  # (2,) base roll and pitch, rad
+    action: np.ndarray  # this step's action, clipped to [-1, 1]
+    prev_action: np.ndarray  # the previous step's (zeros at the first step)
 
 
 def forward_progress(s: RewardSignals, cfg) -> float:
@@ -68,12 +72,18 @@ def base_orientation(s: RewardSignals, cfg) -> float:
     return float(math.hypot(s.roll_pitch[0], s.roll_pitch[1]))
 
 
+def action_rate(s: RewardSignals, cfg) -> float:
+    d = s.action - s.prev_action
+    return float(np.dot(d, d))
+
+
 TERMS: dict[str, Callable[[RewardSignals, object], float]] = {
     "forward_progress": forward_progress,
     "velocity_tracking": velocity_tracking,
     "power": power,
     "peak_contact_force": peak_contact_force,
     "base_orientation": base_orientation,
+    "action_rate": action_rate,
 }
 
 

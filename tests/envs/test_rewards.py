@@ -13,7 +13,7 @@ from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig, RewardConfig
 def signals(**kw):
     base = dict(dx=0.004, dt=0.01, v_des=1.0, d_max=0.01, joint_torque=np.zeros(12),
                 joint_vel=np.zeros(12), prev_joint_vel=np.zeros(12), contact_forces=np.zeros(4),
-                roll_pitch=np.zeros(2))
+                roll_pitch=np.zeros(2), action=np.zeros(12), prev_action=np.zeros(12))
     base.update(kw)
     return rewards.RewardSignals(**base)
 
@@ -54,6 +54,13 @@ def test_base_orientation():
     assert rewards.base_orientation(s, CFG) == pytest.approx(0.5)
 
 
+def test_action_rate():
+    a, prev = np.zeros(12), np.zeros(12)
+    a[0], a[5], prev[5] = 1.0, -0.5, 0.5
+    assert rewards.action_rate(signals(action=a, prev_action=prev), CFG) == pytest.approx(2.0)
+    assert "action_rate" not in RewardConfig().weights  # off in the paper's rewards
+
+
 def test_weighted_sum_and_skipped_terms():
     s = signals(dx=0.02, contact_forces=np.array([0.0, 0.0, 0.0, 280.0]),
                 roll_pitch=np.array([0.3, 0.4]))
@@ -92,3 +99,20 @@ def test_env_reward_matches_terms(gap_env):
         if dx is not None:
             assert info["reward_terms"]["forward_progress"] == pytest.approx(8.0 * min(dx, 0.01))
         x_prev = info["base_x"]
+
+
+def test_env_action_rate_term_uses_the_clipped_actions():
+    import gymnasium as gym
+
+    env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.1,
+                   overrides=["reward.weights.action_rate=-0.01"])
+    env.reset(seed=0)
+    prev = np.zeros(12)
+    for a in (np.full(12, 0.5), np.full(12, 2.0), np.full(12, -0.5)):
+        _, reward, _, _, info = env.step(a)
+        clipped = np.clip(a, -1.0, 1.0)
+        assert info["reward_terms"]["action_rate"] == pytest.approx(
+            -0.01 * float(np.sum((clipped - prev) ** 2)))
+        assert reward == pytest.approx(sum(info["reward_terms"].values()))
+        prev = clipped
+    env.close()
