@@ -47,3 +47,17 @@ def test_bad_training_config_names_the_key(tmp_path):
         load_train_config(CONFIGS / "flat_trot.yaml", ["n_envs=3"])
     with pytest.raises(ConfigError, match="env_config"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["env_config=missing.yaml"])
+
+
+def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids():
+    import dataclasses as dc
+
+    plain = load_train_config(CONFIGS / "gap_crossing.yaml")
+    smooth = load_train_config(CONFIGS / "gap_crossing_smooth.yaml")
+    assert smooth.ppo.ent_coef == 0.0 and smooth.start_x_range == [0.0, 0.9]
+    assert smooth.curriculum.promote_at == 0.75
+    assert smooth.env_overrides == [*plain.env_overrides, "reward.weights.action_rate=-0.001"]
+    assert dc.replace(smooth.ppo, ent_coef=plain.ppo.ent_coef) == plain.ppo
+    assert dc.replace(smooth, ppo=plain.ppo, curriculum=plain.curriculum, start_x_range=[],
+                      env_overrides=plain.env_overrides, run_name=plain.run_name) == plain
+    assert smooth.curriculum.gap_widths == plain.curriculum.gap_widths
