@@ -97,16 +97,27 @@ class Oscillators:
         return np.array(new_r + new_r_dot + new_theta + d_theta)
 
 
-    def trajectory(self, state, mu, omega, n: int) -> np.ndarray:
+    def trajectory(self, state, mu, omega, n: int, omega_stance=None) -> np.ndarray:
         """The states after 0, 1, ..., n steps with mu and omega held: (n + 1, 16), row 0 = state.
 
-        Uncoupled second-order oscillators (gap crossing) use the closed form: amplitudes from
-        the precomputed powers of the step's 2 x 2 map, phases advanced by omega dt per step (the
-        amplitudes and phases match `step`'s to rounding).  Other configurations repeat `step`."""
+        With `omega_stance`, omega is phase-dependent as the open-loop drive's: each step uses
+        omega[i] for a leg in swing (sin theta_i > 0 at the step's start) and omega_stance[i]
+        otherwise, exactly what a drive reading the state before every per-tick update feeds.
+        Uncoupled second-order oscillators with one omega (gap crossing) use the closed form:
+        amplitudes from the precomputed powers of the step's 2 x 2 map, phases advanced by
+        omega dt per step (they match `step`'s to rounding).  Other cases repeat `step`."""
         state = np.asarray(state, dtype=float)
         mu, omega = np.asarray(mu, dtype=float), np.asarray(omega, dtype=float)
         out = np.empty((n + 1, 16))
         out[0] = state
+        if omega_stance is not None:
+            by_phase = list(zip(omega.tolist(), np.asarray(omega_stance, dtype=float).tolist()))
+            sin = math.sin
+            for k in range(n):
+                w = np.array([swing if sin(t) > 0.0 else stance
+                              for t, (swing, stance) in zip(out[k, THETA].tolist(), by_phase)])
+                out[k + 1] = self.step(out[k], mu, w)
+            return out
         if not self.closed_form:
             for k in range(n):
                 out[k + 1] = self.step(out[k], mu, omega)

@@ -80,11 +80,12 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     `log_period`, every exported output (or those named in `log_ports`) gets a VectorLogSink
     (`extra["loggers"]`, keyed by port name).
 
-    The "external" and "policy" drives change only every 10 ms (`rates.CONTROL_DT`), so the
-    oscillators and pattern formation compute each drive period at once (the held-drive mode of
-    OscillatorNetwork and PatternFormation: one Python call per physics step); the open-loop
-    drive, whose omega follows the phases, and `per_tick_cpg=True` update them every 1 ms.  Both
-    give the same oscillator states and joint targets (tests/test_diagram.py).
+    The "external" and "policy" drives change only every 10 ms (`rates.CONTROL_DT`) and the
+    open-loop drive's values are constant (its omega follows the phases, which the oscillators
+    then pick themselves per sub-step), so the oscillators and pattern formation compute each
+    10 ms period at once (the held-drive mode of OscillatorNetwork and PatternFormation: one
+    Python call per physics step); `per_tick_cpg=True` updates them every 1 ms.  Both give the
+    same oscillator states and joint targets (tests/test_diagram.py).
 
     With `scenario.state_source == "estimated"` (and `sensors`), a LowStateSender builds the
     Unitree LowState the robot would send (IMU, joint encoders, tauEst, foot forces) from the true
@@ -111,7 +112,7 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         estimated = add_estimated_state(builder, scenario, {**truth, **senses}, a1p.terrain, extra)
     ctrl = add_controller(builder, scenario, drive=drive, policy=policy,
                           observations={**truth, **senses, **estimated},  # what a policy reads
-                          held=drive != "open_loop" and not per_tick_cpg,
+                          held=not per_tick_cpg,
                           time_step=scenario.plant_config.time_step)
     builder.Connect(ctrl.joint_targets, plant.get_desired_state_input_port(a1p.model))
     for name, port in ctrl.drive_inputs.items():

@@ -170,6 +170,29 @@ def test_trajectory_is_the_repeated_step(law, target, integrator, gait):
         state = traj[-1]
 
 
+@pytest.mark.parametrize("gait", ["trot", "none"])
+def test_trajectory_with_phase_dependent_omega_is_the_per_tick_drive(gait):
+    """omega_stance: each step's omega is the swing or stance value by the phase at its start,
+    as the open-loop drive computes it from the state before each per-tick update: bit-equal."""
+    import math
+
+    rng = np.random.default_rng(5)
+    osc = cpg.Oscillators(gaits.coupling_weights(gait), gaits.phase_biases(gait), alpha=150.0,
+                          dt=DT)
+    state = np.concatenate([rng.uniform(0, 2, 4), rng.uniform(-5, 5, 4),
+                            rng.uniform(0, 2 * np.pi, 4), rng.uniform(0, 30, 4)])
+    mu, swing, stance = rng.uniform(0.5, 4, 4), rng.uniform(30, 70, 4), rng.uniform(5, 25, 4)
+    traj = osc.trajectory(state, mu, swing, 40, omega_stance=stance)
+    stepped, phases_seen = state, set()
+    for k in range(1, 41):
+        theta = stepped[cpg.THETA]
+        omega = np.where([math.sin(t) > 0.0 for t in theta], swing, stance)
+        phases_seen.update(bool(math.sin(t) > 0.0) for t in theta)
+        stepped = osc.step(stepped, mu, omega)
+        np.testing.assert_array_equal(traj[k], stepped)
+    assert phases_seen == {True, False}  # both omegas were used
+
+
 @pytest.mark.parametrize("t, t_start, expected", [
     (0.0, 0.0, 0), (0.0005, 0.0, 1), (0.001, 0.0, 1), (0.0025, 0.0, 3), (0.005, 0.0, 5),
     (0.01, 0.0, 10), (0.02, 0.01, 10), (0.5, 0.49, 10), (0.4925, 0.49, 3), (1.0, 0.0, 10),

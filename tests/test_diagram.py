@@ -128,6 +128,32 @@ def test_held_drive_mode_repeats_the_per_tick_diagram(time_step):
     assert abs(x_a[-1, 4]) > 0.1 and x_a[:, 6].min() > 0.15  # it moved and stayed up
 
 
+@pytest.mark.parametrize("name", ["flat_trot.yaml", "flat_bound.yaml"])
+def test_open_loop_held_mode_repeats_the_per_tick_diagram(name):
+    """The open-loop drive (omega by phase, trot / bound coupling) with the oscillators picking
+    swing or stance omega per sub-step once per 10 ms, against the per-tick Diagram whose drive
+    reads cpg_state every 1 ms: pulled at every physics step for 2 s, the same CPG states and
+    joint targets to 1e-12 and the same robot trajectory."""
+    scenario = load_scenario(scenario_file(name))
+    runs = []
+    for per_tick in (True, False):
+        d = build_locomotion_diagram(scenario, sensors=False, per_tick_cpg=per_tick)
+        assert d.oscillators.substeps == (0 if per_tick else 10)
+        simulator = Simulator(d.diagram)
+        context = simulator.get_mutable_context()
+        rows = []
+        for k in range(1, 2001):
+            simulator.AdvanceTo(k * 0.001)
+            rows.append([d.port(p).Eval(context).copy()
+                         for p in ("cpg_state", "joint_targets", "robot_state")])
+        runs.append([np.array(column) for column in zip(*rows)])
+    (cpg_a, q_a, x_a), (cpg_b, q_b, x_b) = runs
+    np.testing.assert_allclose(cpg_a, cpg_b, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(q_a, q_b, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(x_a, x_b, rtol=0, atol=1e-8)
+    assert x_a[-1, 4] > 0.2 and x_a[:, 6].min() > 0.15  # it walked and stayed up
+
+
 def test_physics_step_must_divide_the_drive_period():
     with pytest.raises(ConfigError, match="plant_config.time_step: must divide the 0.01 s"):
         load_scenario(None, ["plant_config.time_step=0.003"])

@@ -85,13 +85,14 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
     `scenario.v_des`) or a factory `policy(builder, observations) -> {"mu", "omega", "x_offset":
     output port}`.  held: the held-drive mode (the drive changes only every `rates.CONTROL_DT`:
     the oscillators compute each drive period at once and the pattern formation its joint
-    targets at the physics steps of `time_step`); not for the open-loop drive, whose omega
-    follows the phases, nor with a gate.  gate: a system with inputs mu, omega, x_offset and
+    targets at the physics steps of `time_step`); the open-loop drive, whose omega follows the
+    phases, then hands its swing and stance omegas to the oscillators, which pick one per
+    sub-step (`phase_omega`); not with a gate.  gate: a system with inputs mu, omega, x_offset and
     cpg_state and outputs mu, omega, x_offset (the bridge's DriveGate) put between the drive and
     the CPG; its other inputs are the caller's.
     """
     check_drive(drive)
-    if held and (drive == "open_loop" or gate is not None):
+    if held and gate is not None:
         raise ValueError("held-drive mode needs a drive held for 10 ms and no gate")
     if drive == "policy" and policy is None:
         raise ConfigError("policy: drive 'policy' needs a loaded policy")
@@ -100,7 +101,8 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
         return builder.AddNamedSystem(prefix + name, system)
 
     osc = add("oscillator_network", OscillatorNetwork(
-        scenario.cpg, drive_period=rates.CONTROL_DT if held else None))
+        scenario.cpg, drive_period=rates.CONTROL_DT if held else None,
+        phase_omega=held and drive == "open_loop"))
     pattern = add("pattern_formation", PatternFormation(
         scenario.pattern, osc if held else None, time_step))
     cpg_state = osc.GetOutputPort("cpg_state")
@@ -119,11 +121,14 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
         sinks = {"mu": osc.GetInputPort("mu"), "omega": osc.GetInputPort("omega"),
                  "x_offset": pattern.GetInputPort("x_offset")}
 
-    source, ports, drive_inputs = None, {}, {}
+    source, ports, drive_inputs, feeds = None, {}, {}, None
     if drive == "open_loop":
         source = add("open_loop_drive", OpenLoopDrive(scenario.drive))
         builder.Connect(cpg_state, source.GetInputPort("cpg_state"))
         ports = {k: source.GetOutputPort(k) for k in DRIVE_PORTS}
+        if held:  # the oscillators pick the phase's omega themselves
+            builder.Connect(source.GetOutputPort("omega_stance"), osc.GetInputPort("omega_stance"))
+            feeds = {**ports, "omega": source.GetOutputPort("omega_swing")}
     elif drive == "external" and not external_passthrough:
         drive_inputs = sinks
     elif drive == "external":
@@ -143,7 +148,7 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
                                      v_des=scenario.v_des)
             source = made["system"]
             ports = {k: made[k] for k in DRIVE_PORTS}
-    for k, port in ports.items():
+    for k, port in (feeds or ports).items():
         if k in sinks:
             builder.Connect(port, sinks[k])
     return Controller(osc, pattern, gate, source, ports, drive_inputs)

@@ -22,10 +22,14 @@ class OpenLoopDrive(LeafSystem):
     - mu (4)
     - omega (4)
     - x_offset (4)
+    - omega_swing (4)
+    - omega_stance (4)
     @endsystem
 
     `mu` and `x_offset` depend on nothing (computed once and cached); `omega` depends on the
     oscillator phases, which are state of the OscillatorNetwork, so there is no algebraic loop.
+    `omega_swing` and `omega_stance` are the two constants: an OscillatorNetwork built with
+    `phase_omega` takes them and picks between them itself, once per drive period.
     """
 
     def __init__(self, config: DriveConfig | None = None):
@@ -47,6 +51,11 @@ class OpenLoopDrive(LeafSystem):
             {self.input_port_ticket(self._cpg.get_index())})
         self.DeclareVectorOutputPort("x_offset", 4, lambda c, o: o.SetFromVector(self._x_offset),
                                      prerequisites_of_calc=constant)
+        for name, values in (("omega_swing", config.omega_swing),
+                             ("omega_stance", config.omega_stance)):
+            values = np.array(values, dtype=float)
+            self.DeclareVectorOutputPort(name, 4, lambda c, o, v=values: o.SetFromVector(v),
+                                         prerequisites_of_calc=constant)
 
     def _calc_omega(self, context, output):
         theta = self._cpg.Eval(context)[cpg.THETA].tolist()

@@ -17,14 +17,15 @@ class OscillatorNetwork(LeafSystem):
     name: OscillatorNetwork
     input_ports:
     - mu (4): intrinsic amplitudes, legs FR, FL, RR, RL
-    - omega (4): intrinsic frequencies, rad/s
+    - omega (4): intrinsic frequencies, rad/s (with `phase_omega`: while a leg swings)
+    - omega_stance (4): only with `phase_omega`: the intrinsic frequencies while in stance
     output_ports:
     - cpg_state (16): r, r_dot, theta, theta_dot (four each)
     - cpg_trajectory (1 + 16 (n + 1)): only with `drive_period`; see below
     @endsystem
 
     Per tick (`drive_period=None`): the state is cpg_state, updated every 1 ms from the inputs of
-    that instant (a drive that reads cpg_state, such as the open-loop swing/stance omega).
+    that instant (a drive that reads cpg_state at every tick, such as the hardware's DriveGate).
 
     Held drive (`drive_period`, e.g. the policy's 10 ms): the drive only changes at those ticks,
     and within a period the oscillators do not feed back on the body, so one update per period
@@ -33,14 +34,21 @@ class OscillatorNetwork(LeafSystem):
     `cpg_state` picks the sub-step state that holds at the context's time (`cpg.sample_index`),
     so it reads exactly as the per-tick state would at any time it is pulled (tests compare
     them).  PatternFormation reads the trajectory and computes the period's joint targets once.
+    `phase_omega` (held only) takes the open-loop drive's phase-dependent omega as two held
+    inputs, omega (swing) and omega_stance, and picks one per leg at every sub-step from the
+    phase at its start, as the per-tick drive does (`cpg.Oscillators.trajectory`).
 
     The output has no direct feedthrough from the drive, so a drive that reads `cpg_state`
     closes no algebraic loop.  Coupling weights w_ij and phase biases phi_ij come from the gait
     library (`dt_drake.gaits`); `none` disables coupling.
     """
 
-    def __init__(self, config: CpgConfig | None = None, drive_period: float | None = None):
+    def __init__(self, config: CpgConfig | None = None, drive_period: float | None = None,
+                 phase_omega: bool = False):
         super().__init__()
+        if phase_omega and drive_period is None:
+            raise ValueError("phase_omega needs a drive_period (per tick, the drive computes omega "
+                             "from cpg_state itself)")
         self.config = config = config or CpgConfig()
         config.validate()
         self.time_step = dt = rates.CPG_DT
@@ -66,6 +74,8 @@ class OscillatorNetwork(LeafSystem):
             raise ValueError(f"drive_period {drive_period} s is not a whole number of "
                              f"{dt} s oscillator steps")
         self.substeps = round(drive_period / dt)
+        self._omega_stance = self.DeclareVectorInputPort("omega_stance", 4) if phase_omega \
+            else None
         state = self.DeclareDiscreteState(BasicVector(self._packed(0.0, self.default_state)))
         self.DeclarePeriodicDiscreteUpdateEvent(drive_period, 0.0, self._update_period)
         self.DeclareVectorOutputPort("cpg_state", 16, self._calc_state,
@@ -92,8 +102,9 @@ class OscillatorNetwork(LeafSystem):
     def _update_period(self, context, discrete_state):
         t = context.get_time()
         now = self.state_at(context.get_discrete_state_vector().value(), t)
+        stance = None if self._omega_stance is None else self._omega_stance.Eval(context)
         traj = self.oscillators.trajectory(now, self._mu.Eval(context), self._omega.Eval(context),
-                                           self.substeps)
+                                           self.substeps, omega_stance=stance)
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([[t], traj.ravel()]))
 
     def _calc_state(self, context, output):

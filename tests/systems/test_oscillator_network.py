@@ -108,3 +108,12 @@ def test_held_drive_set_state_holds_until_the_next_tick():
     np.testing.assert_array_equal(net.GetOutputPort("cpg_state").Eval(context), state)
     with pytest.raises(ValueError, match="drive_period"):
         OscillatorNetwork(drive_period=0.0105)
+
+
+def test_phase_omega_network_takes_a_stance_omega_and_only_when_held():
+    held = OscillatorNetwork(CpgConfig(gait="trot"), drive_period=0.01, phase_omega=True)
+    assert held.GetInputPort("omega_stance").size() == 4
+    assert not OscillatorNetwork(CpgConfig(gait="trot"), drive_period=0.01).HasInputPort(
+        "omega_stance")
+    with pytest.raises(ValueError, match="phase_omega needs a drive_period"):
+        OscillatorNetwork(CpgConfig(gait="trot"), phase_omega=True)
