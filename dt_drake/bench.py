@@ -5,6 +5,9 @@ Cases, each simulated for `--seconds` after a fresh Initialize:
   plant_trot   the plant alone replaying the trot diagram's joint targets (a C++ trajectory source):
                the physics cost of the same stepping, without any of our systems
   diagram      the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
+               in the held-drive mode (oscillators and IK once per 10 ms, one call per step)
+  per_tick     the same Diagram with the oscillators, the drive's omega and the IK every 1 ms
+               (`per_tick_cpg`, the reference the held mode is tested against)
   sensors      the same, with every sensor port (or those of --ports) pulled at 100 Hz by one
                consumer (as a policy's observation would be)
 Runs are interleaved (case A, B, C, D, A, B, ...) so drifting machine load hits every case alike;
@@ -82,13 +85,13 @@ def plant_alone(scenario: Scenario, targets: PiecewisePolynomial | None = None):
     return diagram, context
 
 
-def full_diagram(scenario: Scenario, pulled=()):
+def full_diagram(scenario: Scenario, pulled=(), per_tick: bool = False):
     """The trot diagram; with `pulled` port names, one consumer pulls those ports at 100 Hz.
 
     The consumer is a Multiplexer of the ports feeding one VectorLogSink, i.e. one reader of the
     whole observation as a policy is (nine loggers would add nine periodic events, about 1 us per
     event per physics step, to what is measured)."""
-    d = build_locomotion_diagram(scenario)
+    d = build_locomotion_diagram(scenario, per_tick_cpg=per_tick)
     if not pulled:
         return d.diagram, d.diagram.CreateDefaultContext()
     unknown = [name for name in pulled if not d.diagram.HasOutputPort(name)]
@@ -191,6 +194,7 @@ def main(args) -> int:
         "plant": lambda: plant_alone(scenario),
         "plant_trot": lambda: plant_alone(scenario, targets),
         "diagram": lambda: full_diagram(scenario),
+        "per_tick": lambda: full_diagram(scenario, per_tick=True),
         "sensors": lambda: full_diagram(scenario, pulled),
     }
     samples = {name: [] for name in cases}

@@ -12,7 +12,7 @@ def test_bench_writes_cases_overhead_and_breakdown(tmp_path):
     assert main(["bench", "--runs", "2", "--seconds", "0.5", "--breakdown",
                  "--json", str(out)]) == 0
     r = json.loads(out.read_text())
-    for case in ("plant", "plant_trot", "diagram", "sensors"):
+    for case in ("plant", "plant_trot", "diagram", "per_tick", "sensors"):
         assert len(r[case]["samples_us"]) == 2 and r[case]["median_us_per_step"] > 0
         assert r[case]["ratio_to_plant"] == pytest.approx(
             r[case]["median_us_per_step"] / r["plant"]["median_us_per_step"])
