@@ -22,11 +22,11 @@ def test_trained_policy_trots_in_the_diagram():
 
 
 GAP_RUN = REPO / "models" / "policies" / "gap_crossing"
-# A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that the shipped gap policy
-# crosses in the Diagram at 1 ms: measured, all four gaps by 4 s (3.43 m, 0.86 m/s), then a fall
-# on the landing.  It crosses about half of the gaps over courses (seeds 0-7 in the Diagram: 4, 4,
-# 4 of 4 on seeds 1, 2, 6; models/policies/gap_crossing/README.md has its success rate).
-GAP_SEED = 1
+# A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that no training run saw
+# (training pools draw terrain seeds 0-399) and the shipped gap policy crosses in the Diagram at
+# 1 ms: measured, all four gaps by 4 s (3.60 m), then a fall on the landing.  On seeds 1000-1009
+# it crosses 4, 3, 3, 3, 3, 2, 4, 2, 2 and 4 of 4 (models/policies/gap_crossing/README.md).
+GAP_SEED = 1000
 
 
 def test_shipped_gap_policy_crosses_a_four_gap_course_in_the_diagram():
