@@ -19,6 +19,11 @@ def positive(text: str) -> float:
     return value
 
 
+def positive_list(text: str) -> list[float]:
+    """An argparse type: comma-separated finite numbers > 0 ("0.5" or "0.5,0.2,0.5")."""
+    return [positive(part) for part in text.split(",")]
+
+
 def positive_int(text: str) -> int:
     """An argparse type: a whole number >= 1."""
     try:

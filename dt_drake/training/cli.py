@@ -6,7 +6,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dt_drake.cli_args import positive, positive_int
+from dt_drake.cli_args import positive_int, positive_list
 from dt_drake.config import ConfigError
 from dt_drake.rates import PHYSICS_DT
 
@@ -160,9 +160,10 @@ def register(sub) -> None:
                        help="folder of run folders (default: runs)")
     train.add_argument("--resume", action="store_true", help="continue from the newest checkpoint")
     train.add_argument("--no-progress", action="store_true", help="no progress bar")
-    train.add_argument("--action-std", type=positive, metavar="S",
-                       help="set the policy's exploration std (every action, [-1, 1] scale) to S "
-                            "before training, e.g. when resuming a run whose noise has grown")
+    train.add_argument("--action-std", type=positive_list, metavar="S[,S...]",
+                       help="set the policy's exploration std ([-1, 1] action scale) before "
+                            "training, e.g. when resuming a run whose noise has grown: one value "
+                            "for every action, one per block (mu,omega[,x_off]) or one per action")
     train.set_defaults(func=cmd_train)
 
     ev = sub.add_parser("evaluate", help="the paper's metrics over seeded episodes of a policy")

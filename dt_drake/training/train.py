@@ -181,12 +181,22 @@ def mean_action_std(model) -> float:
     return float(model.policy.log_std.detach().exp().mean())
 
 
-def set_action_std(model, std: float) -> None:
-    """Every action's std set to `std` (SB3 keeps log std as a state-independent parameter)."""
+def set_action_std(model, std) -> None:
+    """Set the policy's exploration std (SB3 keeps log std as a state-independent parameter): one
+    value for every action, one per block of four (mu, omega[, x_off], legs FR, FL, RR, RL), or
+    one per action."""
     import torch
 
+    stds = np.atleast_1d(np.asarray(std, dtype=float))
+    n = model.policy.log_std.numel()
+    if stds.size == n // 4 and n % 4 == 0:
+        stds = np.repeat(stds, 4)
+    if stds.size not in (1, n) or not np.all(stds > 0):
+        raise ConfigError(f"--action-std: expected 1, {n // 4} (one per block of four) or {n} "
+                          f"values > 0 for this policy's {n} actions, got {stds.tolist()}")
     with torch.no_grad():
-        model.policy.log_std.fill_(float(np.log(std)))
+        model.policy.log_std.copy_(torch.as_tensor(np.log(np.broadcast_to(stds, (n,))),
+                                                   dtype=model.policy.log_std.dtype))
 
 
 def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
@@ -258,12 +268,12 @@ def _ppo(config: TrainConfig, venv, checkpoint, tensorboard_log: str):
 
 
 def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True,
-          action_std: float | None = None) -> Path:
+          action_std=None) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
     checkpoint (same network and batch layout; the config's RESUMABLE_PPO settings replace the
     saved ones); without it an existing run folder with checkpoints, a policy or a
-    learning curve is refused.  `action_std` sets the policy's exploration std before training
-    (a one-off: the learning curve's action_std column records it).  The end of a run is saved
+    learning curve is refused.  `action_std` (a number or a list, `set_action_std`) sets the policy's
+    exploration std before training (a one-off: the learning curve's action_std column records it).  The end of a run is saved
     as a checkpoint too, so every run can be resumed (e.g. to a larger total_timesteps); a
     resumed run reseeds its workers from its step count, so it meets new terrains rather than
     replaying the first sitting's."""
@@ -301,12 +311,14 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             else:
                 venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
         model = _ppo(config, venv, checkpoint, str(run_dir / rf.TENSORBOARD))
-        # Written once the config is known to fit the checkpoint.
+        if action_std is not None:
+            before = mean_action_std(model)
+            set_action_std(model, action_std)
+            print(f"action std {before:.3f} -> "
+                  f"{','.join(f'{v:g}' for v in np.atleast_1d(action_std))}", flush=True)
+        # Written once the config and the std are known to fit the checkpoint.
         (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
         (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
-        if action_std is not None:
-            print(f"action std {mean_action_std(model):.3f} -> {action_std:g}", flush=True)
-            set_action_std(model, action_std)
         curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
         callbacks = CallbackList([
             CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),

@@ -231,3 +231,20 @@ def test_a_shipped_policy_folder_resumes_from_its_policy(run_dir, tmp_path):
     more = [s.replace("total_timesteps=256", f"total_timesteps={steps + 128}") for s in SMOKE]
     assert main(args + [a for s in more for a in ("--set", s)]) == 0
     assert (shipped / "checkpoints" / f"ppo_{steps + 128}_steps.zip").is_file()
+
+
+def test_action_std_per_block_and_bad_counts(run_dir):
+    from stable_baselines3 import PPO
+
+    from dt_drake.config import ConfigError
+    from dt_drake.training.train import set_action_std
+
+    model = PPO.load(str(run_dir / "policy.zip"), device="cpu")
+    set_action_std(model, [0.5, 0.2, 0.4])  # mu, omega, x_off blocks of the 12 gap actions
+    np.testing.assert_allclose(model.policy.log_std.detach().exp().numpy(),
+                               np.repeat([0.5, 0.2, 0.4], 4), rtol=1e-6)
+    set_action_std(model, 0.3)
+    np.testing.assert_allclose(model.policy.log_std.detach().exp().numpy(), 0.3, rtol=1e-6)
+    for bad in ([0.5, 0.2], [0.1] * 5, [0.5, -0.2, 0.4]):
+        with pytest.raises(ConfigError, match="--action-std: expected 1, 3 .* or 12 values"):
+            set_action_std(model, bad)
