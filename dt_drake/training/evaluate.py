@@ -267,8 +267,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     env = gym.make(policy.env_id, config=policy.env_config,
                    overrides=[f"scenario.plant_config.time_step={time_step}",
                               "episode.metrics=true", "episode.metrics_dcm=true",
-                              *([] if policy.env_config.scenario.terrain.kind == "flat"
-                                else ["episode.terrain_pool=0"]), *overrides])
+                              "episode.terrain_pool=0", *overrides])
     results = []
     try:
         for k in range(episodes):
