@@ -55,6 +55,7 @@ from gymnasium import spaces
 
 from dt_drake import a1, cpg, gaits, robot_state
 from dt_drake.config import ConfigError
+from dt_drake.envs.restarts import RunUpRestarts, Snapshot
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
@@ -66,7 +67,8 @@ from dt_drake.scenario import load_scenario, load_typed
 _BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
                "trunk_contact_force")
 # Appended only: SeedSequence children are per index, so a new stream leaves the others' draws.
-_RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push", "start")
+_RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push", "start",
+                "restart")
 # A1 feet reach up to 0.18 m (hip) + 0.17 m (step amplitude and x_off) ahead of or behind the base.
 START_MARGIN = 0.35
 
@@ -239,6 +241,8 @@ class LocomotionEnv(gym.Env):
         self._done = True
         self.v_des = float(cfg.episode.v_des_range[0])
         self._start_x_range = None  # set_start_x_range (training only)
+        self._restarts = None  # set_run_up_restarts (training only)
+        self._save_line = None  # base x at which this episode saves its snapshot
 
     def _schema(self, settings):
         return self.config_schema
@@ -277,6 +281,8 @@ class LocomotionEnv(gym.Env):
         terrain.validate("gap width range")
         self.config.scenario.terrain = terrain
         self._cache.clear()
+        if self._restarts is not None:
+            self._restarts.clear()
 
     def set_start_x_range(self, low: float, high: float) -> None:
         """Start the next episodes' robot at base x ~ U[low, high] m instead of x = 0, i.e. with a
@@ -296,6 +302,26 @@ class LocomotionEnv(gym.Env):
                               f"{terrain.run_up - START_MARGIN:g}] m")
         self._start_x_range = (low, high)
 
+    def set_run_up_restarts(self, probability: float, low: float, high: float,
+                            capacity: int = 32) -> None:
+        """Start the next episodes, with `probability`, from a state a recent episode reached when
+        its base passed x ~ U[low, high] m on the run-up (dt_drake.envs.restarts; a training aid).
+        The front feet must still be on the run-up there: high <= run_up - START_MARGIN.  Not with
+        dynamics randomisation: a snapshot carries its episode's drawn dynamics."""
+        if self._flat:
+            raise ConfigError("set_run_up_restarts: this env's terrain has no run-up")
+        restarts = RunUpRestarts(probability, (low, high), capacity)
+        run_up = self.config.scenario.terrain.run_up
+        if restarts.save_x[1] > run_up - START_MARGIN:
+            raise ConfigError(f"run-up restarts: save_x {list(restarts.save_x)} m must end by "
+                              f"{run_up - START_MARGIN:g} m, while the front feet are on the run-up")
+        r = self.config.randomisation
+        drawn = [name for name in ("friction", "added_base_mass", "base_com_offset", "pd_gain_scale")
+                 if getattr(r, name)]
+        if drawn:
+            raise ConfigError(f"run-up restarts: not with dynamics randomisation ({', '.join(drawn)})")
+        self._restarts = restarts
+
     def set_robot_state(self, x: np.ndarray) -> None:
         """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging)."""
         self._sim.locomotion.set_robot_state(self._sim.context, np.asarray(x, dtype=float))
@@ -303,7 +329,7 @@ class LocomotionEnv(gym.Env):
     # ------------------------------------------------------------------------------ internals
 
     def _get_sim(self, terrain_seed) -> _Sim:
-        key = terrain_seed
+        key = self._sim_key = terrain_seed
         sim = self._cache.get(key)
         if sim is not None:
             self._cache.move_to_end(key)
@@ -327,6 +353,28 @@ class LocomotionEnv(gym.Env):
         if pool == 0:
             return int(rng.integers(0, 2**31 - 1))
         return self.config.scenario.terrain.seed + int(rng.integers(0, pool))
+
+    def _restore(self, snap: Snapshot) -> None:
+        """Continue a saved episode: its context (time and state), drive and episode state."""
+        sim = self._sim
+        sim.context.SetTimeStateAndParametersFrom(snap.context)
+        self._step = snap.step
+        self.v_des = snap.v_des
+        self.actions.set_omega_max(snap.omega_max)
+        self._prev_action = snap.prev_action.copy()
+        self._queue = collections.deque(a.copy() for a in snap.queue)
+        self._latency = len(self._queue)
+        sim.set_drive(*self.actions.drive(snap.applied))
+        if self.config.randomisation.push_force:
+            self._next_push += snap.time
+
+    def _save_snapshot(self, applied) -> None:
+        self._restarts.add(Snapshot(
+            terrain_key=self._sim_key, context=self._sim.context.Clone(),
+            time=self._step * CONTROL_DT, step=self._step, applied=applied.copy(),
+            prev_action=self._prev_action.copy(), queue=[a.copy() for a in self._queue],
+            v_des=self.v_des, omega_max=self.actions.omega_max))
+        self._save_line = None
 
     def _observe(self, signals) -> np.ndarray:
         obs = obs_mod.assemble_observation(self.groups, signals, self._prev_action, self.v_des)
@@ -381,7 +429,10 @@ class LocomotionEnv(gym.Env):
         seq = np.random.SeedSequence(int(self.np_random.integers(0, 2**63 - 1)))
         self._rng = {name: np.random.default_rng(s)
                      for name, s in zip(_RNG_STREAMS, seq.spawn(len(_RNG_STREAMS)))}
-        sim = self._sim = self._get_sim(self._terrain_seed(self._rng["terrain"], options))
+        terrain_seed = self._terrain_seed(self._rng["terrain"], options)
+        snap = self._restarts.choose(self._rng["restart"], self._cache.__contains__) \
+            if self._restarts is not None and not options else None
+        sim = self._sim = self._get_sim(snap.terrain_key if snap else terrain_seed)
 
         lo, hi = cfg.episode.v_des_range
         v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams
@@ -421,18 +472,23 @@ class LocomotionEnv(gym.Env):
             self._next_push = float(self._rng["push"].uniform(*r.push_interval))
         drive = self.actions.drive(np.zeros(n_act))
         sim.set_drive(*drive)
+        self._step = 0
+        self._save_line = None
+        if snap is not None:
+            self._restore(snap)
+        elif self._restarts is not None:
+            self._save_line = self._restarts.save_line(self._rng["restart"])
         sim.simulator.Initialize()
 
         signals = sim.read()
-        self._step = 0
         self._done = False
         self._x_prev = signals["robot_state"].copy()
         self._max_x = float(self._x_prev[robot_state.POS][0])
         self._buffers = collections.defaultdict(list)
-        self._record(0.0, signals)
+        self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)
         self._last_obs = obs
-        info = {"v_des": self.v_des, "terrain_seed": sim.locomotion.terrain.seed
+        info = {"v_des": self.v_des, "restart_time": snap.time if snap else None, "terrain_seed": sim.locomotion.terrain.seed
                 if not self._flat else None, "gaps": [list(g) for g in sim.gaps],
                 "omega_max": self.actions.omega_max, "action_latency_steps": latency,
                 "randomisation": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
@@ -515,6 +571,8 @@ class LocomotionEnv(gym.Env):
         })
         if self._push is not None:
             info["push_force"] = self._push.copy()
+        if self._save_line is not None and base_x >= self._save_line and not terminated:
+            self._save_snapshot(applied)
         if terminated:
             self._end_info(info, "fall" if fell_height else "trunk_contact", fell=True)
         elif truncated:

@@ -55,6 +55,25 @@ class CurriculumConfig:
 
 
 @dc.dataclass
+class RunUpRestartsConfig:
+    """Gap terrains, a training aid (not in the paper; dt_drake.envs.restarts): each reset starts,
+    with `probability`, from a state a recent training episode of the same worker reached when
+    its base passed x ~ U[save_x] m on the run-up, so that episode's samples go to the gaps
+    instead of the run-up.  Evaluation always starts from a standstill at x = 0.  0 = off."""
+
+    probability: float = 0.0
+    save_x: list[float] = dc.field(default_factory=list)
+    # Snapshots kept per worker (the most recent ones).
+    capacity: int = 32
+
+    def validate(self, prefix: str = "run_up_restarts") -> None:
+        require(0.0 <= self.probability <= 1.0, f"{prefix}.probability", "must lie in [0, 1]")
+        require(self.probability == 0.0 or len(self.save_x) == 2, f"{prefix}.save_x",
+                f"needs [min, max] when restarts are on, got {self.save_x!r}")
+        require(self.capacity >= 1, f"{prefix}.capacity", "must be >= 1")
+
+
+@dc.dataclass
 class TrainConfig:
     # Registered env id (dt_drake/GapCrossing-v0 or dt_drake/FlatTerrain-v0).
     env_id: str = "dt_drake/GapCrossing-v0"
@@ -80,6 +99,7 @@ class TrainConfig:
     # base x ~ U[min, max] m on the run-up instead of x = 0 (a run-up of run_up - x), so fewer
     # samples go to the run-up.  Evaluation always starts at x = 0.  Empty = off.
     start_x_range: list[float] = dc.field(default_factory=list)
+    run_up_restarts: RunUpRestartsConfig = dc.field(default_factory=RunUpRestartsConfig)
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -101,6 +121,9 @@ class TrainConfig:
                 f"needs [min, max], got {self.start_x_range!r}")
         require(not self.start_x_range or self.env_id == envs.GAP_CROSSING_ID,
                 "start_x_range", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
+        self.run_up_restarts.validate("run_up_restarts")
+        require(not self.run_up_restarts.probability or self.env_id == envs.GAP_CROSSING_ID,
+                "run_up_restarts", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
 
 
 def load_train_config(path, overrides=()) -> TrainConfig:

@@ -45,13 +45,24 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
     return build
 
 
+def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
+    """The reset-distribution aids of `config` (start_x_range, run_up_restarts) on an env or on
+    every env of a VecEnv."""
+    call = venv_or_env.env_method if hasattr(venv_or_env, "env_method") else \
+        (lambda name, *args: getattr(venv_or_env.unwrapped, name)(*args))
+    if config.start_x_range:
+        call("set_start_x_range", *config.start_x_range)
+    r = config.run_up_restarts
+    if r.probability:
+        call("set_run_up_restarts", r.probability, *r.save_x, r.capacity)
+
+
 def resolved_env_config(config: TrainConfig):
-    """The env config the run trains on (its file, overrides and defaults resolved); a
-    start_x_range that does not fit its terrain is refused here, before any worker starts."""
+    """The env config the run trains on (its file, overrides and defaults resolved); training
+    aids that do not fit its terrain are refused here, before any worker starts."""
     env = make_env(config.env_id, config.env_config, config.env_overrides)()
     try:
-        if config.start_x_range:
-            env.unwrapped.set_start_x_range(*config.start_x_range)
+        apply_training_aids(env, config)
         return env.unwrapped.config
     finally:
         env.close()
@@ -330,8 +341,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)
-        if config.start_x_range:
-            venv.env_method("set_start_x_range", *config.start_x_range)
+        apply_training_aids(venv, config)
         remaining = config.total_timesteps - done
         h = env_config.scenario.plant_config.time_step
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "

@@ -13,7 +13,9 @@ from tests.conftest import REPO, scenario_file
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
          "ppo.n_epochs=1", "checkpoint_every=128",
-         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]"]
+         "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]",
+         # Run-up restarts on (a save line the first step passes), so the workers restart too.
+         "run_up_restarts.probability=0.5", "run_up_restarts.save_x=[-0.1, -0.1]"]
 
 
 @pytest.fixture(scope="module")
@@ -37,6 +39,7 @@ def test_run_folder_has_everything(run_dir):
     assert float(rows[-1]["samples_per_s"]) > 0 and float(rows[-1]["wall_s"]) > 0
     assert 0 <= float(rows[-1]["gap_success"]) <= 1 and rows[-1]["curriculum_level"] == "0"
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
+    assert "probability: 0.5" in (run_dir / "train.yaml").read_text()
 
 
 def test_numpy_policy_matches_sb3(run_dir):
@@ -164,6 +167,16 @@ def test_start_x_range_is_checked_against_the_terrain_before_training(tmp_path, 
     assert "must start on the run-up, within [-0.65, 1.15] m" in capsys.readouterr().err
     assert not (tmp_path / "gap_crossing").exists() or \
         not any((tmp_path / "gap_crossing").iterdir())
+
+
+def test_run_up_restarts_are_checked_against_the_terrain_before_training(tmp_path, capsys):
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
+            "--set", "run_up_restarts.probability=0.5", "--set", "run_up_restarts.save_x=[0.5, 1.4]"]
+    assert main(args) != 0
+    assert "must end by 1.15 m, while the front feet are on the run-up" in capsys.readouterr().err
+    assert main(["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
+                 "--set", "run_up_restarts.probability=0.5"]) != 0
+    assert "run_up_restarts.save_x: needs [min, max]" in capsys.readouterr().err
 
 
 def _curve(path):

@@ -1,0 +1,85 @@
+"""Run-up restarts (dt_drake.envs.restarts): an episode restarted from a snapshot continues the
+saved one exactly; standard episodes keep their draws; bad settings are refused."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from dt_drake.config import ConfigError
+
+GAP = "dt_drake/GapCrossing-v0"
+
+
+def action(k: int) -> np.ndarray:
+    """A drive that changes every control step and walks the robot slowly forward."""
+    a = np.zeros(12, np.float32)
+    a[:4] = 0.5 + 0.2 * np.sin(0.3 * k + np.arange(4))
+    a[4:8] = 0.3 + 0.1 * np.cos(0.2 * k)
+    a[8:] = 0.1 * np.sin(0.1 * k)
+    return a
+
+
+@pytest.fixture(scope="module")
+def env():
+    env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=1.0)
+    yield env
+    env.close()
+
+
+def test_a_restart_continues_the_saved_episode_exactly(env):
+    u = env.unwrapped
+    u.set_run_up_restarts(1.0, 0.02, 0.02)
+    obs, info = env.reset(seed=3)
+    assert info["restart_time"] is None  # nothing saved yet: a standard episode
+    gaps = info["gaps"]
+    trace = {}
+    for k in range(70):
+        obs, reward, terminated, truncated, step_info = env.step(action(k))
+        trace[round(step_info["t"], 6)] = (obs, reward, step_info["base_x"])
+        assert not (terminated or truncated)
+    obs0, info = env.reset(seed=99)  # another seed: the terrain is the snapshot's
+    t0 = info["restart_time"]
+    assert t0 is not None and 0.0 < t0 < 0.7 and info["gaps"] == gaps
+    saved_obs, _, saved_x = trace[round(t0, 6)]
+    assert saved_x >= 0.02  # saved when the base first passed the save line
+    np.testing.assert_array_equal(obs0, saved_obs)
+    for k in range(round(t0 / 0.01), 70):
+        obs, reward, *_, step_info = env.step(action(k))
+        expected_obs, expected_reward, _ = trace[round(step_info["t"], 6)]
+        np.testing.assert_array_equal(obs, expected_obs)
+        assert reward == expected_reward
+    u.set_gap_width_range(0.1, 0.12)  # new terrains: the old snapshots are dropped
+    _, info = env.reset(seed=5)
+    assert info["restart_time"] is None
+
+
+def test_standard_episodes_keep_their_draws():
+    plain = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
+    with_restarts = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
+    with_restarts.unwrapped.set_run_up_restarts(0.0, 0.5, 1.0)
+    for seed in (1, 2):
+        obs_a, info_a = plain.reset(seed=seed)
+        obs_b, info_b = with_restarts.reset(seed=seed)
+        np.testing.assert_array_equal(obs_a, obs_b)
+        assert info_a["gaps"] == info_b["gaps"] and info_b["restart_time"] is None
+    plain.close()
+    with_restarts.close()
+
+
+def test_bad_restart_settings_are_refused(env):
+    u = env.unwrapped
+    run_up = u.config.scenario.terrain.run_up
+    with pytest.raises(ConfigError, match="probability must lie in"):
+        u.set_run_up_restarts(1.5, 0.5, 1.0)
+    with pytest.raises(ConfigError, match="low <= high"):
+        u.set_run_up_restarts(0.5, 1.0, 0.5)
+    with pytest.raises(ConfigError, match="while the front feet are on the run-up"):
+        u.set_run_up_restarts(0.5, 0.5, run_up - 0.1)
+    randomised = gym.make(GAP, randomisation__friction=[0.6, 1.0])
+    with pytest.raises(ConfigError, match="not with dynamics randomisation"):
+        randomised.unwrapped.set_run_up_restarts(0.5, 0.5, 1.0)
+    randomised.close()
+    flat = gym.make("dt_drake/FlatTerrain-v0")
+    with pytest.raises(ConfigError, match="no run-up"):
+        flat.unwrapped.set_run_up_restarts(0.5, 0.5, 1.0)
+    flat.close()
