@@ -32,6 +32,10 @@ initial CPG amplitudes, randomisation) comes from child generators of one draw o
 draw in its own stream, so the same seed gives the same terrain, initial state and -- for the same
 actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int);
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
+Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
+starts the robot further along the run-up; `set_run_up_restarts` starts episodes from snapshots
+of recent episodes taken just before the gaps (dt_drake.envs.restarts; reset info
+"restart_time" is the snapshot's time, None for a standard episode).
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
 terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the

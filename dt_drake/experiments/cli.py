@@ -28,6 +28,7 @@ from pathlib import Path
 
 from dt_drake.cli_args import positive_int
 from dt_drake.config import ConfigError
+from dt_drake.experiments.common import REPORT_SEED
 
 GAP_EXPERIMENTS = ("table1", "gap-crossing", "hardware-course")
 TABLES = {"observation-cases": "observation_cases", "couplings": "couplings",
@@ -178,7 +179,9 @@ def register(sub) -> None:
                    help="tables: the sweep folder to read (default runs/<sweep name>)")
     p.add_argument("--episodes", type=positive_int, metavar="N",
                    help="seeded episodes per test set / per speed (default: the experiment's)")
-    p.add_argument("--seed", type=int, default=1000, help="seed of the first episode (1000)")
+    p.add_argument("--seed", type=int, default=REPORT_SEED,
+                   help=f"seed of the first episode ({REPORT_SEED}: checkpoints are chosen on "
+                   "1000-1019)")
     p.add_argument("--time-step", dest="time_step", type=float, metavar="S",
                    help="physics step, s (default 0.001; --quick: 0.005, cot-speed the "
                    "policy's training step)")

@@ -56,6 +56,12 @@ def rel(path) -> str:
 # ------------------------------------------------------------------------------------ settings
 
 
+# First episode seed of the experiments' reported results.  Checkpoints are chosen on seeds
+# 1000-1019 (`dt-drake evaluate`'s default start, docs/training.md), so a result reported from
+# those seeds would be judged on the episodes it was picked on.
+REPORT_SEED = 2000
+
+
 @dc.dataclass
 class Settings:
     """How a pipeline judges its policy.  `episodes`, `seed`, `time_step` None = the pipeline's
@@ -63,7 +69,7 @@ class Settings:
 
     quick: bool = False
     episodes: int | None = None
-    seed: int = 1000
+    seed: int = REPORT_SEED
     time_step: float | None = None
 
     def n_episodes(self, full: int, quick: int = QUICK_EPISODES) -> int:
