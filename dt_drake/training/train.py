@@ -18,7 +18,7 @@ from dt_drake.training.config import TrainConfig
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
            "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level",
-           "action_std"]
+           "action_std", "ppo_epochs"]
 # The PPO settings a resumed run takes from its config (they replace the checkpoint's); the
 # network and the batch layout are the checkpoint's and must match.
 RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda", "target_kl",
@@ -89,8 +89,10 @@ class LearningCurve:
     """SB3 callback writing one row per rollout: steps, mean episode return and forward speed,
     the samples per second of that rollout plus the update before it, the training wall time so
     far (summed over resumed sittings), the mean fraction of gaps crossed over the same episodes
-    (gap terrains), the gap-width curriculum's level and the policy's mean action std (its
-    exploration noise, on the [-1, 1] action scale).  A run resumed from a checkpoint at
+    (gap terrains), the gap-width curriculum's level, the policy's mean action std (its
+    exploration noise, on the [-1, 1] action scale) and the epochs the PPO update before the
+    rollout ran (SB3 stops an update once a minibatch's KL passes 1.5 x ppo.target_kl; blank at
+    a sitting's first row).  A run resumed from a checkpoint at
     `resume_at` samples drops the rows logged after it (a sitting stopped between checkpoints),
     so the curve stays one curve; an older file (fewer columns) gets today's header.
 
@@ -136,6 +138,7 @@ class LearningCurve:
                 if new:
                     self.writer.writerow(COLUMNS)
                 self.clock = self.steps_at_clock = None
+                self.epochs_seen = None  # the model's epoch count at the last rollout's end
 
             def _on_rollout_start(self) -> None:
                 torch.set_num_threads(1)
@@ -163,6 +166,9 @@ class LearningCurve:
                 self.wall += now - self.clock
                 self.clock, self.steps_at_clock = now, self.num_timesteps
                 self.logger.record("dt_drake/samples_per_s", rate)
+                epochs = self.model._n_updates - self.epochs_seen \
+                    if self.epochs_seen is not None else ""
+                self.epochs_seen = self.model._n_updates
                 episodes = list(self.model.ep_info_buffer)
                 row = [self.num_timesteps, len(self.speeds),
                        float(np.mean([e["r"] for e in episodes])) if episodes else "",
@@ -173,10 +179,11 @@ class LearningCurve:
                        float(np.mean(self.successes[-len(episodes):]))
                        if self.successes and episodes else "",
                        self.curriculum.level if self.curriculum is not None else "",
-                       round(mean_action_std(self.model), 4)]
+                       round(mean_action_std(self.model), 4), epochs]
                 self.writer.writerow(row)
                 self.file.flush()
-                for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level"):
+                for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level",
+                               "ppo_epochs"):
                     value = row[COLUMNS.index(column)]
                     if value != "":
                         self.logger.record(f"dt_drake/{column}", value)

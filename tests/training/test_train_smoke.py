@@ -38,6 +38,8 @@ def test_run_folder_has_everything(run_dir):
     assert list(rows[0]) == COLUMNS and len(rows) == 2  # one row per 128-sample rollout
     assert float(rows[-1]["samples_per_s"]) > 0 and float(rows[-1]["wall_s"]) > 0
     assert 0 <= float(rows[-1]["gap_success"]) <= 1 and rows[-1]["curriculum_level"] == "0"
+    # The one-epoch update between the two rollouts; unknown before the sitting's first update.
+    assert rows[0]["ppo_epochs"] == "" and rows[1]["ppo_epochs"] == "1"
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
     assert "probability: 0.5" in (run_dir / "train.yaml").read_text()
 
