@@ -494,7 +494,7 @@ class LocomotionEnv(gym.Env):
         self._last_obs = obs
         info = {"v_des": self.v_des, "restart_time": snap.time if snap else None, "terrain_seed": sim.locomotion.terrain.seed
                 if not self._flat else None, "gaps": [list(g) for g in sim.gaps],
-                "omega_max": self.actions.omega_max, "action_latency_steps": latency,
+                "omega_max": self.actions.omega_max, "action_latency_steps": self._latency,
                 "randomisation": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                   for k, v in drawn.items()}}
         return obs, info
