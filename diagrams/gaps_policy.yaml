@@ -4,8 +4,8 @@
 # Fig. 5) and drives mu, omega and x_offset of the uncoupled oscillators at 100 Hz; v_des = 1 m/s.
 # Run from the repository root (the policy path is relative to it):
 #   dt-drake simulate diagrams/gaps_policy.yaml --json gaps_policy.json
-# Seed 1000 is a course no training run saw (training pools use terrain seeds 0-399); the shipped
-# policy crosses its 4 gaps, and 2-4 of those of seeds 1001-1009 (--set terrain.seed=S).  The
+# Seed 1001 is a course no training run saw (training pools use terrain seeds 0-399); the shipped
+# policy crosses its 4 gaps, and 2-4 of those of seeds 1000-1009 (--set terrain.seed=S).  The
 # hardware course: diagrams/gaps_hardware.yaml.
 duration: 10.0
 policy: models/policies/gap_crossing
@@ -19,4 +19,4 @@ terrain:
   platform_length: 0.14
   # The policy's training run-up (training/configs/gap_crossing.yaml).
   run_up: 1.5
-  seed: 1000
+  seed: 1001

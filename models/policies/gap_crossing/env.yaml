@@ -73,6 +73,7 @@ observation:
   groups: [blind, feet_gap_distances]
 reward:
   weights:
+    action_rate: -0.001
     base_orientation: -0.25
     forward_progress: 8.0
     peak_contact_force: -0.0001
