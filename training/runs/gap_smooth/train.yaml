@@ -8,17 +8,17 @@ seed: 0
 checkpoint_every: 100000
 normalize_observations: true
 run_root: runs
-run_name: gap_omega
+run_name: gap_smooth
 ppo:
   batch_size: 4096
   minibatch_size: 128
   n_epochs: 10
-  learning_rate: 0.0001
+  learning_rate: 3.0e-05
   clip_range: 0.2
   ent_coef: 0.0
   gamma: 0.99
   gae_lambda: 0.95
-  target_kl: 0.01
+  target_kl: 0.03
   hidden_layers: [256, 256]
   activation: tanh
 curriculum:
@@ -29,4 +29,8 @@ curriculum:
   - [0.14, 0.2]
   promote_at: 0.75
   window: 100
-start_x_range: [0.0, 0.9]
+start_x_range: []
+run_up_restarts:
+  probability: 0.5
+  save_x: [0.85, 1.15]
+  capacity: 32
