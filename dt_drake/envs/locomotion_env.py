@@ -375,7 +375,7 @@ class LocomotionEnv(gym.Env):
     def _save_snapshot(self, applied) -> None:
         self._restarts.add(Snapshot(
             terrain_key=self._sim_key, context=self._sim.context.Clone(),
-            time=self._step * CONTROL_DT, step=self._step, applied=applied.copy(),
+            step=self._step, applied=applied.copy(),
             prev_action=self._prev_action.copy(), queue=[a.copy() for a in self._queue],
             v_des=self.v_des, omega_max=self.actions.omega_max))
         self._save_line = None

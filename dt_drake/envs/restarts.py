@@ -20,6 +20,7 @@ import math
 import numpy as np
 
 from dt_drake.config import ConfigError
+from dt_drake.task.config import CONTROL_DT
 
 
 @dc.dataclass
@@ -28,13 +29,16 @@ class Snapshot:
 
     terrain_key: object  # the env's Diagram cache key (terrain seed)
     context: object  # a Clone() of the Diagram context at `time`
-    time: float
     step: int  # control steps since the episode's start
     applied: np.ndarray  # the action in the Diagram's drive inputs
     prev_action: np.ndarray
     queue: list  # pending actions of the action latency
     v_des: float
     omega_max: float
+
+    @property
+    def time(self) -> float:
+        return self.step * CONTROL_DT
 
 
 class RunUpRestarts:
@@ -53,9 +57,6 @@ class RunUpRestarts:
         self.probability = probability
         self.save_x = (low, high)
         self._buffer: collections.deque[Snapshot] = collections.deque(maxlen=int(capacity))
-
-    def __len__(self) -> int:
-        return len(self._buffer)
 
     def save_line(self, rng) -> float:
         """Base x at which this episode saves its snapshot."""
