@@ -34,7 +34,7 @@ actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_s
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
 Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
 starts the robot further along the run-up; `set_run_up_restarts` starts episodes from snapshots
-of recent episodes taken just before the gaps (dt_drake.envs.restarts; reset info
+of recent episodes taken before or among the gaps (dt_drake.envs.restarts; reset info
 "restart_time" is the snapshot's time, None for a standard episode).
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
@@ -247,6 +247,7 @@ class LocomotionEnv(gym.Env):
         self._start_x_range = None  # set_start_x_range (training only)
         self._restarts = None  # set_run_up_restarts (training only)
         self._save_line = None  # base x at which this episode saves its snapshot
+        self._pending = None  # (snapshot, step) kept once the episode is alive at that step
 
     def _schema(self, settings):
         return self.config_schema
@@ -307,18 +308,15 @@ class LocomotionEnv(gym.Env):
         self._start_x_range = (low, high)
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
-                            capacity: int = 32) -> None:
+                            capacity: int = 32, confirm_steps: int = 0) -> None:
         """Start the next episodes, with `probability`, from a state a recent episode reached when
-        its base passed x ~ U[low, high] m on the run-up (dt_drake.envs.restarts; a training aid).
-        The front feet must still be on the run-up there: high <= run_up - START_MARGIN.  Not with
+        its base passed x ~ U[low, high] m, on the run-up or among the gaps, and then survived
+        `confirm_steps` control steps (dt_drake.envs.restarts; a training aid).  A line no
+        episode reaches saves nothing: every episode is then a standard one.  Not with
         dynamics randomisation: a snapshot carries its episode's drawn dynamics."""
         if self._flat:
             raise ConfigError("set_run_up_restarts: this env's terrain has no run-up")
-        restarts = RunUpRestarts(probability, (low, high), capacity)
-        run_up = self.config.scenario.terrain.run_up
-        if restarts.save_x[1] > run_up - START_MARGIN:
-            raise ConfigError(f"run-up restarts: save_x {list(restarts.save_x)} m must end by "
-                              f"{run_up - START_MARGIN:g} m, while the front feet are on the run-up")
+        restarts = RunUpRestarts(probability, (low, high), capacity, confirm_steps)
         r = self.config.randomisation
         drawn = [name for name in ("friction", "added_base_mass", "base_com_offset", "pd_gain_scale")
                  if getattr(r, name)]
@@ -373,11 +371,14 @@ class LocomotionEnv(gym.Env):
             self._next_push += snap.time
 
     def _save_snapshot(self, applied) -> None:
-        self._restarts.add(Snapshot(
+        """Take this episode's snapshot; it joins the buffer once the episode has survived
+        confirm_steps more control steps (at once for 0: the check follows in the same step)."""
+        snap = Snapshot(
             terrain_key=self._sim_key, context=self._sim.context.Clone(),
             step=self._step, applied=applied.copy(),
             prev_action=self._prev_action.copy(), queue=[a.copy() for a in self._queue],
-            v_des=self.v_des, omega_max=self.actions.omega_max))
+            v_des=self.v_des, omega_max=self.actions.omega_max)
+        self._pending = (snap, self._step + self._restarts.confirm_steps)
         self._save_line = None
 
     def _observe(self, signals) -> np.ndarray:
@@ -477,7 +478,7 @@ class LocomotionEnv(gym.Env):
         drive = self.actions.drive(np.zeros(n_act))
         sim.set_drive(*drive)
         self._step = 0
-        self._save_line = None
+        self._save_line = self._pending = None
         if snap is not None:
             self._restore(snap)
         elif self._restarts is not None:
@@ -577,6 +578,9 @@ class LocomotionEnv(gym.Env):
             info["push_force"] = self._push.copy()
         if self._save_line is not None and base_x >= self._save_line and not terminated:
             self._save_snapshot(applied)
+        if self._pending is not None and self._step >= self._pending[1] and not terminated:
+            self._restarts.add(self._pending[0])
+            self._pending = None
         if terminated:
             self._end_info(info, "fall" if fell_height else "trunk_contact", fell=True)
         elif truncated:

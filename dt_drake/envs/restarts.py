@@ -1,6 +1,5 @@
 """Run-up restarts: a training aid that starts episodes from states the policy itself reached on
-the run-up, just before the gaps (not in the paper; evaluation always starts from a standstill).
-
+the run-up or among the gaps (not in the paper; evaluation always starts from a standstill).
 From a standstill the robot needs about 1 s of run-up before its front feet meet the first gap,
 so most of a gap episode's samples are spent on flat ground (docs/training.md, session 6).  With
 restarts, each standard episode saves one snapshot -- the whole Diagram context plus the env's
@@ -8,7 +7,11 @@ own episode state -- when its base first passes a save line drawn in `save_x`, a
 starts, with probability `probability`, from one of the last `capacity` snapshots instead: on the
 same built terrain (the snapshot belongs to its Diagram), at the saved time, mid-stride and at
 speed.  The snapshots are the policy's own recent states, so the restarted episodes stay on its
-state distribution; they only skip the run-up the policy already ran.
+state distribution; they only skip the part of the course the policy already ran.  A save line
+among the gaps puts the restarts where the policy fails (the shipped policy crosses the first
+gap and falls at the second or third, docs/training.md, session 7); with `confirm_steps` a
+snapshot is kept only once its episode has survived that many control steps past the line, so
+a restart does not begin in a fall already under way.
 """
 
 from __future__ import annotations
@@ -44,7 +47,8 @@ class Snapshot:
 class RunUpRestarts:
     """The snapshot buffer and the restart draws of one env (see the module doc)."""
 
-    def __init__(self, probability: float, save_x: tuple[float, float], capacity: int = 32):
+    def __init__(self, probability: float, save_x: tuple[float, float], capacity: int = 32,
+                 confirm_steps: int = 0):
         probability = float(probability)
         low, high = (float(v) for v in save_x)
         if not (math.isfinite(probability) and 0.0 <= probability <= 1.0):
@@ -54,8 +58,12 @@ class RunUpRestarts:
                               f"got [{low}, {high}]")
         if int(capacity) < 1:
             raise ConfigError(f"run-up restarts: capacity must be >= 1, got {capacity}")
+        if int(confirm_steps) != confirm_steps or confirm_steps < 0:
+            raise ConfigError(f"run-up restarts: confirm_steps must be a whole number >= 0, got "
+                              f"{confirm_steps}")
         self.probability = probability
         self.save_x = (low, high)
+        self.confirm_steps = int(confirm_steps)
         self._buffer: collections.deque[Snapshot] = collections.deque(maxlen=int(capacity))
 
     def save_line(self, rng) -> float:

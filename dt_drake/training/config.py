@@ -58,19 +58,24 @@ class CurriculumConfig:
 class RunUpRestartsConfig:
     """Gap terrains, a training aid (not in the paper; dt_drake.envs.restarts): each reset starts,
     with `probability`, from a state a recent training episode of the same worker reached when
-    its base passed x ~ U[save_x] m on the run-up, so that episode's samples go to the gaps
-    instead of the run-up.  Evaluation always starts from a standstill at x = 0.  0 = off."""
+    its base passed x ~ U[save_x] m (on the run-up, or among the gaps), so that episode's samples
+    go to the gaps instead of the run-up.  Evaluation always starts from a standstill at x = 0.
+    0 = off."""
 
     probability: float = 0.0
     save_x: list[float] = dc.field(default_factory=list)
     # Snapshots kept per worker (the most recent ones).
     capacity: int = 32
+    # Control steps the episode must survive past its save line for the snapshot to be kept
+    # (0: kept at once; a line among the gaps wants some, or restarts begin in falls).
+    confirm_steps: int = 0
 
     def validate(self, prefix: str = "run_up_restarts") -> None:
         require(0.0 <= self.probability <= 1.0, f"{prefix}.probability", "must lie in [0, 1]")
         require(self.probability == 0.0 or len(self.save_x) == 2, f"{prefix}.save_x",
                 f"needs [min, max] when restarts are on, got {self.save_x!r}")
         require(self.capacity >= 1, f"{prefix}.capacity", "must be >= 1")
+        require(self.confirm_steps >= 0, f"{prefix}.confirm_steps", "must be >= 0")
 
 
 @dc.dataclass

@@ -54,7 +54,7 @@ def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
         call("set_start_x_range", *config.start_x_range)
     r = config.run_up_restarts
     if r.probability:
-        call("set_run_up_restarts", r.probability, *r.save_x, r.capacity)
+        call("set_run_up_restarts", r.probability, *r.save_x, r.capacity, r.confirm_steps)
 
 
 def resolved_env_config(config: TrainConfig):

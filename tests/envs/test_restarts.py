@@ -53,6 +53,29 @@ def test_a_restart_continues_the_saved_episode_exactly(env):
     assert info["restart_time"] is None
 
 
+def test_a_snapshot_is_kept_once_its_episode_survives_confirm_steps(env):
+    env.unwrapped.set_run_up_restarts(1.0, 0.02, 0.02, confirm_steps=20)
+
+    def run_to_line(seed):
+        _, info = env.reset(seed=seed)
+        assert info["restart_time"] is None
+        k = 0
+        while True:
+            *_, step_info = env.step(action(k))
+            k += 1
+            if step_info["base_x"] >= 0.02:
+                return k, step_info["t"]
+
+    k, _ = run_to_line(3)
+    for j in range(19):  # 19 steps past the line: the snapshot is still pending
+        env.step(action(k + j))
+    k, saved_t = run_to_line(4)  # so this episode is a standard one
+    for j in range(20):
+        env.step(action(k + j))
+    _, info = env.reset(seed=5)
+    assert info["restart_time"] == pytest.approx(saved_t)  # the line's time, kept 20 steps on
+
+
 def test_standard_episodes_keep_their_draws():
     plain = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
     with_restarts = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
@@ -68,13 +91,12 @@ def test_standard_episodes_keep_their_draws():
 
 def test_bad_restart_settings_are_refused(env):
     u = env.unwrapped
-    run_up = u.config.scenario.terrain.run_up
     with pytest.raises(ConfigError, match="probability must lie in"):
         u.set_run_up_restarts(1.5, 0.5, 1.0)
     with pytest.raises(ConfigError, match="low <= high"):
         u.set_run_up_restarts(0.5, 1.0, 0.5)
-    with pytest.raises(ConfigError, match="while the front feet are on the run-up"):
-        u.set_run_up_restarts(0.5, 0.5, run_up - 0.1)
+    with pytest.raises(ConfigError, match="confirm_steps must be a whole number >= 0"):
+        u.set_run_up_restarts(0.5, 0.5, 1.0, confirm_steps=-1)
     randomised = gym.make(GAP, randomisation__friction=[0.6, 1.0])
     with pytest.raises(ConfigError, match="not with dynamics randomisation"):
         randomised.unwrapped.set_run_up_restarts(0.5, 0.5, 1.0)

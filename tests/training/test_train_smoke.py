@@ -171,11 +171,12 @@ def test_start_x_range_is_checked_against_the_terrain_before_training(tmp_path, 
         not any((tmp_path / "gap_crossing").iterdir())
 
 
-def test_run_up_restarts_are_checked_against_the_terrain_before_training(tmp_path, capsys):
+def test_bad_run_up_restarts_are_refused_before_training(tmp_path, capsys):
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
-            "--set", "run_up_restarts.probability=0.5", "--set", "run_up_restarts.save_x=[0.5, 1.4]"]
+            "--set", "run_up_restarts.probability=0.5", "--set", "run_up_restarts.save_x=[0.5, 1.4]",
+            "--set", "run_up_restarts.confirm_steps=-1"]
     assert main(args) != 0
-    assert "must end by 1.15 m, while the front feet are on the run-up" in capsys.readouterr().err
+    assert "run_up_restarts.confirm_steps: must be >= 0" in capsys.readouterr().err
     assert main(["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
                  "--set", "run_up_restarts.probability=0.5"]) != 0
     assert "run_up_restarts.save_x: needs [min, max]" in capsys.readouterr().err
