@@ -218,26 +218,43 @@ def set_action_std(model, std) -> None:
 
 
 def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
-    """The checkpoint's PPO with the config's RESUMABLE_PPO settings; ConfigError when the config's
-    network or batch layout is not the checkpoint's."""
+    """The checkpoint's PPO with the config's RESUMABLE_PPO settings and its worker count (the
+    batch stays ppo.batch_size: steps per worker = batch / n_envs); ConfigError when the config's
+    network, batch or minibatch is not the checkpoint's."""
     from stable_baselines3 import PPO
 
     p = config.ppo
     settings = {name: getattr(p, name) for name in RESUMABLE_PPO}
+    saved_batch = _saved_batch_size(path)
+    if saved_batch is not None and saved_batch != p.batch_size:
+        raise ConfigError(f"ppo.batch_size: the checkpoint {path} has {saved_batch}, the config "
+                          f"{p.batch_size}; a resumed run keeps its network and batch layout")
+    settings["n_steps"] = p.batch_size // config.n_envs
     model = PPO.load(str(path), env=venv, device="cpu", tensorboard_log=tensorboard_log,
                      custom_objects=settings)
     arch = model.policy.net_arch
     layout = {"ppo.hidden_layers": (list(arch["pi"] if isinstance(arch, dict) else arch),
                                     list(p.hidden_layers)),
               "ppo.activation": (model.policy.activation_fn.__name__, ACTIVATIONS[p.activation]),
-              "ppo.batch_size (= steps per worker x n_envs)": (model.n_steps * model.n_envs,
-                                                              p.batch_size),
               "ppo.minibatch_size": (model.batch_size, p.minibatch_size)}
     for key, (saved, configured) in layout.items():
         if saved != configured:
             raise ConfigError(f"{key}: the checkpoint {path} has {saved}, the config {configured}; "
                               "a resumed run keeps its network and batch layout")
     return model
+
+
+def _saved_batch_size(path) -> int | None:
+    """Steps per worker x workers of a saved PPO zip, read without loading the model."""
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(path) as z:
+        data = json.loads(z.read("data"))
+    try:
+        return int(data["n_steps"]) * int(data["n_envs"])
+    except (KeyError, TypeError, ValueError):
+        return None
 
 
 class GapCurriculum:

@@ -217,11 +217,13 @@ def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_d
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "std",
             "--no-progress", "--resume"]
     sets = [s.replace("total_timesteps=256", "total_timesteps=512") for s in SMOKE]
-    sets += ["ppo.ent_coef=0.0", "ppo.learning_rate=5e-5"]
+    # Twice the workers: the batch stays 128, each worker collects half as many steps.
+    sets += ["ppo.ent_coef=0.0", "ppo.learning_rate=5e-5", "n_envs=4"]
     assert main(args + [a for s in sets for a in ("--set", s)] + ["--action-std", "0.5"]) == 0
     assert "-> 0.5" in capsys.readouterr().out
     model = PPO.load(str(tmp_path / "std" / "policy.zip"), device="cpu")
     assert model.ent_coef == 0.0 and model.learning_rate == 5e-5
+    assert (model.n_envs, model.n_steps) == (4, 32)
     rows = _curve(tmp_path / "std" / "learning_curve.csv")
     # The std is logged after each rollout: 0.5 then what the (noise-free) updates make of it.
     assert abs(float(rows[-1]["action_std"]) - 0.5) < 0.02
@@ -229,6 +231,8 @@ def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_d
     before = (tmp_path / "std" / "train.yaml").read_text()
     assert main(args + [a for s in bad for a in ("--set", s)]) == 2
     assert "ppo.hidden_layers" in capsys.readouterr().err
+    assert main(args + [a for s in sets + ["ppo.batch_size=256"] for a in ("--set", s)]) == 2
+    assert "ppo.batch_size: the checkpoint" in capsys.readouterr().err
     assert (tmp_path / "std" / "train.yaml").read_text() == before  # the record is kept
 
 

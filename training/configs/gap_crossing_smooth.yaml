@@ -19,8 +19,12 @@ env_overrides:
   - episode.terrain_cache_size=100
   - reward.weights.action_rate=-0.001
 total_timesteps: 35000000
-# Four workers on two cores keep both cores stepping physics while the others wait on the learner.
-n_envs: 4
+# Eight workers on two cores: while the learner computes one batch of actions the others step.
+# From scratch, 24,576 samples, quiet 2-vCPU machine (docs/performance.md, session 7): 117 and
+# 131 s with 8 against 140 and 158 s with 4, 1.2 x the samples/s.  The batch stays 4096 (512
+# steps per worker instead of 1024); a run resumed from a 4-worker checkpoint keeps its batch.
+# Each worker keeps its 100 terrains built: about 0.7 GB, 6 GB for the eight.
+n_envs: 8
 seed: 0
 checkpoint_every: 100000
 curriculum:
