@@ -245,15 +245,16 @@ def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
 
 
 def _saved_batch_size(path) -> int | None:
-    """Steps per worker x workers of a saved PPO zip, read without loading the model."""
+    """Steps per worker x workers of a saved PPO zip, read without loading the model (None when
+    the zip does not say; PPO.load then reports what is wrong with it)."""
     import json
     import zipfile
 
-    with zipfile.ZipFile(path) as z:
-        data = json.loads(z.read("data"))
     try:
+        with zipfile.ZipFile(path) as z:
+            data = json.loads(z.read("data"))
         return int(data["n_steps"]) * int(data["n_envs"])
-    except (KeyError, TypeError, ValueError):
+    except (OSError, zipfile.BadZipFile, KeyError, TypeError, ValueError):
         return None
 
 

@@ -56,8 +56,10 @@ def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids
     smooth = load_train_config(CONFIGS / "gap_crossing_smooth.yaml")
     assert smooth.ppo.ent_coef == 0.0 and smooth.start_x_range == [0.0, 0.9]
     assert smooth.curriculum.promote_at == 0.75
+    assert smooth.n_envs == 8 and plain.n_envs == 4  # the batch is the same (session 7)
     assert smooth.env_overrides == [*plain.env_overrides, "reward.weights.action_rate=-0.001"]
     assert dc.replace(smooth.ppo, ent_coef=plain.ppo.ent_coef) == plain.ppo
     assert dc.replace(smooth, ppo=plain.ppo, curriculum=plain.curriculum, start_x_range=[],
-                      env_overrides=plain.env_overrides, run_name=plain.run_name) == plain
+                      env_overrides=plain.env_overrides, run_name=plain.run_name,
+                      n_envs=plain.n_envs) == plain
     assert smooth.curriculum.gap_widths == plain.curriculum.gap_widths
