@@ -35,7 +35,8 @@ actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_s
 Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
 starts the robot further along the run-up; `set_run_up_restarts` starts episodes from snapshots
 of recent episodes taken before or among the gaps (dt_drake.envs.restarts; reset info
-"restart_time" is the snapshot's time, None for a standard episode).
+"restart_time" is the snapshot's time, None for a standard episode).  A restarted episode's
+metrics count only the gaps still ahead of its start: gaps_total is the gaps it meets.
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
 terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the
@@ -407,7 +408,10 @@ class LocomotionEnv(gym.Env):
 
         logs = {k: np.asarray(v, dtype=float) for k, v in self._buffers.items() if len(v)}
         mass = self._sim.locomotion.plant.CalcTotalMass(self._sim.plant_context)
-        return metrics_from_logs(logs, mass, self._sim.gaps, fell=fell,
+        # The gaps this episode meets: those whose far edge lies ahead of its start.  All of them
+        # from a standstill; a run-up restart among the gaps is not credited with those behind it.
+        ahead = [g for g in self._sim.gaps if g[1] >= self._x_start]
+        return metrics_from_logs(logs, mass, ahead, fell=fell,
                                  fall_height=self.config.episode.fall_height)
 
     def _randomise(self, sim: _Sim) -> dict:
@@ -488,7 +492,7 @@ class LocomotionEnv(gym.Env):
         signals = sim.read()
         self._done = False
         self._x_prev = signals["robot_state"].copy()
-        self._max_x = float(self._x_prev[robot_state.POS][0])
+        self._x_start = self._max_x = float(self._x_prev[robot_state.POS][0])
         self._buffers = collections.defaultdict(list)
         self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)

@@ -76,6 +76,31 @@ def test_a_snapshot_is_kept_once_its_episode_survives_confirm_steps(env):
     assert info["restart_time"] == pytest.approx(saved_t)  # the line's time, kept 20 steps on
 
 
+def test_a_restart_among_the_gaps_counts_only_the_gaps_ahead_of_it():
+    # 2 cm gaps after a 0.3 m run-up: a strong open-loop drive crosses them all in 2 s.
+    env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=2.0,
+                   scenario__terrain__run_up=0.3, scenario__terrain__gap_width_min=0.02,
+                   scenario__terrain__gap_width_max=0.02)
+    env.unwrapped.set_run_up_restarts(1.0, 0.35, 0.35)  # past the first gap's far edge, 0.32 m
+    drive = np.r_[np.ones(4), np.full(4, 0.6), np.zeros(4)].astype(np.float32)
+
+    def run():
+        while True:
+            *_, terminated, truncated, info = env.step(drive)
+            if terminated or truncated:
+                return info["episode_metrics"]
+
+    _, info = env.reset(seed=3)
+    assert info["restart_time"] is None and info["gaps"][0][1] == pytest.approx(0.32)
+    standard = run()
+    assert (standard["gaps_total"], standard["gaps_crossed"]) == (4, 4)
+    _, info = env.reset(seed=3)
+    assert info["restart_time"] is not None  # from the snapshot at x >= 0.35 m
+    restarted = run()
+    assert (restarted["gaps_total"], restarted["gaps_crossed"]) == (3, 3)
+    env.close()
+
+
 def test_standard_episodes_keep_their_draws():
     plain = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
     with_restarts = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
