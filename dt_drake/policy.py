@@ -30,6 +30,7 @@ class LoadedPolicy:
     clip_obs: float = 10.0
     epsilon: float = 1e-8
     source: str = ""
+    log_std: np.ndarray | None = None  # the training Gaussian's, for `sample`
 
     @property
     def observation_size(self) -> int:
@@ -45,8 +46,8 @@ class LoadedPolicy:
         z = (obs - self.obs_mean) / np.sqrt(self.obs_var + self.epsilon)
         return np.clip(z, -self.clip_obs, self.clip_obs)
 
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        """Deterministic action (the Gaussian's mean) clipped to [-1, 1], as SB3's predict."""
+    def mean(self, obs: np.ndarray) -> np.ndarray:
+        """The Gaussian's mean for one observation, unclipped."""
         obs = np.asarray(obs, dtype=np.float64)
         if obs.shape != (self.observation_size,):
             raise ValueError(f"observation: expected {self.observation_size} values, got "
@@ -55,7 +56,19 @@ class LoadedPolicy:
         for W, b in self.layers:
             h = self.activation(W @ h + b)
         W, b = self.head
-        return np.clip(W @ h + b, -1.0, 1.0)
+        return W @ h + b
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        """Deterministic action (the Gaussian's mean) clipped to [-1, 1], as SB3's predict."""
+        return np.clip(self.mean(obs), -1.0, 1.0)
+
+    def sample(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """An action drawn as in training (mean + std * N(0, 1), std = exp(log_std)) and
+        clipped to [-1, 1], as SB3's predict(deterministic=False) feeds a Box env."""
+        if self.log_std is None:
+            raise ConfigError(f"policy: {self.source} has no exploration std to sample with")
+        noise = rng.standard_normal(self.action_size)
+        return np.clip(self.mean(obs) + np.exp(self.log_std) * noise, -1.0, 1.0)
 
 
 def load_env_config(env_id: str, path):
@@ -92,8 +105,11 @@ def load_policy(path) -> LoadedPolicy:
             raise ConfigError(f"policy: unsupported layer {name} in {policy_zip}")
     head = (net.action_net.weight.detach().numpy().astype(np.float64),
             net.action_net.bias.detach().numpy().astype(np.float64))
+    log_std = getattr(net, "log_std", None)
     loaded = LoadedPolicy(env_id, env_config, layers, activation or (lambda x: x), head,
-                          source=str(policy_zip))
+                          source=str(policy_zip),
+                          log_std=None if log_std is None
+                          else log_std.detach().numpy().astype(np.float64).copy())
     if stats_path is not None:
         with open(stats_path, "rb") as f:
             stats = pickle.load(f)

@@ -49,7 +49,7 @@ def cmd_evaluate(args) -> int:
     with _episode_log(args.log, args.plot) as log:
         result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
                           time_step=args.time_step, overrides=args.set or [], progress=progress,
-                          log=log)
+                          log=log, stochastic=args.stochastic)
         if args.plot is not None:
             from dt_drake.plot_cli import load_log, write_plots
 
@@ -58,7 +58,8 @@ def cmd_evaluate(args) -> int:
                         title=f"{Path(str(args.policy)).name}, seed {args.seed}")
     s = result["summary"]
     speed = s["mean_forward_speed_mps"]
-    print(f"{result['policy']} at {result['physics_step_s'] * 1e3:g} ms physics (trained at "
+    print(f"{result['policy']} ({result['actions']} actions) at "
+          f"{result['physics_step_s'] * 1e3:g} ms physics (trained at "
           f"{result['trained_physics_step_s'] * 1e3:g} ms): {s['episodes']} episodes, "
           f"falls {s['falls']}, return {s['episode_return']['mean']:.2f} +- "
           f"{s['episode_return']['std']:.2f}"
@@ -177,6 +178,9 @@ def register(sub) -> None:
                          "policy was trained at)")
     ev.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                     help="override the policy's env config, e.g. episode.v_des_range=[1.5,1.5]")
+    ev.add_argument("--stochastic", action="store_true",
+                    help="sample the actions with the policy's training std (seeded per episode) "
+                         "instead of taking the mean: the policy PPO optimised")
     ev.add_argument("--json", help="write per-episode metrics and the summary")
     ev.add_argument("--log", metavar="FILE.npz",
                     help="write the first episode's signals at 100 Hz (the keys of simulate "

@@ -178,14 +178,18 @@ class EpisodeRecorder:
         return out
 
 
-def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False):
-    """One deterministic rollout: (metrics dict, logs dict or None)."""
+def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False,
+                stochastic: bool = False):
+    """One rollout, deterministic (the mean action) unless `stochastic` (actions sampled with the
+    training std from a generator seeded with `seed`): (metrics dict, logs dict or None)."""
     obs, reset_info = env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    act = (lambda o: policy.sample(o, rng)) if stochastic else policy.act
     recorder = EpisodeRecorder(env)
     recorder.sample(0.0)
     total, steps, info = 0.0, 0, {}
     while True:
-        obs, reward, terminated, truncated, info = env.step(policy.act(obs).astype(np.float32))
+        obs, reward, terminated, truncated, info = env.step(act(obs).astype(np.float32))
         recorder.sample(info.get("t", (steps + 1) * 0.01), info)
         total += float(reward)
         steps += 1
@@ -252,9 +256,9 @@ def summarize(episodes: list[dict]) -> dict:
 
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
-             overrides=(), progress=None, log=None) -> dict:
+             overrides=(), progress=None, log=None, stochastic: bool = False) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
-    policy in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
+    policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
     whatever step it was trained at), with the DCM metric on and env `overrides`
     ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
     (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
@@ -271,7 +275,8 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     results = []
     try:
         for k in range(episodes):
-            result, logs = run_episode(env, policy, seed + k, keep_logs=log is not None and k == 0)
+            result, logs = run_episode(env, policy, seed + k, keep_logs=log is not None and k == 0,
+                                       stochastic=stochastic)
             results.append(result)
             if logs is not None:
                 save_logs(log, logs)
@@ -281,6 +286,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
         env.close()
     return {"policy": policy.source, "env_id": policy.env_id, "physics_step_s": time_step,
             "trained_physics_step_s": trained_step, "seeds": [seed, seed + episodes - 1],
+            "actions": "sampled" if stochastic else "deterministic",
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
 
 

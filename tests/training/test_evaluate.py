@@ -15,6 +15,7 @@ from dt_drake import a1, gaits
 from dt_drake.analysis import metrics as m
 from dt_drake.analysis.report import metrics_from_logs
 from dt_drake.cli import main
+from dt_drake.config import ConfigError
 from dt_drake.training import evaluate as ev
 from tests.conftest import REPO
 
@@ -240,6 +241,33 @@ def test_evaluate_draws_fresh_courses_not_the_training_pool(tiny_run, tmp_path):
                  "--set", "episode.terrain_pool=1"]) == 0
     course = tuple(np.round(json.loads(out.read_text())["episodes"][0]["gaps"], 9).ravel())
     assert course == tuple(np.round(TerrainMap(terrain, terrain.seed).gaps, 9).ravel())
+
+
+def test_stochastic_evaluation_samples_with_the_training_std(tiny_run, tmp_path):
+    """--stochastic draws mean + std N(0, 1) from a generator seeded with each episode's seed:
+    repeatable, and not the deterministic episode."""
+    from dt_drake.policy import load_policy
+
+    policy = load_policy(tiny_run)
+    obs = np.linspace(-1.0, 1.0, policy.observation_size)
+    mean = policy.mean(obs)
+    assert policy.log_std.shape == mean.shape
+    policy.log_std = np.full_like(mean, np.log(0.01))
+    expected = np.clip(mean + 0.01 * np.random.default_rng(5).standard_normal(mean.size), -1, 1)
+    np.testing.assert_allclose(policy.sample(obs, np.random.default_rng(5)), expected, atol=1e-15)
+    policy.log_std = None
+    with pytest.raises(ConfigError, match="no exploration std"):
+        policy.sample(obs, np.random.default_rng(5))
+
+    runs = {}
+    for name, stochastic in (("sampled", True), ("again", True), ("mean", False)):
+        log = tmp_path / f"{name}.npz"
+        result = ev.evaluate(tiny_run, episodes=1, seed=3, stochastic=stochastic, log=log)
+        assert result["actions"] == ("sampled" if stochastic else "deterministic")
+        runs[name] = np.load(log)["mu"]
+    np.testing.assert_array_equal(runs["sampled"], runs["again"])
+    n = min(len(runs["sampled"]), len(runs["mean"]))
+    assert not np.allclose(runs["sampled"][1:n], runs["mean"][1:n])
 
 
 # ------------------------------------------------------------- the committed flat trot policy
