@@ -3,6 +3,7 @@
 import dataclasses as dc
 from pathlib import Path
 
+from dt_drake import rates
 from dt_drake.config import ConfigError, require
 
 
@@ -105,6 +106,10 @@ class TrainConfig:
     # samples go to the run-up.  Evaluation always starts at x = 0.  Empty = off.
     start_x_range: list[float] = dc.field(default_factory=list)
     run_up_restarts: RunUpRestartsConfig = dc.field(default_factory=RunUpRestartsConfig)
+    # A training aid (not in the paper): physics steps cycled over the workers, worker i at
+    # worker_time_steps[i % len], so one batch mixes steps (e.g. [0.001, 0.0025]) and the policy
+    # meets the 1 ms contact it is judged at.  Empty = every worker at the env config's step.
+    worker_time_steps: list[float] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -127,6 +132,10 @@ class TrainConfig:
         require(not self.start_x_range or self.env_id == envs.GAP_CROSSING_ID,
                 "start_x_range", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
         self.run_up_restarts.validate("run_up_restarts")
+        for h in self.worker_time_steps:
+            require(isinstance(h, (int, float)) and h > 0 and rates.divides(h, rates.CONTROL_DT),
+                    "worker_time_steps", f"each step must divide the 10 ms control period, "
+                    f"got {h!r}")
         require(not self.run_up_restarts.probability or self.env_id == envs.GAP_CROSSING_ID,
                 "run_up_restarts", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
 

@@ -78,6 +78,16 @@ def worker_terrain_overrides(env_config, worker: int) -> list[str]:
     return [f"scenario.terrain.seed={env_config.scenario.terrain.seed + worker * pool}"]
 
 
+def worker_overrides(config, env_config, worker: int) -> list[str]:
+    """Worker `worker`'s env overrides on top of the config's: its terrain pool and, with
+    `worker_time_steps`, its physics step."""
+    own = worker_terrain_overrides(env_config, worker)
+    if config.worker_time_steps:
+        h = config.worker_time_steps[worker % len(config.worker_time_steps)]
+        own.append(f"scenario.plant_config.time_step={h}")
+    return own
+
+
 def pin_worker_threads() -> None:
     """One BLAS / OpenMP thread in every process started from here on (the env workers): each
     worker owns one core; their numpy and torch must not spin extra threads against each other."""
@@ -330,7 +340,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     env_config = resolved_env_config(config)
 
     factories = [make_env(config.env_id, config.env_config,
-                          [*config.env_overrides, *worker_terrain_overrides(env_config, i)],
+                          [*config.env_overrides, *worker_overrides(config, env_config, i)],
                           config.seed + i)
                  for i in range(config.n_envs)]
     if config.n_envs > 1:
@@ -368,11 +378,12 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             curriculum.apply(venv)
         apply_training_aids(venv, config)
         remaining = config.total_timesteps - done
-        h = env_config.scenario.plant_config.time_step
+        steps = config.worker_time_steps or [env_config.scenario.plant_config.time_step]
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
               f"({max(remaining, 0):,} to go; PPO collects {config.ppo.batch_size} per update, so "
               f"the count rounds up to a whole update), {config.n_envs} workers, physics step "
-              f"{h * 1e3:g} ms", flush=True)
+              f"{', '.join(f'{h * 1e3:g}' for h in steps)} ms"
+              + (" (cycled over the workers)" if config.worker_time_steps else ""), flush=True)
         if remaining > 0:
             model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
                         reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)

@@ -162,6 +162,29 @@ def test_each_worker_trains_on_its_own_terrain_pool():
     assert worker_terrain_overrides(flat, 3) == []
 
 
+def test_worker_time_steps_cycle_over_the_workers_and_are_checked():
+    from dt_drake.config import ConfigError
+    from dt_drake.training.config import load_train_config
+    from dt_drake.training.train import (make_env, resolved_env_config, worker_overrides,
+                                         worker_terrain_overrides)
+
+    config = load_train_config(CONFIG, ["worker_time_steps=[0.001, 0.0025]",
+                                        "env_overrides=[episode.duration=0.1]"])
+    env_config = resolved_env_config(config)
+    steps = []
+    for worker in (0, 1, 2):
+        env = make_env(config.env_id, config.env_config,
+                       [*config.env_overrides, *worker_overrides(config, env_config, worker)])()
+        steps.append(env.unwrapped.config.scenario.plant_config.time_step)
+        env.close()
+    assert steps == [0.001, 0.0025, 0.001]
+    plain = load_train_config(CONFIG)  # no worker steps: only the worker's terrain pool
+    plain_env = resolved_env_config(plain)
+    assert worker_overrides(plain, plain_env, 1) == worker_terrain_overrides(plain_env, 1)
+    with pytest.raises(ConfigError, match="worker_time_steps: each step must divide the 10 ms"):
+        load_train_config(CONFIG, ["worker_time_steps=[0.003]"])
+
+
 def test_start_x_range_is_checked_against_the_terrain_before_training(tmp_path, capsys):
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
             "--set", "start_x_range=[0.0, 1.4]"]  # the config's run-up is 1.5 m
