@@ -27,7 +27,7 @@ curriculum:
   - [0.08, 0.12]
   - [0.11, 0.16]
   - [0.14, 0.2]
-  promote_at: 0.95
+  promote_at: 0.75
   window: 100
 start_x_range: []
 run_up_restarts:
