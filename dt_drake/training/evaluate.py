@@ -258,7 +258,8 @@ def summarize(episodes: list[dict]) -> dict:
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
              overrides=(), progress=None, log=None, stochastic: bool = False) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
-    policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
+    policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own
+    env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
     whatever step it was trained at), with the DCM metric on and env `overrides`
     ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
     (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
