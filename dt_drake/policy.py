@@ -31,6 +31,14 @@ class LoadedPolicy:
     epsilon: float = 1e-8
     source: str = ""
     log_std: np.ndarray | None = None  # the training Gaussian's, for `sample`
+    # The physics step(s) it was trained at: env.yaml's, or the steps its workers cycled over.
+    trained_time_steps: tuple = ()
+
+    @property
+    def trained_step_record(self):
+        """The training step for a report: one number, or the list a mixed-step run cycled."""
+        steps = self.trained_time_steps
+        return steps[0] if len(steps) == 1 else list(steps)
 
     @property
     def observation_size(self) -> int:
@@ -106,8 +114,10 @@ def load_policy(path) -> LoadedPolicy:
     head = (net.action_net.weight.detach().numpy().astype(np.float64),
             net.action_net.bias.detach().numpy().astype(np.float64))
     log_std = getattr(net, "log_std", None)
+    steps = (run_folder.read_worker_time_steps(run)
+             or [env_config.scenario.plant_config.time_step])
     loaded = LoadedPolicy(env_id, env_config, layers, activation or (lambda x: x), head,
-                          source=str(policy_zip),
+                          source=str(policy_zip), trained_time_steps=tuple(steps),
                           log_std=None if log_std is None
                           else log_std.detach().numpy().astype(np.float64).copy())
     if stats_path is not None:

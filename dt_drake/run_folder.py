@@ -96,9 +96,8 @@ def policy_files(path) -> tuple[Path, Path | None, Path]:
     return path, stats if stats.exists() else None, run
 
 
-def read_env_id(run_dir: Path) -> str:
-    """The env id a run trained on (train.yaml's `env_id`, read as plain YAML: the training
-    schema's default when the file does not name one)."""
+def _train_record(run_dir: Path) -> dict:
+    """A run's train.yaml read as plain YAML (no training schema: this module stays plain)."""
     import yaml
 
     path = Path(run_dir) / TRAIN_CONFIG
@@ -108,9 +107,26 @@ def read_env_id(run_dir: Path) -> str:
         raise ConfigError(f"policy: cannot read {path}: {e}") from None
     if not isinstance(recorded, dict):
         raise ConfigError(f"policy: {path} is not a mapping")
+    return recorded
+
+
+def read_env_id(run_dir: Path) -> str:
+    """The env id a run trained on (train.yaml's `env_id`: the training schema's default when the
+    file does not name one)."""
     from dt_drake.task.config import GAP_CROSSING_ID
 
-    env_id = recorded.get("env_id", GAP_CROSSING_ID)
+    env_id = _train_record(run_dir).get("env_id", GAP_CROSSING_ID)
     if not isinstance(env_id, str):
-        raise ConfigError(f"policy: {path}: env_id must be a string, got {env_id!r}")
+        raise ConfigError(f"policy: {Path(run_dir) / TRAIN_CONFIG}: env_id must be a string, "
+                          f"got {env_id!r}")
     return env_id
+
+
+def read_worker_time_steps(run_dir: Path) -> list[float]:
+    """The physics steps a run's workers cycled over (train.yaml's `worker_time_steps`), [] when
+    every worker ran env.yaml's step."""
+    steps = _train_record(run_dir).get("worker_time_steps") or []
+    if not isinstance(steps, list) or not all(isinstance(h, (int, float)) for h in steps):
+        raise ConfigError(f"policy: {Path(run_dir) / TRAIN_CONFIG}: worker_time_steps must be "
+                          f"a list of seconds, got {steps!r}")
+    return [float(h) for h in steps]

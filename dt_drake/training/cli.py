@@ -11,6 +11,11 @@ from dt_drake.config import ConfigError
 from dt_drake.rates import PHYSICS_DT
 
 
+def _milliseconds(seconds) -> str:
+    """"2.5" for 0.0025 s; "1, 2.5" for a mixed-step run's [0.001, 0.0025]."""
+    steps = seconds if isinstance(seconds, list) else [seconds]
+    return ", ".join(f"{h * 1e3:g}" for h in steps)
+
 
 def cmd_train(args) -> int:
     from dt_drake.training.config import load_train_config
@@ -60,7 +65,7 @@ def cmd_evaluate(args) -> int:
     speed = s["mean_forward_speed_mps"]
     print(f"{result['policy']} ({result['actions']} actions) at "
           f"{result['physics_step_s'] * 1e3:g} ms physics (trained at "
-          f"{result['trained_physics_step_s'] * 1e3:g} ms): {s['episodes']} episodes, "
+          f"{_milliseconds(result['trained_physics_step_s'])} ms): {s['episodes']} episodes, "
           f"falls {s['falls']}, return {s['episode_return']['mean']:.2f} +- "
           f"{s['episode_return']['std']:.2f}"
           + (f", forward speed {speed['mean']:.2f} m/s" if speed else ""))

@@ -268,7 +268,6 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
-    trained_step = policy.env_config.scenario.plant_config.time_step
     env = gym.make(policy.env_id, config=policy.env_config,
                    overrides=[f"scenario.plant_config.time_step={time_step}",
                               "episode.metrics=true", "episode.metrics_dcm=true",
@@ -286,7 +285,8 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     finally:
         env.close()
     return {"policy": policy.source, "env_id": policy.env_id, "physics_step_s": time_step,
-            "trained_physics_step_s": trained_step, "seeds": [seed, seed + episodes - 1],
+            "trained_physics_step_s": policy.trained_step_record,
+            "seeds": [seed, seed + episodes - 1],
             "actions": "sampled" if stochastic else "deterministic",
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
 

@@ -270,8 +270,33 @@ def test_stochastic_evaluation_samples_with_the_training_std(tiny_run, tmp_path)
     assert not np.allclose(runs["sampled"][1:n], runs["mean"][1:n])
 
 
-# ------------------------------------------------------------- the committed flat trot policy
+def test_a_mixed_step_run_reports_the_steps_its_workers_trained_at(tiny_run, tmp_path, capsys):
+    """env.yaml holds one physics step; a run with `worker_time_steps` trained at those, and
+    evaluate says so (not env.yaml's step)."""
+    import shutil
 
+    from dt_drake.policy import load_policy
+
+    assert load_policy(tiny_run).trained_step_record == 0.005  # SMOKE's one step
+    mixed = tmp_path / "mixed"
+    shutil.copytree(tiny_run, mixed, ignore=shutil.ignore_patterns("tb", "checkpoints"))
+    train_yaml = mixed / "train.yaml"
+    plain = train_yaml.read_text()
+    assert "\nworker_time_steps: []\n" in plain  # the resolved config records it
+    train_yaml.write_text(plain.replace("worker_time_steps: []",
+                                        "worker_time_steps: [0.001, 0.0025]"))
+    assert load_policy(mixed).trained_step_record == [0.001, 0.0025]
+    out = tmp_path / "eval.json"
+    assert main(["evaluate", str(mixed), "--episodes", "1", "--json", str(out),
+                 "--set", "episode.duration=0.2"]) == 0
+    assert json.loads(out.read_text())["trained_physics_step_s"] == [0.001, 0.0025]
+    assert "at 1 ms physics (trained at 1, 2.5 ms)" in capsys.readouterr().out
+    train_yaml.write_text(plain.replace("worker_time_steps: []", "worker_time_steps: fast"))
+    with pytest.raises(ConfigError, match="worker_time_steps must be a list of seconds"):
+        load_policy(mixed)
+
+
+# ------------------------------------------------------------- the committed flat trot policy
 
 def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path):
     out = tmp_path / "trot.json"
