@@ -227,23 +227,19 @@ def set_action_std(model, std) -> None:
                                                    dtype=model.policy.log_std.dtype))
 
 
-def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
-    """The checkpoint's PPO with the config's RESUMABLE_PPO settings and its worker count (the
-    batch stays ppo.batch_size: steps per worker = batch / n_envs); ConfigError when the config's
-    network, batch or minibatch is not the checkpoint's."""
+def check_resumable(path, config: TrainConfig) -> None:
+    """ConfigError when the config's network, batch or minibatch is not checkpoint `path`'s (a
+    resumed run keeps its layout).  Read from the saved model alone, before any worker starts."""
     from stable_baselines3 import PPO
 
     p = config.ppo
-    settings = {name: getattr(p, name) for name in RESUMABLE_PPO}
-    saved_batch = _saved_batch_size(path)
-    if saved_batch is not None and saved_batch != p.batch_size:
-        raise ConfigError(f"ppo.batch_size: the checkpoint {path} has {saved_batch}, the config "
-                          f"{p.batch_size}; a resumed run keeps its network and batch layout")
-    settings["n_steps"] = p.batch_size // config.n_envs
-    model = PPO.load(str(path), env=venv, device="cpu", tensorboard_log=tensorboard_log,
-                     custom_objects=settings)
+    try:
+        model = PPO.load(str(path), device="cpu")
+    except Exception as e:  # a truncated or foreign zip: say which file
+        raise ConfigError(f"--resume: cannot load the checkpoint {path}: {e}") from None
     arch = model.policy.net_arch
-    layout = {"ppo.hidden_layers": (list(arch["pi"] if isinstance(arch, dict) else arch),
+    layout = {"ppo.batch_size": (model.n_steps * model.n_envs, p.batch_size),
+              "ppo.hidden_layers": (list(arch["pi"] if isinstance(arch, dict) else arch),
                                     list(p.hidden_layers)),
               "ppo.activation": (model.policy.activation_fn.__name__, ACTIVATIONS[p.activation]),
               "ppo.minibatch_size": (model.batch_size, p.minibatch_size)}
@@ -251,21 +247,18 @@ def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
         if saved != configured:
             raise ConfigError(f"{key}: the checkpoint {path} has {saved}, the config {configured}; "
                               "a resumed run keeps its network and batch layout")
-    return model
 
 
-def _saved_batch_size(path) -> int | None:
-    """Steps per worker x workers of a saved PPO zip, read without loading the model (None when
-    the zip does not say; PPO.load then reports what is wrong with it)."""
-    import json
-    import zipfile
+def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
+    """The checkpoint's PPO (checked by `check_resumable`) with the config's RESUMABLE_PPO
+    settings and its worker count (the batch stays ppo.batch_size: steps per worker = batch /
+    n_envs)."""
+    from stable_baselines3 import PPO
 
-    try:
-        with zipfile.ZipFile(path) as z:
-            data = json.loads(z.read("data"))
-        return int(data["n_steps"]) * int(data["n_envs"])
-    except (OSError, zipfile.BadZipFile, KeyError, TypeError, ValueError):
-        return None
+    settings = {name: getattr(config.ppo, name) for name in RESUMABLE_PPO}
+    settings["n_steps"] = config.ppo.batch_size // config.n_envs
+    return PPO.load(str(path), env=venv, device="cpu", tensorboard_log=tensorboard_log,
+                    custom_objects=settings)
 
 
 class GapCurriculum:
@@ -336,6 +329,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                           "to continue it or choose another run_name")
     if resume and checkpoint is None:
         raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
+    if checkpoint:
+        check_resumable(checkpoint[0], config)
     run_dir.mkdir(parents=True, exist_ok=True)
     env_config = resolved_env_config(config)
 
