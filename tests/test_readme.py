@@ -11,7 +11,8 @@ The rules (README.md states them too, under its first code block):
    is part of the latter): an `&&` chain is split at `&&`, its parts that create or activate the
    venv (`python3 -m venv`, `. .venv/bin/activate`, `source .venv/bin/activate`), `pip install`
    or run the tests (`python -m pytest`, `pytest`) are dropped, and the rest runs.
-3. `--duration S` runs as `--duration 1`, `--episodes N` as `--episodes 1`.
+3. `--duration S` runs as `--duration 1`, `--episodes N` (evaluate's) as `--episodes 1 --set
+   episode.duration=2`: one episode of 2 s.
 4. The commands run in README order, each with `bash -c`, all in one temporary copy of the
    checkout's files (git's tracked and untracked-but-not-ignored files, less the package folder
    `dt_drake/`: the installed package runs them), with this interpreter's bin folder first on
@@ -34,7 +35,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
 COMMAND_TIMEOUT_S = 300
-SHORT = {"--duration": "1", "--episodes": "1"}
+SHORT = {"--duration": "1", "--episodes": "1 --set episode.duration=2"}
 SETUP_OR_TEST = re.compile(r"^(python3? -m venv\b|\. \.venv/bin/activate$|source \.venv/bin/activate$"
                            r"|pip3? install\b|python3? -m pip install\b|python3? -m pytest\b|pytest\b)")
 
@@ -123,7 +124,8 @@ def test_the_rules():
     assert as_tested(setup) == ("dt-drake simulate diagrams/flat_trot.yaml --duration 1 "
                                 "--json flat_trot.json")
     assert as_tested(". .venv/bin/activate && python -m pytest -q") is None
-    assert as_tested("dt-drake evaluate P --episodes=10") == "dt-drake evaluate P --episodes 1"
+    assert as_tested("dt-drake evaluate P --episodes=10") == \
+        "dt-drake evaluate P --episodes 1 --set episode.duration=2"
     blocks = code_blocks("x\n```bash\na \\\n  b\n# c\n\nd  # e\n```\n```console\nf\n```\n")
     assert [(lang, commands(lines)) for lang, lines in blocks] == [
         ("bash", ["a b", "d  # e"]), ("console", ["f"])]
