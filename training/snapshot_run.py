@@ -1,4 +1,4 @@
-"""Copy a run's resumable state (newest checkpoint, its VecNormalize, the learning curve up to it,
+"""Copy a run's resumable state (newest checkpoint, or the one `--steps` names, its VecNormalize, the learning curve up to it,
 train.yaml, env.yaml) into a small folder that can be committed and resumed elsewhere.
 
     python training/snapshot_run.py runs/gap_crossing training/runs/gap_crossing
@@ -6,6 +6,7 @@ train.yaml, env.yaml) into a small folder that can be committed and resumed else
     cp -r training/runs/gap_crossing runs/ && \\
         dt-drake train training/configs/gap_crossing.yaml --run-name gap_crossing --resume
 
+`--steps N` copies checkpoint N instead (e.g. the one chosen to ship under models/policies/).
 The folder holds no checkpoints/: `--resume` starts from its policy.zip at the learning curve's
 last step count (dt_drake.training.train.latest_checkpoint), so the curve goes on as one.
 """
@@ -16,18 +17,26 @@ import shutil
 import sys
 from pathlib import Path
 
-from dt_drake.run_folder import latest_checkpoint
+from dt_drake.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
 parser.add_argument("dest", type=Path,
                     help="folder to write (its files are overwritten; others, e.g. README.md, kept)")
+parser.add_argument("--steps", type=int, help="the checkpoint's sample count (default: newest)")
 args = parser.parse_args()
 
-found = latest_checkpoint(args.run) if (args.run / "checkpoints").is_dir() else None
-if found is None:
-    sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
-policy, stats, steps = found
+if args.steps is not None:
+    policy, stats, steps = (checkpoint_zip(args.run, args.steps),
+                            checkpoint_stats(args.run, args.steps), args.steps)
+    if not policy.is_file():
+        sys.exit(f"error: no checkpoint {policy}")
+    stats = stats if stats.is_file() else None
+else:
+    found = latest_checkpoint(args.run) if (args.run / "checkpoints").is_dir() else None
+    if found is None:
+        sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
+    policy, stats, steps = found
 args.dest.mkdir(parents=True, exist_ok=True)
 shutil.copy(policy, args.dest / "policy.zip")
 if stats is not None:
