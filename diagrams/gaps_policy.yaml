@@ -4,9 +4,10 @@
 # Fig. 5) and drives mu, omega and x_offset of the uncoupled oscillators at 100 Hz; v_des = 1 m/s.
 # Run from the repository root (the policy path is relative to it):
 #   dt-drake simulate diagrams/gaps_policy.yaml --json gaps_policy.json
-# Seed 1001 is a course no training run saw (training pools use terrain seeds 0-399); the shipped
-# policy crosses its 4 gaps, and 2-4 of those of seeds 1000-1009 (--set terrain.seed=S).  The
-# hardware course: diagrams/gaps_hardware.yaml.
+# Seed 1001 is a course no training run saw (training pools use terrain seeds 0-799); the shipped
+# policy crosses its 4 gaps, and all 4 of each of seeds 1000-1009 (--set terrain.seed=S).  About
+# 2 m past the last gap it leaves the 2 m wide course sideways (its README).  The hardware course:
+# diagrams/gaps_hardware.yaml.
 duration: 10.0
 policy: models/policies/gap_crossing
 v_des: 1.0

@@ -23,10 +23,9 @@ def test_trained_policy_trots_in_the_diagram():
 
 GAP_RUN = REPO / "models" / "policies" / "gap_crossing"
 # A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that no training run saw
-# (training pools draw terrain seeds 0-399) and the shipped gap policy crosses in the Diagram at
-# 1 ms: measured, all four gaps (2.73 m by its fall on the landing, within the 4 s).  On seeds
-# 1000-1009 it crosses 3, 4, 3, 2, 3, 2, 4, 2, 2 and 4 of 4 (models/policies/gap_crossing/README.md);
-# 1001 is the first it crosses.
+# (training pools draw terrain seeds 0-799) and the shipped gap policy crosses in the Diagram at
+# 1 ms.  Measured with the 5.5M policy: all four gaps of each of seeds 1000-1009 within the 4 s,
+# 4.63 m on seed 1001 (models/policies/gap_crossing/README.md).
 GAP_SEED = 1001
 
 
