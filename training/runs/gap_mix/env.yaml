@@ -45,7 +45,7 @@ scenario:
     kind: gaps
     run_up: 1.5
     start_x: -1.0
-    num_gaps: 4
+    num_gaps: 8
     gap_width_min: 0.14
     gap_width_max: 0.2
     widths: []

@@ -1,7 +1,8 @@
 env_id: dt_drake/GapCrossing-v0
 env_config: /work/main/training/configs/observation_cases/01_all_feet_distances.yaml
 env_overrides: [scenario.plant_config.time_step=0.0025, scenario.terrain.run_up=1.5,
-  episode.terrain_pool=100, episode.terrain_cache_size=100, reward.weights.action_rate=-0.001]
+  scenario.terrain.num_gaps=8, episode.terrain_pool=100, episode.terrain_cache_size=100,
+  reward.weights.action_rate=-0.001]
 total_timesteps: 35000000
 n_envs: 8
 seed: 0
@@ -32,7 +33,7 @@ curriculum:
 start_x_range: []
 run_up_restarts:
   probability: 0.5
-  save_x: [1.0, 2.2]
+  save_x: [1.0, 3.4]
   capacity: 32
   confirm_steps: 20
 worker_time_steps: [0.001, 0.0025]
