@@ -158,7 +158,7 @@ def register(sub) -> None:
                        help="samples to train to (default: the config's total_timesteps, the "
                             "paper's 3.5e7; rounded up to whole PPO batches)")
     train.add_argument("--n-envs", dest="n_envs", type=positive_int,
-                       help="SubprocVecEnv workers (default: the config's n_envs, 4)")
+                       help="envs stepped in parallel (default: the config's n_envs, 4)")
     train.add_argument("--seed", type=int, help="training seed (default: the config's, 0)")
     train.add_argument("--run-name", dest="run_name",
                        help="run folder name (default: the config file's stem)")

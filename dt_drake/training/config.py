@@ -79,6 +79,9 @@ class RunUpRestartsConfig:
         require(self.confirm_steps >= 0, f"{prefix}.confirm_steps", "must be >= 0")
 
 
+VEC_ENVS = ("shared_memory", "subprocess")
+
+
 @dc.dataclass
 class TrainConfig:
     # Registered env id (dt_drake/GapCrossing-v0 or dt_drake/FlatTerrain-v0).
@@ -89,8 +92,15 @@ class TrainConfig:
     env_overrides: list[str] = dc.field(default_factory=list)
     # The paper trains 3.5e7 samples in PyBullet (Supplementary S.1).
     total_timesteps: int = 35_000_000
-    # SubprocVecEnv workers, one env each.
+    # Envs stepped in parallel; each rollout takes ppo.batch_size / n_envs steps of each.
     n_envs: int = 2
+    # How the envs are stepped: "shared_memory" (SharedMemoryVecEnv: the envs split over
+    # `processes` processes, the learner's included, in lockstep through shared memory) or
+    # "subprocess" (SB3's SubprocVecEnv: one process per env, pipes).  On this project's 2-vCPU
+    # machines a pipe round trip costs about as much as a 2.5 ms env step (docs/performance.md).
+    vec_env: str = "shared_memory"
+    # shared_memory only: processes the envs are split over; 0 = one per core.
+    processes: int = 0
     seed: int = 0
     # Checkpoint (policy + normalisation) every this many environment steps.
     checkpoint_every: int = 100_000
@@ -118,6 +128,10 @@ class TrainConfig:
                 f"unknown env id {self.env_id!r}; expected one of {', '.join(envs.ENV_IDS)}")
         require(self.total_timesteps > 0, "total_timesteps", "must be > 0")
         require(self.n_envs >= 1, "n_envs", f"must be >= 1, got {self.n_envs}")
+        require(self.vec_env in VEC_ENVS, "vec_env",
+                f"unknown {self.vec_env!r}; expected one of {', '.join(VEC_ENVS)}")
+        require(self.processes >= 0, "processes", f"must be >= 0 (0 = one per core), "
+                f"got {self.processes}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
         require(self.ppo.batch_size % self.n_envs == 0, "ppo.batch_size",
                 f"must be a multiple of n_envs ({self.ppo.batch_size} % {self.n_envs} != 0)")

@@ -1,5 +1,5 @@
-"""PPO training over SubprocVecEnv workers, resumable, with the run folder as the record
-(its layout: `dt_drake.run_folder`)."""
+"""PPO training over parallel envs (SharedMemoryVecEnv by default), resumable, with the run
+folder as the record (its layout: `dt_drake.run_folder`)."""
 
 import collections
 import csv
@@ -306,6 +306,13 @@ def _ppo(config: TrainConfig, venv, checkpoint, tensorboard_log: str):
         tensorboard_log=tensorboard_log, seed=config.seed, device="cpu", verbose=0)
 
 
+def _stepped_in(venv) -> str:
+    inner = venv.venv if hasattr(venv, "venv") else venv
+    if hasattr(inner, "processes"):
+        return f"{inner.processes} processes, shared memory"
+    return f"{inner.num_envs} subprocesses" if hasattr(inner, "remotes") else "in-process"
+
+
 def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True,
           action_std=None) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
@@ -319,6 +326,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed
+
+    from dt_drake.training.shm_vec_env import SharedMemoryVecEnv
 
     run_dir = Path(config.run_root) / config.run_name
     checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None
@@ -338,11 +347,12 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                           [*config.env_overrides, *worker_overrides(config, env_config, i)],
                           config.seed + i)
                  for i in range(config.n_envs)]
-    if config.n_envs > 1:
-        pin_worker_threads()
-        venv = SubprocVecEnv(factories)
-    else:
+    if config.n_envs == 1:
         venv = DummyVecEnv(factories)
+    else:
+        pin_worker_threads()
+        venv = (SharedMemoryVecEnv(factories, processes=config.processes or None)
+                if config.vec_env == "shared_memory" else SubprocVecEnv(factories))
     done = checkpoint[2] if checkpoint else 0
     try:
         venv.seed(config.seed + done)
@@ -376,7 +386,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         steps = config.worker_time_steps or [env_config.scenario.plant_config.time_step]
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
               f"({max(remaining, 0):,} to go; PPO collects {config.ppo.batch_size} per update, so "
-              f"the count rounds up to a whole update), {config.n_envs} workers, physics step "
+              f"the count rounds up to a whole update), {config.n_envs} envs "
+              f"({_stepped_in(venv)}), physics step "
               f"{', '.join(f'{h * 1e3:g}' for h in steps)} ms"
               + (" (cycled over the workers)" if config.worker_time_steps else ""), flush=True)
         if remaining > 0:
