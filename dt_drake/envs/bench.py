@@ -12,6 +12,8 @@ and, at the first physics step,
               (Simulator.AdvanceTo per 10 ms, no port reads: the floor the env sits on)
   subproc x2  total env steps/s of 2 SubprocVecEnv workers (each builds its env from the
               registered id -- Simulators do not pickle) and the scaling ratio to `single`
+  shm x2      the same 2 envs in a SharedMemoryVecEnv (one here, one in a worker process: the
+              training default) and its scaling ratio
   reset       median reset cost, ms: with the Diagram cached, and (gap terrains) with a fresh
               terrain seed, i.e. a Diagram rebuild
 Run on an otherwise idle machine; the numbers vary with load.
@@ -173,10 +175,14 @@ def single_env(env_id: str, steps: int, time_step: float = 0.001) -> dict:
             "resets_during_run": episodes}
 
 
-def subproc_envs(env_id: str, steps: int, workers: int = 2, time_step: float = 0.001) -> dict:
+def subproc_envs(env_id: str, steps: int, workers: int = 2, time_step: float = 0.001,
+                 shared_memory: bool = False) -> dict:
     from stable_baselines3.common.vec_env import SubprocVecEnv
 
-    vec = SubprocVecEnv([_make(env_id, time_step) for _ in range(workers)])
+    from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
+
+    fns = [_make(env_id, time_step) for _ in range(workers)]
+    vec = SharedMemoryVecEnv(fns) if shared_memory else SubprocVecEnv(fns)
     vec.seed(0)
     vec.reset()
     rng = np.random.default_rng(0)
@@ -221,7 +227,8 @@ def main(argv=None) -> int:
     parser.add_argument("--runs", type=int, default=3,
                         help="interleaved runs of the overhead measurement (median)")
     parser.add_argument("--resets", type=int, default=10, help="resets per reset measurement")
-    parser.add_argument("--workers", type=int, default=2, help="SubprocVecEnv workers")
+    parser.add_argument("--workers", type=int, default=2,
+                        help="envs of the SubprocVecEnv and SharedMemoryVecEnv cases")
     parser.add_argument("--json", help="also write the figures as JSON")
     args = parser.parse_args(argv)
     for name in ("steps", "runs", "resets", "workers"):
@@ -243,14 +250,18 @@ def main(argv=None) -> int:
         h = time_steps[0]
         one = single_env(env_id, args.steps, h)
         vec = subproc_envs(env_id, args.steps, args.workers, h)
+        shm = subproc_envs(env_id, args.steps, args.workers, h, shared_memory=True)
         reset = reset_cost(env_id, args.resets)
-        vec["scaling_ratio"] = vec["env_steps_per_s"] / one["env_steps_per_s"]
-        results[env_id].update(single=one, subproc=vec, reset=reset)
+        for v in (vec, shm):
+            v["scaling_ratio"] = v["env_steps_per_s"] / one["env_steps_per_s"]
+        results[env_id].update(single=one, subproc=vec, shared_memory=shm, reset=reset)
         print(f"  single      {one['env_steps_per_s']:8.1f} env steps/s "
               f"({one['env_steps_per_s'] / 100:.2f}x real time); Diagram alone "
               f"{one['diagram_only_steps_per_s']:.1f} steps/s")
         print(f"  subproc x{vec['workers']}  {vec['env_steps_per_s']:8.1f} env steps/s total, "
               f"scaling ratio {vec['scaling_ratio']:.2f}")
+        print(f"  shm x{shm['workers']}      {shm['env_steps_per_s']:8.1f} env steps/s total, "
+              f"scaling ratio {shm['scaling_ratio']:.2f}")
         line = f"  reset       {reset['cached_median_ms']:8.2f} ms median (cached Diagram)"
         if "new_terrain_median_ms" in reset:
             line += f", {reset['new_terrain_median_ms']:.1f} ms with a new terrain (rebuild)"

@@ -327,7 +327,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed
 
-    from dt_drake.training.shm_vec_env import SharedMemoryVecEnv
+    from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
 
     run_dir = Path(config.run_root) / config.run_name
     checkpoint = latest_checkpoint(run_dir) if run_dir.exists() else None

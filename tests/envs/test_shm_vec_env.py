@@ -7,7 +7,7 @@ import pytest
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import dt_drake.envs  # noqa: F401  (registers the ids)
-from dt_drake.training.shm_vec_env import SharedMemoryVecEnv
+from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
 
 
 def _cartpole():
