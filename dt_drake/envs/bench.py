@@ -16,6 +16,10 @@ and, at the first physics step,
               training default) and its scaling ratio
   reset       median reset cost, ms: with the Diagram cached, and (gap terrains) with a fresh
               terrain seed, i.e. a Diagram rebuild
+and, with --ipc only,
+  ipc         the round trip to a second process that is busy 0, 0.5 or 2.7 ms before it
+              answers, over a blocking pipe (SubprocVecEnv's way) and over a shared-memory flag
+              both sides spin on, yielding as SharedMemoryVecEnv does, medians of 3 x 300 round trips
 Run on an otherwise idle machine; the numbers vary with load.
 """
 
@@ -23,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import time
 
@@ -31,6 +36,7 @@ import numpy as np
 
 import dt_drake.envs  # noqa: F401  (registers the ids)
 from dt_drake.envs import ENV_IDS
+from dt_drake.envs.shm_vec_env import SPINS_PER_YIELD
 
 
 def _make(env_id: str, time_step: float = 0.001):
@@ -197,6 +203,68 @@ def subproc_envs(env_id: str, steps: int, workers: int = 2, time_step: float = 0
     return {"workers": workers, "env_steps_per_s": rate}
 
 
+def _echo(conn, flag, busy_s: float) -> None:
+    """The ipc case's second process: answer each request after `busy_s` of work."""
+    def busy():
+        start = time.perf_counter()
+        while time.perf_counter() - start < busy_s:
+            pass
+
+    while True:
+        if conn is not None:
+            if conn.recv() is None:
+                return
+            busy()
+            conn.send(np.zeros(78))
+        else:
+            spins = 0
+            while flag.value == 0:
+                spins += 1
+                if spins % SPINS_PER_YIELD == 0:
+                    os.sched_yield()
+            if flag.value < 0:
+                return
+            busy()
+            flag.value = 0
+
+
+def ipc_round_trips(round_trips: int = 300, runs: int = 3) -> dict:
+    import multiprocessing as mp
+
+    ctx = mp.get_context("forkserver")
+    out = {}
+    for busy_s in (0.0, 0.0005, 0.0027):
+        for kind in ("pipe", "shared_memory"):
+            here, there = ctx.Pipe() if kind == "pipe" else (None, None)
+            flag = ctx.RawValue("i", 0)
+            child = ctx.Process(target=_echo, args=(there, flag, busy_s), daemon=True)
+            child.start()
+            times = []
+            for run in range(runs + 1):  # the first run warms up
+                start = time.perf_counter()
+                for _ in range(round_trips):
+                    if here is not None:
+                        here.send(np.zeros(12))
+                        here.recv()
+                    else:
+                        flag.value, spins = 1, 0
+                        while flag.value:
+                            spins += 1
+                            if spins % SPINS_PER_YIELD == 0:
+                                os.sched_yield()
+                if run:
+                    times.append((time.perf_counter() - start) / round_trips * 1e6)
+            if here is not None:
+                here.send(None)
+            else:
+                flag.value = -1
+            child.join()
+            us = statistics.median(times)
+            out[f"{kind}_{busy_s * 1e3:g}ms"] = {"round_trip_us": us,
+                                                  "overhead_us": us - busy_s * 1e6}
+    return out
+
+
 def reset_cost(env_id: str, resets: int) -> dict:
     env = gym.make(env_id).unwrapped
     env.reset(seed=0)
@@ -229,6 +297,8 @@ def main(argv=None) -> int:
     parser.add_argument("--resets", type=int, default=10, help="resets per reset measurement")
     parser.add_argument("--workers", type=int, default=2,
                         help="envs of the SubprocVecEnv and SharedMemoryVecEnv cases")
+    parser.add_argument("--ipc", action="store_true",
+                        help="only the inter-process round trips (no envs)")
     parser.add_argument("--json", help="also write the figures as JSON")
     args = parser.parse_args(argv)
     for name in ("steps", "runs", "resets", "workers"):
@@ -236,7 +306,13 @@ def main(argv=None) -> int:
             parser.error(f"--{name}: must be >= 1, got {getattr(args, name)}")
     time_steps = args.time_steps or [0.001, 0.0025, 0.005]
     results = {}
-    for env_id in args.id or ENV_IDS:
+    if args.ipc:
+        results["ipc"] = ipc_round_trips()
+        for name, r in results["ipc"].items():
+            print(f"  ipc  {name:20s} round trip {r['round_trip_us']:7.0f} us, over the work "
+                  f"{r['overhead_us']:6.0f} us")
+        args.id = []
+    for env_id in ENV_IDS if args.id is None else args.id:
         print(f"{env_id}")
         results[env_id] = {"overhead": []}
         for h in time_steps:

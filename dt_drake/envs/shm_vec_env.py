@@ -12,7 +12,8 @@ writes observations, rewards and dones back into shared memory and its infos as 
 lowers the flag.  Meanwhile this process steps its own block and then spins on the flags.  A
 worker idle for longer than `spin_s` (e.g. during the PPO update) sleeps on an Event instead.
 
-Use one process per core: a spinning process holds its core.
+Use one process per core: a spinning process holds its core (it yields it every few µs to
+whatever else is runnable).
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ from stable_baselines3.common.vec_env.base_vec_env import CloudpickleWrapper
 # A worker's flag: what it has been asked to do, or that it has finished (IDLE) or failed.
 IDLE, STEP, CALL, CLOSE, STARTING, FAILED = 0, 1, 2, 3, 4, -1
 MESSAGE_BYTES = 8 << 20  # per worker: infos of a step, results of calls
+# A spinning process yields its core every this many flag checks (a few µs): with another
+# process runnable on the core (an evaluation beside training), pure spinning made a 2.7 ms
+# round trip cost 5-8 ms more, yielding every 50 checks 0.1-0.9 ms (docs/performance.md).
+SPINS_PER_YIELD = 50
 
 
 class _Shared:
@@ -82,10 +87,11 @@ def _wait_for_command(shared: _Shared, worker: int, wake, spin_s: float, learner
     while True:
         start = time.perf_counter()
         while time.perf_counter() - start < spin_s:
-            for _ in range(200):
+            for _ in range(SPINS_PER_YIELD):
                 command = flags[worker]
                 if command != IDLE:
                     return int(command)
+            os.sched_yield()
         # Clear, check, then wait: a command raised after the check also sets the event.
         wake.clear()
         if flags[worker] != IDLE:
@@ -216,8 +222,11 @@ class SharedMemoryVecEnv(VecEnv):
         flags = self._shared.flags
         failed = []
         for w in workers:
-            start = time.perf_counter()
+            start, spins = time.perf_counter(), 0
             while flags[w] > IDLE:
+                spins += 1
+                if spins % SPINS_PER_YIELD == 0:
+                    os.sched_yield()
                 if time.perf_counter() - start > self._spin_s:
                     time.sleep(0.0005)
                     if not self._workers[w].is_alive():

@@ -3,7 +3,7 @@
 import pytest
 
 from dt_drake.envs import GAP_CROSSING_ID
-from dt_drake.envs.bench import main, overhead
+from dt_drake.envs.bench import ipc_round_trips, main, overhead
 
 
 @pytest.mark.parametrize("time_step", [0.001, 0.005])
@@ -20,3 +20,14 @@ def test_bad_counts_are_refused(capsys):
     with pytest.raises(SystemExit) as e:
         main(["--runs", "0"])
     assert e.value.code == 2 and "--runs: must be >= 1" in capsys.readouterr().err
+
+
+def test_ipc_round_trips_cover_both_ways_and_the_work():
+    r = ipc_round_trips(round_trips=10, runs=1)
+    assert set(r) == {f"{kind}_{ms}ms" for kind in ("pipe", "shared_memory")
+                      for ms in ("0", "0.5", "2.7")}
+    for name, v in r.items():
+        busy_us = float(name.rsplit("_", 1)[1][:-2]) * 1e3
+        # A round trip includes the other process's work; the overhead is what it adds.
+        assert v["round_trip_us"] >= busy_us
+        assert v["overhead_us"] == pytest.approx(v["round_trip_us"] - busy_us)

@@ -47,6 +47,10 @@ def test_bad_training_config_names_the_key(tmp_path):
         load_train_config(CONFIGS / "flat_trot.yaml", ["n_envs=3"])
     with pytest.raises(ConfigError, match="env_config"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["env_config=missing.yaml"])
+    with pytest.raises(ConfigError, match="vec_env.*shared_memory, subprocess"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["vec_env=threads"])
+    with pytest.raises(ConfigError, match="processes"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["processes=-1"])
 
 
 def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids():
