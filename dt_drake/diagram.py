@@ -8,7 +8,8 @@ from the builders of `dt_drake.builders` (plant, controller, sensing).
 Exported, documented ports (the stable interface for scripts, envs and analysis):
 
     inputs  (only with drive="external"): mu (4), omega (4, rad/s), x_offset (4, m)
-    outputs: cpg_state (16), foot_positions (12), joint_targets (24), ik_reachable (4),
+    outputs: mu, omega, x_offset (4 each; the drive's values, with drive="open_loop" or "policy"),
+             cpg_state (16), foot_positions (12), joint_targets (24), ik_reachable (4),
              robot_state (37, layout in dt_drake.robot_state), applied_torques (12, A1 order),
              plus the sensors' ports (see dt_drake.builders.sensing).
     with scenario.state_source = "estimated" (and sensors): estimated_robot_state (37),
@@ -125,6 +126,8 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
         **truth,
         **senses,
         **{f"estimated_{k}": port for k, port in estimated.items()},
+        # The drive as it reaches the CPG (an external drive's values are the caller's own).
+        **(ctrl.drive if drive != "external" else {}),
     }
     if drive == "policy":
         extra["policy"] = ctrl.drive_source

@@ -14,6 +14,7 @@ import pytest
 from dt_drake.analysis.plots import plot_run
 from dt_drake.cli import main
 from dt_drake.plot_cli import load_log
+from dt_drake.scenario import load_scenario
 from tests.conftest import REPO, scenario_file
 
 REPORT_KEYS = {"duration_s", "distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell",
@@ -53,7 +54,8 @@ def meshcat_commands(page: str) -> list[dict]:
             re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", page)]
 
 
-SIM_FIGURES = {"footfall.png", "cpg.png", "base.png", "contact_forces.png", "dcm_offset.png"}
+SIM_FIGURES = {"footfall.png", "cpg.png", "drive.png", "base.png", "contact_forces.png",
+               "dcm_offset.png"}
 
 
 def test_replay_camera_follows_the_base(tmp_path):
@@ -87,8 +89,11 @@ def test_plot_of_a_simulate_log_matches_the_report(tmp_path, capsys):
     capsys.readouterr()
     assert main(["plot", str(log)]) == 0  # default folder: beside the log
     out = capsys.readouterr().out
-    assert f"wrote 5 figure(s) to {tmp_path / 'trot_plots'}" in out
-    assert "skipped drive: no mu, omega, x_offset in the log" in out  # open-loop drive: not logged
+    assert f"wrote 6 figure(s) to {tmp_path / 'trot_plots'}" in out
+    assert "skipped" not in out  # the open-loop drive is logged as well
+    drive = np.load(log)
+    np.testing.assert_array_equal(drive["mu"], np.tile(load_scenario(
+        scenario_file("flat_trot.yaml")).drive.mu, (len(drive["t"]), 1)))
     assert {p.name for p in (tmp_path / "trot_plots").iterdir()} == SIM_FIGURES
     # The footfall figure's strides are the report's gait_per_stride, stride for stride.
     report = json.loads(report_path.read_text())

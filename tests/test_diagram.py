@@ -14,7 +14,7 @@ OUTPUTS = {"cpg_state": 16, "foot_positions": 12, "joint_targets": 24, "ik_reach
            "robot_state": 37, "applied_torques": 12, "contact_forces": 4, "foot_contact": 4,
            "trunk_contact_force": 1, "center_of_pressure": 4, "com": 6, "dcm": 2, "cop": 2, "dcm_offset": 2,
            "feet_gap_distances": 8, "front_feet_gap_distances": 4, "base_gap_distances": 2,
-           "feet_in_gap": 4, "lidar": 15, "height_scan": 60}
+           "feet_in_gap": 4, "lidar": 15, "height_scan": 60, "mu": 4, "omega": 4, "x_offset": 4}
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +30,17 @@ def test_exported_ports(trot):
     assert d.num_input_ports() == 0  # open loop: the drive is inside
     external = build_locomotion_diagram(trot.scenario, drive="external", sensors=False).diagram
     assert [external.get_input_port(i).get_name() for i in range(3)] == ["mu", "omega", "x_offset"]
+    # An external drive's values are the caller's: not exported again as outputs.
+    assert not {"mu", "omega", "x_offset"} & {external.get_output_port(i).get_name()
+                                              for i in range(external.num_output_ports())}
+
+
+def test_the_open_loop_drive_is_an_output(trot):
+    d = trot.diagram
+    context = d.CreateDefaultContext()
+    drive = trot.scenario.drive
+    np.testing.assert_array_equal(d.GetOutputPort("x_offset").Eval(context), drive.x_offset)
+    np.testing.assert_array_equal(d.GetOutputPort("mu").Eval(context), drive.mu)
 
 
 def test_robot_state_layout_matches_the_plant(trot):
