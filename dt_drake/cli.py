@@ -112,6 +112,9 @@ def main(argv=None) -> int:
     except FileNotFoundError as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # Ctrl-C (train: TERM too), after the command saved its state
+        print("interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -89,12 +89,12 @@ def _wait_for_command(shared: _Shared, worker: int, wake, spin_s: float, learner
         while time.perf_counter() - start < spin_s:
             for _ in range(SPINS_PER_YIELD):
                 command = flags[worker]
-                if command != IDLE:
+                if command > IDLE:  # FAILED (< IDLE) is this worker's report, not a command
                     return int(command)
             os.sched_yield()
         # Clear, check, then wait: a command raised after the check also sets the event.
         wake.clear()
-        if flags[worker] != IDLE:
+        if flags[worker] > IDLE:
             continue
         wake.wait(timeout=1.0)
         try:
@@ -115,8 +115,10 @@ def _report(shared: _Shared, worker: int, error: BaseException) -> None:
 
 def _worker(worker: int, first: int, env_fns: CloudpickleWrapper, raw: dict, spec, wake,
             spin_s: float, learner: int) -> None:
-    # Ctrl-C is the learner's to handle: it closes the workers.
+    # Ctrl-C and TERM (to the process group) are the learner's to handle: it closes the workers
+    # once it has saved what it needs; a learner that dies without that is noticed (os.kill).
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
     shared = _Shared(raw, *spec)
     try:
         vec = DummyVecEnv(env_fns.var)
@@ -329,12 +331,19 @@ class SharedMemoryVecEnv(VecEnv):
     def close(self) -> None:
         if self.closed:
             return
+        flags = self._shared.flags
         for w, process in enumerate(self._workers):
+            # A command in flight (the learner interrupted mid-step) finishes first: its end
+            # would overwrite CLOSE.
+            deadline = time.perf_counter() + 10.0
+            while flags[w] in (STEP, CALL) and process.is_alive() and \
+                    time.perf_counter() < deadline:
+                time.sleep(0.001)
             if process.is_alive():
                 self._command(w, CLOSE)
         for process in self._workers:
             process.join(timeout=10)
             if process.is_alive():
-                process.terminate()
+                process.kill()  # it ignores TERM
         self._local.close()
         self.closed = True

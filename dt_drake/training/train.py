@@ -2,8 +2,11 @@
 folder as the record (its layout: `dt_drake.run_folder`)."""
 
 import collections
+import contextlib
 import csv
 import os
+import signal
+import threading
 import time
 from pathlib import Path
 
@@ -390,9 +393,19 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
               f"({_stepped_in(venv)}), physics step "
               f"{', '.join(f'{h * 1e3:g}' for h in steps)} ms"
               + (" (cycled over the workers)" if config.worker_time_steps else ""), flush=True)
+        interrupted = False
         if remaining > 0:
-            model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
-                        reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)
+            try:
+                with _term_as_interrupt():
+                    model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
+                                reset_num_timesteps=checkpoint is None,
+                                progress_bar=progress_bar)
+            except KeyboardInterrupt:
+                # Ctrl-C or TERM: keep what was trained (the policy of the last update; the
+                # partial rollout's samples are counted, as SB3 counts them).
+                interrupted = True
+                print(f"{run_dir}: interrupted at {model.num_timesteps:,} samples; saving a "
+                      "checkpoint", flush=True)
         model.save(str(run_dir / rf.POLICY))
         final = rf.checkpoint_zip(run_dir, model.num_timesteps)
         final.parent.mkdir(exist_ok=True)
@@ -403,4 +416,24 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     finally:
         venv.close()
     print(f"{run_dir}: {model.num_timesteps:,} samples trained", flush=True)
+    if interrupted:
+        raise KeyboardInterrupt
     return run_dir
+
+
+@contextlib.contextmanager
+def _term_as_interrupt():
+    """SIGTERM raises KeyboardInterrupt here, as Ctrl-C does, so both end training with a
+    checkpoint (the main thread only; elsewhere TERM keeps its default)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    before = signal.signal(signal.SIGTERM, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, before)

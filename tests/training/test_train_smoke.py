@@ -1,12 +1,19 @@
-"""A real PPO smoke run (2 SubprocVecEnv workers), then the policy in evaluate, simulate and play."""
+"""A real PPO smoke run (2 envs in 2 processes), then the policy in evaluate, simulate and play."""
 
 import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
 
 from dt_drake.cli import main
 from dt_drake.policy import load_policy
+from dt_drake.run_folder import latest_checkpoint
 from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO, scenario_file
 
@@ -291,3 +298,36 @@ def test_action_std_per_block_and_bad_counts(run_dir):
     for bad in ([0.5, 0.2], [0.1] * 5, [0.5, -0.2, 0.4]):
         with pytest.raises(ConfigError, match="--action-std: expected 1, 3 .* or 12 values"):
             set_action_std(model, bad)
+
+
+@pytest.mark.parametrize("stop", [signal.SIGTERM, signal.SIGINT])
+def test_a_stopped_run_saves_a_checkpoint_it_resumes_from(tmp_path, stop):
+    """TERM or Ctrl-C to the whole process group (how a long run is stopped): the run ends
+    within seconds, says so, and leaves a checkpoint at the samples it reached."""
+    smoke = [s.replace("total_timesteps=256", "total_timesteps=1000000")
+             .replace("checkpoint_every=128", "checkpoint_every=1000000") for s in SMOKE]
+    cmd = [sys.executable, "-m", "dt_drake.cli", "train", str(CONFIG), "--run-root",
+           str(tmp_path), "--run-name", "stopped", "--no-progress",
+           *[a for s in smoke for a in ("--set", s)]]
+    log = tmp_path / "train.log"  # a file, not a pipe: nobody must read for the run to go on
+    with log.open("w") as sink:
+        proc = subprocess.Popen(cmd, stdout=sink, stderr=subprocess.STDOUT,
+                                start_new_session=True, cwd=REPO)
+    try:
+        curve = tmp_path / "stopped" / "learning_curve.csv"
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and (not curve.exists() or
+                                               len(curve.read_text().splitlines()) < 3):
+            time.sleep(0.2)  # two updates done: the stop lands inside training
+        os.killpg(proc.pid, stop)
+        proc.wait(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    out = log.read_text()
+    assert proc.returncode == 130, out
+    reached = int(re.search(r"interrupted at ([\d,]+) samples", out).group(1).replace(",", ""))
+    assert reached >= 256  # two updates of 128 at least
+    policy, stats, steps = latest_checkpoint(tmp_path / "stopped")
+    assert steps == reached and policy.name == f"ppo_{reached}_steps.zip" and stats.is_file()
+    assert "Traceback" not in out
