@@ -5,9 +5,10 @@
 # Run from the repository root (the policy path is relative to it):
 #   dt-drake simulate diagrams/gaps_policy.yaml --json gaps_policy.json
 # Seed 1001 is a course no training run saw (training pools use terrain seeds 0-799); the shipped
-# policy crosses its 4 gaps, and all 4 of each of seeds 1000-1009 (--set terrain.seed=S).  About
-# 2 m past the last gap it leaves the 2 m wide course sideways (its README).  The hardware course:
-# diagrams/gaps_hardware.yaml.
+# policy crosses its 4 gaps, and all 4 of each of seeds 1000-1009 (--set terrain.seed=S).  The
+# course is 10 m wide, as its last training courses were: it drifts sideways after the gaps and
+# leaves a 2 m wide course (the terrain's default) about 2 m past the last gap (its README).
+# The hardware course: diagrams/gaps_hardware.yaml.
 duration: 10.0
 policy: models/policies/gap_crossing
 v_des: 1.0
@@ -20,4 +21,8 @@ terrain:
   platform_length: 0.14
   # The policy's training run-up (training/configs/gap_crossing.yaml).
   run_up: 1.5
+  # Not in the paper, which gives no width; the official terrain's gaps span its full width.
+  lateral_width: 10.0
+  # The env's landing (GapCrossing-v0), long enough for 10 s at the policy's 1.1 m/s.
+  landing_length: 15.0
   seed: 1001

@@ -24,8 +24,8 @@ def test_trained_policy_trots_in_the_diagram():
 GAP_RUN = REPO / "models" / "policies" / "gap_crossing"
 # A 4-gap course (diagrams/gaps_policy.yaml, widths U[0.14, 0.20] m) that no training run saw
 # (training pools draw terrain seeds 0-799) and the shipped gap policy crosses in the Diagram at
-# 1 ms.  Measured with the 5.5M policy: all four gaps of each of seeds 1000-1009 within the 4 s,
-# 4.63 m on seed 1001 (models/policies/gap_crossing/README.md).
+# 1 ms.  Measured with the 6.2M policy: all four gaps of each of seeds 1000-1009, no fall in
+# 10 s (11.4-11.6 m) on the 10 m wide course (models/policies/gap_crossing/README.md).
 GAP_SEED = 1001
 
 
@@ -40,3 +40,4 @@ def test_shipped_gap_policy_crosses_a_four_gap_course_in_the_diagram():
     # past the last gap's far edge, at about the commanded 1 m/s
     assert report["distance_m"] > result.diagram.terrain.gap_ends[-1]
     assert report["mean_forward_speed_mps"] > 0.5
+    assert not report["fell"]  # 4 s: about 2 m past the last gap

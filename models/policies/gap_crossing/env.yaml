@@ -52,7 +52,7 @@ scenario:
     platform_length: 0.14
     landing_length: 15.0
     depth: 0.5
-    lateral_width: 2.0
+    lateral_width: 10.0
     friction: 0.8
     seed: 0
     num_series: 1
@@ -73,7 +73,7 @@ observation:
   groups: [blind, feet_gap_distances]
 reward:
   weights:
-    action_rate: -0.001
+    action_rate: -0.01
     base_orientation: -0.25
     forward_progress: 8.0
     peak_contact_force: -0.0001

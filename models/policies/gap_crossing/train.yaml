@@ -1,15 +1,17 @@
 env_id: dt_drake/GapCrossing-v0
 env_config: /work/main/training/configs/observation_cases/01_all_feet_distances.yaml
 env_overrides: [scenario.plant_config.time_step=0.0025, scenario.terrain.run_up=1.5,
-  scenario.terrain.num_gaps=8, episode.terrain_pool=100, episode.terrain_cache_size=100,
-  reward.weights.action_rate=-0.001]
+  scenario.terrain.num_gaps=8, scenario.terrain.lateral_width=10, episode.terrain_pool=100,
+  episode.terrain_cache_size=100, reward.weights.action_rate=-0.01]
 total_timesteps: 35000000
 n_envs: 8
+vec_env: shared_memory
+processes: 0
 seed: 0
 checkpoint_every: 100000
 normalize_observations: true
 run_root: runs
-run_name: gap_mix
+run_name: gap_gait
 ppo:
   batch_size: 4096
   minibatch_size: 128
