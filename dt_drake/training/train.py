@@ -2,7 +2,6 @@
 folder as the record (its layout: `dt_drake.run_folder`)."""
 
 import collections
-import contextlib
 import csv
 import os
 import signal
@@ -374,7 +373,9 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
         (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
         curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
+        stop = StopOnSignal()
         callbacks = CallbackList([
+            stop.callback(),
             CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                                save_path=str(run_dir / rf.CHECKPOINTS),
                                name_prefix=rf.CHECKPOINT_PREFIX,
@@ -393,19 +394,13 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
               f"({_stepped_in(venv)}), physics step "
               f"{', '.join(f'{h * 1e3:g}' for h in steps)} ms"
               + (" (cycled over the workers)" if config.worker_time_steps else ""), flush=True)
-        interrupted = False
         if remaining > 0:
-            try:
-                with _term_as_interrupt():
-                    model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
-                                reset_num_timesteps=checkpoint is None,
-                                progress_bar=progress_bar)
-            except KeyboardInterrupt:
-                # Ctrl-C or TERM: keep what was trained (the policy of the last update; the
-                # partial rollout's samples are counted, as SB3 counts them).
-                interrupted = True
-                print(f"{run_dir}: interrupted at {model.num_timesteps:,} samples; saving a "
-                      "checkpoint", flush=True)
+            with stop:
+                model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
+                            reset_num_timesteps=checkpoint is None, progress_bar=progress_bar)
+        if stop.requested:
+            print(f"{run_dir}: stopped by {stop.requested} at {model.num_timesteps:,} samples; "
+                  "saving a checkpoint", flush=True)
         model.save(str(run_dir / rf.POLICY))
         final = rf.checkpoint_zip(run_dir, model.num_timesteps)
         final.parent.mkdir(exist_ok=True)
@@ -416,24 +411,46 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     finally:
         venv.close()
     print(f"{run_dir}: {model.num_timesteps:,} samples trained", flush=True)
-    if interrupted:
-        raise KeyboardInterrupt
+    if stop.requested:
+        raise KeyboardInterrupt  # the CLI's exit status 130, once everything is saved
     return run_dir
 
 
-@contextlib.contextmanager
-def _term_as_interrupt():
-    """SIGTERM raises KeyboardInterrupt here, as Ctrl-C does, so both end training with a
-    checkpoint (the main thread only; elsewhere TERM keeps its default)."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
+class StopOnSignal:
+    """`with StopOnSignal() as stop:` Ctrl-C (SIGINT) and TERM only set `stop.requested` (the
+    signal's name); `stop.callback()`, an SB3 callback, then ends `learn` at the next env step
+    (after the PPO update, if one is running), so the run saves a checkpoint at the samples it
+    reached.  Raising from the signal handler instead could land inside a lock (a torch or
+    multiprocessing one) and hang the exit.  A second signal of the same kind acts at once.
+    Only in the main thread; elsewhere the signals keep their handlers."""
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
+    def __init__(self):
+        self.requested = None
+        self._before = {}
 
-    before = signal.signal(signal.SIGTERM, interrupt)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, before)
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self._before = {s: signal.signal(s, self._handle)
+                            for s in (signal.SIGINT, signal.SIGTERM)}
+        return self
+
+    def __exit__(self, *exc):
+        for s, handler in self._before.items():
+            signal.signal(s, handler)
+        self._before = {}
+
+    def _handle(self, signum, frame):
+        self.requested = signal.Signals(signum).name
+        signal.signal(signum, self._before.get(signum, signal.SIG_DFL))
+
+    def callback(self):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        stop = self
+
+        class _Stop(BaseCallback):
+            def _on_step(self) -> bool:
+                return stop.requested is None
+
+        return _Stop()
+

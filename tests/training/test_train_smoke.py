@@ -326,7 +326,8 @@ def test_a_stopped_run_saves_a_checkpoint_it_resumes_from(tmp_path, stop):
             os.killpg(proc.pid, signal.SIGKILL)
     out = log.read_text()
     assert proc.returncode == 130, out
-    reached = int(re.search(r"interrupted at ([\d,]+) samples", out).group(1).replace(",", ""))
+    reached = int(re.search(rf"stopped by {stop.name} at ([\d,]+) samples", out)
+                  .group(1).replace(",", ""))
     assert reached >= 256  # two updates of 128 at least
     policy, stats, steps = latest_checkpoint(tmp_path / "stopped")
     assert steps == reached and policy.name == f"ppo_{reached}_steps.zip" and stats.is_file()
