@@ -308,13 +308,6 @@ def _ppo(config: TrainConfig, venv, checkpoint, tensorboard_log: str):
         tensorboard_log=tensorboard_log, seed=config.seed, device="cpu", verbose=0)
 
 
-def _stepped_in(venv) -> str:
-    inner = venv.venv if hasattr(venv, "venv") else venv
-    if hasattr(inner, "processes"):
-        return f"{inner.processes} processes, shared memory"
-    return f"{inner.num_envs} subprocesses" if hasattr(inner, "remotes") else "in-process"
-
-
 def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = True,
           action_std=None) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
@@ -350,11 +343,14 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                           config.seed + i)
                  for i in range(config.n_envs)]
     if config.n_envs == 1:
-        venv = DummyVecEnv(factories)
+        venv, stepped_in = DummyVecEnv(factories), "in-process"
+    elif config.vec_env == "shared_memory":
+        pin_worker_threads()
+        venv = SharedMemoryVecEnv(factories, processes=config.processes or None)
+        stepped_in = f"{venv.processes} processes, shared memory"
     else:
         pin_worker_threads()
-        venv = (SharedMemoryVecEnv(factories, processes=config.processes or None)
-                if config.vec_env == "shared_memory" else SubprocVecEnv(factories))
+        venv, stepped_in = SubprocVecEnv(factories), f"{config.n_envs} subprocesses"
     done = checkpoint[2] if checkpoint else 0
     try:
         venv.seed(config.seed + done)
@@ -391,9 +387,9 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "
               f"({max(remaining, 0):,} to go; PPO collects {config.ppo.batch_size} per update, so "
               f"the count rounds up to a whole update), {config.n_envs} envs "
-              f"({_stepped_in(venv)}), physics step "
+              f"({stepped_in}), physics step "
               f"{', '.join(f'{h * 1e3:g}' for h in steps)} ms"
-              + (" (cycled over the workers)" if config.worker_time_steps else ""), flush=True)
+              + (" (cycled over the envs)" if config.worker_time_steps else ""), flush=True)
         if remaining > 0:
             with stop:
                 model.learn(total_timesteps=remaining, callback=callbacks, tb_log_name="ppo",
