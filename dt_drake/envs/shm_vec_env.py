@@ -163,7 +163,7 @@ def _call(vec: DummyVecEnv, name: str, args, kwargs, shared: _Shared | None, row
 class SharedMemoryVecEnv(VecEnv):
     """`SharedMemoryVecEnv(env_fns, processes=2)`: the envs of `env_fns` in `processes` processes
     (this one included), stepped in lockstep through shared memory; see the module docstring.
-    Observation and action spaces must be Boxes (arrays)."""
+    Observation and action spaces must be array spaces (Box, Discrete; not Dict or Tuple)."""
 
     def __init__(self, env_fns: list[Callable], processes: int | None = None,
                  start_method: str | None = None, spin_s: float = 0.05):
@@ -182,7 +182,7 @@ class SharedMemoryVecEnv(VecEnv):
         for what, space in (("observation", obs_space), ("action", act_space)):
             if not isinstance(getattr(space, "shape", None), tuple) or space.dtype is None:
                 raise TypeError(f"SharedMemoryVecEnv: the {what} space must be an array space "
-                                f"(a Box), got {space}")
+                                f"(Box, Discrete), got {space}")
         n_workers = processes - 1
         self._shared = _Shared.allocate(ctx, max(n_workers, 1), n_envs, obs_space, act_space)
         self._wakes = [ctx.Event() for _ in range(n_workers)]

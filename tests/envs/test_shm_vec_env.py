@@ -102,3 +102,13 @@ def test_an_env_that_cannot_be_built_is_reported():
 
     with pytest.raises(ValueError, match="no such terrain"):
         SharedMemoryVecEnv([_cartpole, broken], processes=2)
+
+
+def test_dict_spaces_are_refused_by_name():
+    def dict_env():
+        env = gym.make("CartPole-v1")
+        env.observation_space = gym.spaces.Dict({"x": env.observation_space})
+        return env
+
+    with pytest.raises(TypeError, match="observation space must be an array space"):
+        SharedMemoryVecEnv([dict_env, dict_env], processes=1)
