@@ -203,6 +203,15 @@ def subproc_envs(env_id: str, steps: int, workers: int = 2, time_step: float = 0
     return {"workers": workers, "env_steps_per_s": rate}
 
 
+def _spin_while(flag, value: int) -> None:
+    """Spin until `flag` leaves `value`, yielding the core as SharedMemoryVecEnv does."""
+    spins = 0
+    while flag.value == value:
+        spins += 1
+        if spins % SPINS_PER_YIELD == 0:
+            os.sched_yield()
+
+
 def _echo(conn, flag, busy_s: float) -> None:
     """The ipc case's second process: answer each request after `busy_s` of work."""
     def busy():
@@ -217,11 +226,7 @@ def _echo(conn, flag, busy_s: float) -> None:
             busy()
             conn.send(np.zeros(78))
         else:
-            spins = 0
-            while flag.value == 0:
-                spins += 1
-                if spins % SPINS_PER_YIELD == 0:
-                    os.sched_yield()
+            _spin_while(flag, 0)
             if flag.value < 0:
                 return
             busy()
@@ -247,11 +252,8 @@ def ipc_round_trips(round_trips: int = 300, runs: int = 3) -> dict:
                         here.send(np.zeros(12))
                         here.recv()
                     else:
-                        flag.value, spins = 1, 0
-                        while flag.value:
-                            spins += 1
-                            if spins % SPINS_PER_YIELD == 0:
-                                os.sched_yield()
+                        flag.value = 1
+                        _spin_while(flag, 1)
                 if run:
                     times.append((time.perf_counter() - start) / round_trips * 1e6)
             if here is not None:
