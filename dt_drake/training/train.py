@@ -342,14 +342,14 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                           [*config.env_overrides, *worker_overrides(config, env_config, i)],
                           config.seed + i)
                  for i in range(config.n_envs)]
+    if config.n_envs > 1:
+        pin_worker_threads()
     if config.n_envs == 1:
         venv, stepped_in = DummyVecEnv(factories), "in-process"
     elif config.vec_env == "shared_memory":
-        pin_worker_threads()
         venv = SharedMemoryVecEnv(factories, processes=config.processes or None)
         stepped_in = f"{venv.processes} processes, shared memory"
     else:
-        pin_worker_threads()
         venv, stepped_in = SubprocVecEnv(factories), f"{config.n_envs} subprocesses"
     done = checkpoint[2] if checkpoint else 0
     try:
