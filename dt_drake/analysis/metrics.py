@@ -82,6 +82,8 @@ __all__ = [
     "mean_abs_dcm_offset_y",
     "expected_relative_phases",
     "relative_touchdown_phases",
+    "circular_mean_phase",
+    "mean_touchdown_phases",
     "gait_scores",
     "StrideScores",
     "label_stride",
@@ -413,6 +415,33 @@ def relative_touchdown_phases(
             phases.append((inside - t0) / (t1 - t0))
         out.append((float(t0), float(t1), phases))
     return out
+
+
+def circular_mean_phase(phases) -> tuple[float, float] | None:
+    """(mean, concentration) of phases given as fractions of a cycle: the mean in [0, 1) and the
+    mean resultant length in [0, 1] (1 when every phase is the same, about 0 when they spread over
+    the whole cycle); None for no finite phase.  0.95 and 0.05 average to 0, not 0.5."""
+    p = np.asarray(phases, dtype=float).ravel()
+    p = p[np.isfinite(p)]
+    if not len(p):
+        return None
+    z = np.exp(2j * np.pi * p).mean()
+    return float(np.mod(np.angle(z) / (2 * np.pi), 1.0)), float(abs(z))
+
+
+def mean_touchdown_phases(strides_phases) -> dict | None:
+    """Each foot's touchdown phase within the reference foot's strides, averaged over the strides
+    (`circular_mean_phase` of each foot's first touchdown in each stride).  `strides_phases` are
+    the phase lists of `relative_touchdown_phases`.  {"phases": [4 means], "concentration": [4],
+    "strides": n}, or None without strides; a foot that never touched down gives None.  A trot
+    reads [0, 0.5, 0.5, 0], a pronk [0, 0, 0, 0] (`expected_relative_phases`)."""
+    firsts = [[p[0] if len(p) else np.nan for p in phases] for phases in strides_phases]
+    if not firsts:
+        return None
+    per_foot = [circular_mean_phase(col) for col in np.asarray(firsts, dtype=float).T]
+    return {"phases": [None if c is None else c[0] for c in per_foot],
+            "concentration": [None if c is None else c[1] for c in per_foot],
+            "strides": len(firsts)}
 
 
 @dataclass(frozen=True)

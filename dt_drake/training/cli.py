@@ -78,7 +78,10 @@ def cmd_evaluate(args) -> int:
         total = sum(counts.values())
         shares = ", ".join(f"{g} {n / total:.0%}" for g, n in
                            sorted(counts.items(), key=lambda kv: -kv[1]))
-        print(f"strides ({segment}): {total}: {shares}")
+        phases = (s["touchdown_phases"].get(segment) or {}).get("phases")
+        print(f"strides ({segment}): {total}: {shares}" + (
+            "; touchdown phase in FR's stride FR FL RR RL " + " ".join(
+                "-" if p is None else f"{p:.2f}" for p in phases) if phases else ""))
     table = s["table1"]
     if table["episodes"]:
         print(f"Table 1 over {table['episodes']} episode(s) with a transition "

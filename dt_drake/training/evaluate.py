@@ -9,12 +9,16 @@ Transitions in Gap Crossing Scenarios"):
   "after" (every foot past the last gap), or "flat" on a terrain without gaps;
 * `transitions`: the gait transitions (metrics.gait_transitions) with the base x and segment;
 * `run_up_gait`, `gaps_gait`: the most frequent gait label of each segment;
+* `touchdown_phases`: per segment, each foot's mean touchdown phase within FR's strides with its
+  concentration (metrics.mean_touchdown_phases; trot [0, 0.5, 0.5, 0], pronk [0, 0, 0, 0]): the
+  gait as numbers, also where no library label fits;
 * `table1`: CV of stride duration, CV of stride length and CoT before and after the transition
   (paper Table 1), split at the first transition into pronk or bound (else the first transition,
   else where the feet reach the gaps); "before" from SETTLE_S, "after" up to the next transition.
 
 The summary adds the success rate over episodes (mean and std), the fraction of episodes that trot
-on the run-up and pronk or bound over the gaps, and Table 1's means beside the paper's values.
+on the run-up and pronk or bound over the gaps, each segment's touchdown phases pooled over the
+episodes, and Table 1's means beside the paper's values.
 `evaluate(..., log=path)` writes the first episode's signals at 100 Hz with the keys of
 `dt-drake simulate --log` (t, robot_state, applied_torques, contact_forces, cpg_state, dcm_offset)
 plus the drive (mu, omega, x_offset: row k is the drive the policy chose at t[k], which acts until
@@ -83,6 +87,18 @@ def _window_values(signals: metrics.EpisodeSignals, start: float, end: float) ->
         "start_s": float(start), "end_s": float(end), "strides": len(out["gait_per_stride"])}
 
 
+def _segment_phases(t, contact, bx, gaps) -> dict:
+    """metrics.mean_touchdown_phases of the FR strides of each segment (the run-up's from SETTLE_S)."""
+    by_segment = {}
+    for start, _, phases in metrics.relative_touchdown_phases(
+            t, contact, min_swing=metrics.MIN_SWING_S, min_stance=metrics.MIN_STANCE_S):
+        seg = segment_of(float(np.interp(start, t, bx)), gaps)
+        if seg in ("run_up", "flat") and start < SETTLE_S:
+            continue
+        by_segment.setdefault(seg, []).append(phases)
+    return {seg: metrics.mean_touchdown_phases(p) for seg, p in by_segment.items()}
+
+
 def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
                 contact_threshold: float = a1.CONTACT_THRESHOLD) -> dict:
     """Strides, transitions, segment gaits and Table 1 of one episode (see the module docstring).
@@ -120,6 +136,7 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
         "transitions": transitions,
         "run_up_gait": _dominant(run_up),
         "gaps_gait": _dominant(over) if gaps else None,
+        "touchdown_phases": _segment_phases(t, contact, bx, gaps),
         "table1": None,
     }
 
@@ -225,6 +242,14 @@ def _mean_std(values) -> dict | None:
         if values else None
 
 
+def _pooled_phases(rows) -> dict:
+    """Each foot's circular mean (and concentration) over the episodes' mean touchdown phases."""
+    per_foot = [metrics.circular_mean_phase(col) for col in np.asarray(rows, dtype=float).T]
+    return {"phases": [None if c is None else c[0] for c in per_foot],
+            "concentration": [None if c is None else c[1] for c in per_foot],
+            "episodes": len(rows)}
+
+
 def summarize(episodes: list[dict]) -> dict:
     summary = {"episodes": len(episodes)}
     for key in AVERAGED + ("episode_return",):
@@ -245,6 +270,12 @@ def summarize(episodes: list[dict]) -> dict:
         for s in e.get("strides") or []:
             labels.setdefault(s["segment"], Counter())[s["gait"]] += 1
     summary["stride_labels"] = {seg: dict(c) for seg, c in labels.items()}
+    phases = {}
+    for e in episodes:
+        for seg, ph in (e.get("touchdown_phases") or {}).items():
+            if ph is not None:
+                phases.setdefault(seg, []).append([np.nan if v is None else v for v in ph["phases"]])
+    summary["touchdown_phases"] = {seg: _pooled_phases(rows) for seg, rows in phases.items()}
     tables = [e["table1"] for e in episodes if e.get("table1")]
     summary["table1"] = {
         "episodes": len(tables),

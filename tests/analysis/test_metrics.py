@@ -215,6 +215,28 @@ def test_expected_relative_phases_follow_the_library():
     np.testing.assert_allclose(m.expected_relative_phases("bound"), [0.0, 0.0, 0.5, 0.5])
 
 
+def test_circular_mean_phase_wraps_and_measures_spread():
+    mean, conc = m.circular_mean_phase([0.95, 0.05])
+    assert min(mean, 1.0 - mean) == pytest.approx(0.0, abs=1e-12)  # not 0.5
+    assert conc == pytest.approx(np.cos(0.1 * np.pi))
+    mean, conc = m.circular_mean_phase([0.2, 0.3, np.nan])
+    assert mean == pytest.approx(0.25) and conc == pytest.approx(np.cos(0.1 * np.pi))
+    assert m.circular_mean_phase([0.0, 0.25, 0.5, 0.75])[1] == pytest.approx(0.0, abs=1e-12)
+    assert m.circular_mean_phase([np.nan]) is None
+
+
+@pytest.mark.parametrize("gait", ["walk", "trot", "bound", "pronk"])
+def test_mean_touchdown_phases_read_the_library_pattern(gait):
+    t = np.arange(int(3.0 / DT)) * DT
+    out = m.mean_touchdown_phases(
+        p for _, _, p in m.relative_touchdown_phases(t, gait_contact(t, gait, freq=2.0, duty=0.5)))
+    assert out["strides"] == 5
+    err = m._circ_dist(out["phases"], m.expected_relative_phases(gait))
+    assert np.all(err <= DT * 2.0 + 1e-9)  # within the 10 ms sampling of a 0.5 s stride
+    assert min(out["concentration"]) == pytest.approx(1.0)
+    assert m.mean_touchdown_phases([]) is None
+
+
 @pytest.mark.parametrize(
     "gait,duty", [("walk", 0.75), ("trot", 0.6), ("pace", 0.55), ("bound", 0.5), ("pronk", 0.5)]
 )

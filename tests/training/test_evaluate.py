@@ -88,6 +88,12 @@ def test_gait_report_of_a_trot_pronk_trot_episode():
     assert run_up == ["trot"] * len(run_up) and len(run_up) >= 3
     assert over == ["pronk"] * len(over) and len(over) >= 2
     assert (r["run_up_gait"], r["gaps_gait"]) == ("trot", "pronk")
+    # the same as numbers: FL, RR half a cycle off FR on the run-up, every foot with FR over the gaps
+    ph = r["touchdown_phases"]
+    assert set(ph) == {"run_up", "gaps", "after"}
+    np.testing.assert_allclose(ph["gaps"]["phases"], [0.0, 0.0, 0.0, 0.0], atol=0.03)
+    run_up = np.asarray(ph["run_up"]["phases"])
+    assert np.all(m._circ_dist(run_up, [0.0, 0.5, 0.5, 0.0]) < 0.1)  # the switch's stride blurs it
 
     tr = r["transitions"]
     assert [(d["from"], d["to"]) for d in tr] == [("trot", "pronk"), ("pronk", "trot")]
@@ -132,10 +138,16 @@ def test_summary_success_rate_and_gait_fractions():
         {"gaps_total": 4, "gaps_crossed": 4, "success_rate": 1.0, "run_up_gait": "trot",
          "gaps_gait": "pronk", "fell": False, "strides": [
              {"segment": "run_up", "gait": "trot"}, {"segment": "gaps", "gait": "pronk"}],
+         "touchdown_phases": {
+             "gaps": {"phases": [0.0, 0.95, 0.0, 0.5], "concentration": [1.0] * 4, "strides": 3},
+             "run_up": {"phases": [0.0, 0.5, None, 0.0], "concentration": [1.0] * 4,
+                        "strides": 2}},
          "table1": {"before": {"cv_stride_duration": 0.4, "cv_stride_length": 0.5, "cot": 0.8},
                     "after": {"cv_stride_duration": 0.3, "cv_stride_length": 0.3, "cot": 1.0}}},
         {"gaps_total": 4, "gaps_crossed": 1, "success_rate": 0.25, "run_up_gait": "trot",
          "gaps_gait": "trot", "fell": True, "strides": [{"segment": "gaps", "gait": "ambiguous"}],
+         "touchdown_phases": {
+             "gaps": {"phases": [0.0, 0.15, 0.0, 0.5], "concentration": [1.0] * 4, "strides": 1}},
          "table1": None},
         {"gaps_total": 4, "gaps_crossed": 2, "success_rate": 0.5, "run_up_gait": "trot",
          "gaps_gait": "bound", "fell": True, "strides": [], "table1": {
@@ -149,6 +161,12 @@ def test_summary_success_rate_and_gait_fractions():
     assert s["success_rate_pooled"] == pytest.approx(7 / 12) and s["falls"] == 2
     assert s["trot_then_pronk_or_bound"] == pytest.approx(2 / 3)
     assert s["stride_labels"] == {"run_up": {"trot": 1}, "gaps": {"pronk": 1, "ambiguous": 1}}
+    # touchdown phases: the circular mean over the episodes that have the segment
+    assert s["touchdown_phases"]["gaps"]["episodes"] == 2
+    np.testing.assert_allclose(s["touchdown_phases"]["gaps"]["phases"], [0.0, 0.05, 0.0, 0.5],
+                               atol=1e-12)
+    assert s["touchdown_phases"]["gaps"]["concentration"][3] == pytest.approx(1.0)
+    assert s["touchdown_phases"]["run_up"]["phases"][2] is None  # RR never touched down there
     t1 = s["table1"]
     assert t1["episodes"] == 2
     assert t1["before"]["cv_stride_duration"]["mean"] == pytest.approx(0.3)
@@ -298,11 +316,16 @@ def test_a_mixed_step_run_reports_the_steps_its_workers_trained_at(tiny_run, tmp
 
 # ------------------------------------------------------------- the committed flat trot policy
 
-def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path):
+def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path, capsys):
     out = tmp_path / "trot.json"
     assert main(["evaluate", str(TROT_RUN), "--episodes", "1", "--json", str(out),
                  "--set", "episode.duration=4"]) == 0
     e = json.loads(out.read_text())["episodes"][0]
+    # its touchdown phases read a trot: FL and RR half a stride after FR, RL with it
+    phases = e["touchdown_phases"]["flat"]
+    assert np.all(m._circ_dist(phases["phases"], [0.0, 0.5, 0.5, 0.0]) < 0.1), phases
+    assert min(phases["concentration"]) > 0.9
+    assert "touchdown phase in FR's stride FR FL RR RL 0.00 " in capsys.readouterr().out
     assert not e["fell"] and e["mean_forward_speed_mps"] > 0.8
     late = [s["gait"] for s in e["strides"] if s["start_s"] >= 1.0]
     assert len(late) >= 8
