@@ -50,6 +50,7 @@ from __future__ import annotations
 import bisect
 import collections
 import copy
+import itertools
 import math
 from pathlib import Path
 
@@ -111,13 +112,17 @@ def load_env_config(schema=EnvConfig, config=None, overrides=(), settings=None):
 # ------------------------------------------------------------------------------------- simulation
 
 class _Sim:
-    """One built Diagram with its Simulator, context and port handles."""
+    """One built Diagram with its Simulator, context and port handles; `build` numbers it among
+    every Diagram this process built."""
+
+    _builds = itertools.count()
 
     def __init__(self, scenario, ports):
         from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
         from dt_drake.diagram import build_locomotion_diagram
 
+        self.build = next(self._builds)
         self.locomotion = d = build_locomotion_diagram(scenario, drive="external")
         self.diagram = d.diagram
         self.simulator = Simulator(d.diagram)
@@ -347,6 +352,11 @@ class LocomotionEnv(gym.Env):
             self._cache.popitem(last=False)
         return sim
 
+    def _built(self, snap: Snapshot) -> bool:
+        """Whether the Diagram `snap` was taken in is still in the cache (not a rebuild of it)."""
+        sim = self._cache.get(snap.terrain_key)
+        return sim is not None and sim.build == snap.build
+
     def _terrain_seed(self, rng, options):
         if self._flat:
             return None
@@ -375,7 +385,7 @@ class LocomotionEnv(gym.Env):
         """Take this episode's snapshot; it joins the buffer once the episode has survived
         confirm_steps more control steps (at once for 0: the check follows in the same step)."""
         snap = Snapshot(
-            terrain_key=self._sim_key, context=self._sim.context.Clone(),
+            terrain_key=self._sim_key, build=self._sim.build, context=self._sim.context.Clone(),
             step=self._step, applied=applied.copy(),
             prev_action=self._prev_action.copy(), queue=[a.copy() for a in self._queue],
             v_des=self.v_des, omega_max=self.actions.omega_max)
@@ -439,7 +449,7 @@ class LocomotionEnv(gym.Env):
         self._rng = {name: np.random.default_rng(s)
                      for name, s in zip(_RNG_STREAMS, seq.spawn(len(_RNG_STREAMS)))}
         terrain_seed = self._terrain_seed(self._rng["terrain"], options)
-        snap = self._restarts.choose(self._rng["restart"], self._cache.__contains__) \
+        snap = self._restarts.choose(self._rng["restart"], self._built) \
             if self._restarts is not None and not options else None
         sim = self._sim = self._get_sim(snap.terrain_key if snap else terrain_seed)
 

@@ -31,6 +31,9 @@ class Snapshot:
     """One saved moment of an episode: enough to continue it exactly."""
 
     terrain_key: object  # the env's Diagram cache key (terrain seed)
+    # Which build of that Diagram: a rebuilt terrain of the same key (after a curriculum step,
+    # or an eviction from the cache) has new geometry ids, and the context would not fit it.
+    build: int
     context: object  # a Clone() of the Diagram context at `time`
     step: int  # control steps since the episode's start
     applied: np.ndarray  # the action in the Diagram's drive inputs
@@ -71,13 +74,13 @@ class RunUpRestarts:
         return float(rng.uniform(*self.save_x))
 
     def choose(self, rng, available) -> Snapshot | None:
-        """The snapshot to restart from, or None for a standard episode.  `available(key)` tells
-        whether a snapshot's Diagram is still built.  Both draws are made every time, so the
-        stream's later draws do not depend on the buffer's size."""
+        """The snapshot to restart from, or None for a standard episode.  `available(snapshot)`
+        tells whether the Diagram the snapshot was taken in is still built.  Both draws are made
+        every time, so the stream's later draws do not depend on the buffer's size."""
         u, k = float(rng.random()), int(rng.integers(0, 2**31 - 1))
         if u >= self.probability:
             return None
-        candidates = [s for s in self._buffer if available(s.terrain_key)]
+        candidates = [s for s in self._buffer if available(s)]
         return candidates[k % len(candidates)] if candidates else None
 
     def add(self, snapshot: Snapshot) -> None:

@@ -76,6 +76,32 @@ def test_a_snapshot_is_kept_once_its_episode_survives_confirm_steps(env):
     assert info["restart_time"] == pytest.approx(saved_t)  # the line's time, kept 20 steps on
 
 
+def test_a_snapshot_confirmed_after_a_curriculum_step_is_not_restored_into_the_rebuilt_terrain():
+    """A snapshot pending when the gap widths change is confirmed after the buffer was cleared;
+    the next reset rebuilds the same terrain seed with the new widths (new geometry ids), so it
+    must not restore that snapshot there (session 12's training run died on exactly this)."""
+    env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=1.0,
+                   episode__terrain_pool=1)
+    u = env.unwrapped
+    u.set_run_up_restarts(1.0, 0.02, 0.02, confirm_steps=5)
+    env.reset(seed=3)
+    k = 0
+    while env.step(action(k))[4]["base_x"] < 0.02:  # the snapshot is taken, and pending
+        k += 1
+    u.set_gap_width_range(0.1, 0.12)
+    for j in range(1, 10):  # confirmed into the (cleared) buffer
+        env.step(action(k + j))
+    for seed in (4, 5):  # 4 rebuilds the terrain seed with the new widths; 5 finds it built
+        _, info = env.reset(seed=seed)  # but not as the Diagram the snapshot was taken in
+        assert info["restart_time"] is None
+        assert all(0.1 <= b - a <= 0.12 for a, b in info["gaps"])
+        env.step(action(0))  # short of the save line: no snapshot of the new terrain
+    for j in range(30):  # a standard episode on the new terrain
+        *_, terminated, truncated, _ = env.step(action(j))
+        assert not (terminated or truncated)
+    env.close()
+
+
 def test_a_restart_among_the_gaps_counts_only_the_gaps_ahead_of_it():
     # 2 cm gaps after a 0.3 m run-up: a strong open-loop drive crosses them all in 2 s.
     env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=2.0,
