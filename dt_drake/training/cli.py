@@ -82,6 +82,11 @@ def cmd_evaluate(args) -> int:
         print(f"strides ({segment}): {total}: {shares}" + (
             "; touchdown phase in FR's stride FR FL RR RL " + " ".join(
                 "-" if p is None else f"{p:.2f}" for p in phases) if phases else ""))
+    if s["drive"]:
+        print("drive at its bounds (share of control steps, legs FR FL RR RL; mean change per step, "
+              "share of the range): " + "; ".join(
+                  f"{k} " + " ".join(f"{v:.0%}" for v in d["at_bounds"])
+                  + f", {sum(d['mean_step_change']) / 4:.2f}" for k, d in s["drive"].items()))
     table = s["table1"]
     if table["episodes"]:
         print(f"Table 1 over {table['episodes']} episode(s) with a transition "

@@ -9,6 +9,10 @@ Transitions in Gap Crossing Scenarios"):
   "after" (every foot past the last gap), or "flat" on a terrain without gaps;
 * `transitions`: the gait transitions (metrics.gait_transitions) with the base x and segment;
 * `run_up_gait`, `gaps_gait`: the most frequent gait label of each segment;
+* `drive`: for mu, omega and x_offset, the share of control steps each leg's input sits within
+  BOUND_MARGIN of an end of its range, and its mean change per control step as a share of the
+  range (`drive_statistics`): how far the policy drives the oscillators as a rhythm generator, how
+  far it switches them between their bounds within a stride;
 * `touchdown_phases`: per segment, each foot's mean touchdown phase within FR's strides with its
   concentration (metrics.mean_touchdown_phases; trot [0, 0.5, 0.5, 0], pronk [0, 0, 0, 0]): the
   gait as numbers, also where no library label fits;
@@ -55,6 +59,8 @@ GAP_GAITS = ("pronk", "bound")
 # Ports recorded every control step (those the env's own metrics read, plus the CPG).
 LOG_PORTS = ("robot_state", "applied_torques", "contact_forces", "cpg_state", "dcm_offset")
 DRIVE_KEYS = ("mu", "omega", "x_offset")
+# A drive input this close to an end of its range (share of the range) counts as at its bound.
+BOUND_MARGIN = 0.05
 
 
 # ---------------------------------------------------------------------------------- per episode
@@ -161,6 +167,22 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
     return report
 
 
+def drive_statistics(drive: dict, ranges: dict) -> dict:
+    """Per drive input k of `ranges` {k: (lo, hi)} present in `drive` {k: (N, 4) array, one row
+    per control step}: {"at_bounds": share of the steps each leg is within BOUND_MARGIN of lo or
+    hi (4 values), "mean_step_change": each leg's mean |change| per step / (hi - lo) (4)}."""
+    out = {}
+    for k, (lo, hi) in ranges.items():
+        v = np.asarray(drive.get(k, ()), dtype=float).reshape(-1, 4)
+        span = float(hi) - float(lo)
+        if not len(v) or span <= 0:
+            continue
+        near = (v <= lo + BOUND_MARGIN * span) | (v >= hi - BOUND_MARGIN * span)
+        change = np.abs(np.diff(v, axis=0)).mean(axis=0) / span if len(v) > 1 else np.zeros(4)
+        out[k] = {"at_bounds": near.mean(axis=0).tolist(), "mean_step_change": change.tolist()}
+    return out
+
+
 # ------------------------------------------------------------------------------------ recording
 
 
@@ -217,11 +239,16 @@ def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False
                   termination_reason=info.get("termination_reason"), seed=seed,
                   v_des=reset_info.get("v_des"))
     logs = recorder.logs()
+    u = env.unwrapped
+    # Each row is the drive chosen at that step; the log's last row repeats, so leave it out.
+    result["drive"] = drive_statistics(
+        {k: logs[k][:-1] for k in DRIVE_KEYS if k in logs},
+        {"mu": u.actions.mu_range, "omega": (u.actions.omega_min, u.actions.omega_max)}
+        | ({"x_offset": u.actions.x_offset_range} if u.actions.size == 12 else {}))
     gaps = reset_info.get("gaps") or []
     if "robot_state" in logs and "contact_forces" in logs and "applied_torques" in logs:
         from dt_drake.analysis.report import signals_from_logs
 
-        u = env.unwrapped
         mass = u.locomotion.plant.CalcTotalMass(u.locomotion.plant.GetMyContextFromRoot(u.context))
         result.update(gait_report(signals_from_logs(logs, mass), gaps))
     else:
@@ -276,6 +303,10 @@ def summarize(episodes: list[dict]) -> dict:
             if ph is not None:
                 phases.setdefault(seg, []).append([np.nan if v is None else v for v in ph["phases"]])
     summary["touchdown_phases"] = {seg: _pooled_phases(rows) for seg, rows in phases.items()}
+    drives = [e["drive"] for e in episodes if e.get("drive")]
+    summary["drive"] = {k: {stat: np.mean([d[k][stat] for d in drives if k in d], axis=0).tolist()
+                            for stat in ("at_bounds", "mean_step_change")}
+                        for k in DRIVE_KEYS if any(k in d for d in drives)}
     tables = [e["table1"] for e in episodes if e.get("table1")]
     summary["table1"] = {
         "episodes": len(tables),

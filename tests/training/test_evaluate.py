@@ -133,6 +133,26 @@ def test_gait_report_without_transition_splits_where_the_gaps_begin():
     assert {s["segment"] for s in flat["strides"]} == {"flat"}
 
 
+def test_drive_statistics_count_steps_at_the_bounds_and_the_change_per_step():
+    n = 100
+    omega = np.full((n, 4), 20.0)
+    omega[::2, 0], omega[1::2, 0] = 0.0, 40.0  # FR switches between its bounds every step
+    omega[:, 1] = 39.0  # FL within 5 % of the upper bound (38 .. 40 rad/s)
+    omega[:, 2] = np.linspace(10.0, 30.0, n)  # RR ramps, never near a bound
+    mu = np.full((n, 4), 0.5)
+    d = ev.drive_statistics({"omega": omega, "mu": mu}, {"omega": (0.0, 40.0), "mu": (0.5, 4.0),
+                                                        "x_offset": (-0.07, 0.07)})
+    assert set(d) == {"omega", "mu"}  # no x_offset logged: left out
+    np.testing.assert_allclose(d["omega"]["at_bounds"], [1.0, 1.0, 0.0, 0.0])
+    np.testing.assert_allclose(d["omega"]["mean_step_change"],
+                               [1.0, 0.0, 20.0 / (n - 1) / 40.0, 0.0])
+    np.testing.assert_allclose(d["mu"]["at_bounds"], [1.0] * 4)
+    s = ev.summarize([{"drive": d}, {"drive": {"omega": {"at_bounds": [0.0] * 4,
+                                                         "mean_step_change": [0.5] * 4}}}])
+    np.testing.assert_allclose(s["drive"]["omega"]["at_bounds"], [0.5, 0.5, 0.0, 0.0])
+    np.testing.assert_allclose(s["drive"]["mu"]["at_bounds"], [1.0] * 4)  # only where logged
+
+
 def test_summary_success_rate_and_gait_fractions():
     eps = [
         {"gaps_total": 4, "gaps_crossed": 4, "success_rate": 1.0, "run_up_gait": "trot",
@@ -207,6 +227,8 @@ def test_evaluate_tiny_run_reports_gaps_dcm_strides_and_writes_the_log(tiny_run,
         # the env's DCM metric is on in evaluate: a number, not null
         assert isinstance(e["mean_abs_dcm_offset_y"], float) and e["mean_abs_dcm_offset_y"] >= 0
         assert [s["gait"] for s in e["strides"]] == e["gait_per_stride"]
+        assert set(e["drive"]) == {"mu", "omega", "x_offset"}
+        assert all(0.0 <= v <= 1.0 for d in e["drive"].values() for v in d["at_bounds"])
         for s in e["strides"]:
             assert s["segment"] == ev.segment_of(s["base_x"], e["gaps"])
     s = result["summary"]
