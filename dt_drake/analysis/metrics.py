@@ -83,6 +83,7 @@ __all__ = [
     "expected_relative_phases",
     "relative_touchdown_phases",
     "circular_mean_phase",
+    "circular_means",
     "mean_touchdown_phases",
     "gait_scores",
     "StrideScores",
@@ -429,6 +430,14 @@ def circular_mean_phase(phases) -> tuple[float, float] | None:
     return float(np.mod(np.angle(z) / (2 * np.pi), 1.0)), float(abs(z))
 
 
+def circular_means(rows) -> dict:
+    """`circular_mean_phase` of each column of `rows` (one row per sample, a column per foot):
+    {"phases": [mean or None per column], "concentration": [...]}."""
+    per_column = [circular_mean_phase(col) for col in np.asarray(rows, dtype=float).T]
+    return {"phases": [None if c is None else c[0] for c in per_column],
+            "concentration": [None if c is None else c[1] for c in per_column]}
+
+
 def mean_touchdown_phases(strides_phases) -> dict | None:
     """Each foot's touchdown phase within the reference foot's strides, averaged over the strides
     (`circular_mean_phase` of each foot's first touchdown in each stride).  `strides_phases` are
@@ -436,12 +445,7 @@ def mean_touchdown_phases(strides_phases) -> dict | None:
     "strides": n}, or None without strides; a foot that never touched down gives None.  A trot
     reads [0, 0.5, 0.5, 0], a pronk [0, 0, 0, 0] (`expected_relative_phases`)."""
     firsts = [[p[0] if len(p) else np.nan for p in phases] for phases in strides_phases]
-    if not firsts:
-        return None
-    per_foot = [circular_mean_phase(col) for col in np.asarray(firsts, dtype=float).T]
-    return {"phases": [None if c is None else c[0] for c in per_foot],
-            "concentration": [None if c is None else c[1] for c in per_foot],
-            "strides": len(firsts)}
+    return circular_means(firsts) | {"strides": len(firsts)} if firsts else None
 
 
 @dataclass(frozen=True)

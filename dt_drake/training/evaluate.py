@@ -21,8 +21,9 @@ Transitions in Gap Crossing Scenarios"):
   else where the feet reach the gaps); "before" from SETTLE_S, "after" up to the next transition.
 
 The summary adds the success rate over episodes (mean and std), the fraction of episodes that trot
-on the run-up and pronk or bound over the gaps, each segment's touchdown phases pooled over the
-episodes, and Table 1's means beside the paper's values.
+on the run-up and pronk or bound over the gaps, each segment's touchdown phases (circular means
+over the episodes) and the drive statistics (means over the episodes), and Table 1's means
+beside the paper's values.
 `evaluate(..., log=path)` writes the first episode's signals at 100 Hz with the keys of
 `dt-drake simulate --log` (t, robot_state, applied_torques, contact_forces, cpg_state, dcm_offset)
 plus the drive (mu, omega, x_offset: row k is the drive the policy chose at t[k], which acts until
@@ -269,14 +270,6 @@ def _mean_std(values) -> dict | None:
         if values else None
 
 
-def _pooled_phases(rows) -> dict:
-    """Each foot's circular mean (and concentration) over the episodes' mean touchdown phases."""
-    per_foot = [metrics.circular_mean_phase(col) for col in np.asarray(rows, dtype=float).T]
-    return {"phases": [None if c is None else c[0] for c in per_foot],
-            "concentration": [None if c is None else c[1] for c in per_foot],
-            "episodes": len(rows)}
-
-
 def summarize(episodes: list[dict]) -> dict:
     summary = {"episodes": len(episodes)}
     for key in AVERAGED + ("episode_return",):
@@ -302,7 +295,8 @@ def summarize(episodes: list[dict]) -> dict:
         for seg, ph in (e.get("touchdown_phases") or {}).items():
             if ph is not None:
                 phases.setdefault(seg, []).append([np.nan if v is None else v for v in ph["phases"]])
-    summary["touchdown_phases"] = {seg: _pooled_phases(rows) for seg, rows in phases.items()}
+    summary["touchdown_phases"] = {seg: metrics.circular_means(rows) | {"episodes": len(rows)}
+                                   for seg, rows in phases.items()}
     drives = [e["drive"] for e in episodes if e.get("drive")]
     summary["drive"] = {k: {stat: np.mean([d[k][stat] for d in drives if k in d], axis=0).tolist()
                             for stat in ("at_bounds", "mean_step_change")}
