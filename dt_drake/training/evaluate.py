@@ -94,16 +94,9 @@ def _window_values(signals: metrics.EpisodeSignals, start: float, end: float) ->
         "start_s": float(start), "end_s": float(end), "strides": len(out["gait_per_stride"])}
 
 
-def _segment_phases(t, contact, bx, gaps) -> dict:
-    """metrics.mean_touchdown_phases of the FR strides of each segment (the run-up's from SETTLE_S)."""
-    by_segment = {}
-    for start, _, phases in metrics.relative_touchdown_phases(
-            t, contact, min_swing=metrics.MIN_SWING_S, min_stance=metrics.MIN_STANCE_S):
-        seg = segment_of(float(np.interp(start, t, bx)), gaps)
-        if seg in ("run_up", "flat") and start < SETTLE_S:
-            continue
-        by_segment.setdefault(seg, []).append(phases)
-    return {seg: metrics.mean_touchdown_phases(p) for seg, p in by_segment.items()}
+def _starting_up(stride: dict) -> bool:
+    """A stride from the standstill, before SETTLE_S on the run-up (or flat ground)."""
+    return stride["segment"] in ("run_up", "flat") and stride["start_s"] < SETTLE_S
 
 
 def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
@@ -135,7 +128,14 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
                             "base_x": x, "segment": seg})
 
     run_up = [s["gait"] for s in strides
-              if s["segment"] in ("run_up", "flat") and s["start_s"] >= SETTLE_S]
+              if s["segment"] in ("run_up", "flat") and not _starting_up(s)]
+    # The same whole FR strides as the labels' (both from metrics.touchdowns): the same segments.
+    by_segment = {}
+    for s, (_, _, phases) in zip(strides, metrics.relative_touchdown_phases(
+            t, contact, min_swing=metrics.MIN_SWING_S, min_stance=metrics.MIN_STANCE_S)
+            if len(t) else ()):
+        if not _starting_up(s):
+            by_segment.setdefault(s["segment"], []).append(phases)
     over = [s["gait"] for s in strides if s["segment"] == "gaps"]
     report = {
         "gaps": [list(g) for g in gaps],
@@ -143,7 +143,8 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
         "transitions": transitions,
         "run_up_gait": _dominant(run_up),
         "gaps_gait": _dominant(over) if gaps else None,
-        "touchdown_phases": _segment_phases(t, contact, bx, gaps),
+        "touchdown_phases": {seg: metrics.mean_touchdown_phases(p)
+                             for seg, p in by_segment.items()},
         "table1": None,
     }
 
