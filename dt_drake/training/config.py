@@ -120,6 +120,12 @@ class TrainConfig:
     # worker_time_steps[i % len], so one batch mixes steps (e.g. [0.001, 0.0025]) and the policy
     # meets the 1 ms contact it is judged at.  Empty = every worker at the env config's step.
     worker_time_steps: list[float] = dc.field(default_factory=list)
+    # A training aid (the "warm start from a flat policy"; not in the paper): a run or
+    # policy folder (relative to this config's folder, as env_config; e.g.
+    # ../../models/policies/flat_trot) whose network the new run starts from, its
+    # observations and actions mapped onto this task's (dt_drake.training.warm_start).  Only a
+    # new run reads it; a resumed one continues its checkpoint.  Empty = a fresh network.
+    warm_start: str = ""
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -165,6 +171,8 @@ def load_train_config(path, overrides=()) -> TrainConfig:
         if not env_path.is_file():
             raise ConfigError(f"env_config: env config file not found: {env_path}")
         config.env_config = str(env_path.resolve())
+    if config.warm_start and path is not None and not Path(config.warm_start).is_absolute():
+        config.warm_start = str((Path(path).parent / config.warm_start).resolve())
     if not config.run_name:
         config.run_name = Path(path).stem if path else "run"
     return config

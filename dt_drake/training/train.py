@@ -16,6 +16,7 @@ from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError
 from dt_drake.run_folder import latest_checkpoint
 from dt_drake.training.config import TrainConfig
+from dt_drake.training.warm_start import warm_start
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
@@ -335,6 +336,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
     if checkpoint:
         check_resumable(checkpoint[0], config)
+    elif config.warm_start:
+        rf.policy_files(config.warm_start)  # a missing folder fails before the run starts
     run_dir.mkdir(parents=True, exist_ok=True)
     env_config = resolved_env_config(config)
 
@@ -360,6 +363,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             else:
                 venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
         model = _ppo(config, venv, checkpoint, str(run_dir / rf.TENSORBOARD))
+        if config.warm_start and not checkpoint:
+            print(warm_start(model, venv, config.warm_start, env_config), flush=True)
         if action_std is not None:
             before = mean_action_std(model)
             set_action_std(model, action_std)
