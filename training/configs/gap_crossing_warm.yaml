@@ -11,7 +11,11 @@
 #
 # Training aids the shipped gap policy used (docs/training.md), kept: 8-gap courses 10 m wide,
 # half the envs at 1 ms, restarts on the run-up and among the gaps, no entropy bonus with a fixed
-# exploration std (--action-std 0.5 at the start).
+# exploration std (--action-std 0.3 at the start).  No action-rate penalty: case 19's reward as
+# the paper has it.  A first try with gap_gait's -0.01 and std 0.5 (0.69M samples) trotted on
+# the run-up but plateaued at 25 % of the 8-12 cm gaps; the penalty on the noise alone was about
+# 0.06 per step, three quarters of the forward-progress reward, and the trot's drive switches
+# omega every half stride.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:
@@ -21,7 +25,6 @@ env_overrides:
   - scenario.terrain.lateral_width=10
   - episode.terrain_pool=100
   - episode.terrain_cache_size=100
-  - reward.weights.action_rate=-0.01
 warm_start: ../../models/policies/flat_trot
 total_timesteps: 10000000
 n_envs: 8
@@ -29,7 +32,7 @@ seed: 0
 checkpoint_every: 100000
 worker_time_steps: [0.001, 0.0025]
 curriculum:
-  gap_widths: [[0.08, 0.12], [0.11, 0.16], [0.14, 0.20]]
+  gap_widths: [[0.04, 0.08], [0.08, 0.12], [0.11, 0.16], [0.14, 0.20]]
   promote_at: 0.6
   window: 100
 run_up_restarts:
