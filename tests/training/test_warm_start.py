@@ -124,6 +124,9 @@ def test_train_warm_starts_a_new_run_from_the_flat_policy(tmp_path, capsys):
                      for l in links])
     # The rollout's 64 observations moved the normalisation by a little (count ~8e5).
     np.testing.assert_allclose(warm.mean(x_t), want, rtol=0, atol=0.01)
+    # A resumed run continues its checkpoint; the warm start is not applied again.
+    assert main(args + ["--resume", "--total-timesteps", "128"]) == 0
+    assert "warm start from" not in capsys.readouterr().out
 
 
 def test_a_missing_warm_start_folder_fails_before_the_run_starts(tmp_path, capsys):
