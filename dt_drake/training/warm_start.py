@@ -212,8 +212,8 @@ def warm_start(model, venv, source_dir, target_env) -> str:
         policy.log_std.copy_(torch.as_tensor(new["log_std"], dtype=policy.log_std.dtype))
     venv.obs_rms.mean, venv.obs_rms.var = new["obs_mean"], new["obs_var"]
     venv.obs_rms.count = rms.count
-    shared = sum(s is not None for _, s, _, _ in observation_links(
-        source_env, target_env, action_links(source_env, target_env)))
+    links = action_links(source_env, target_env)
+    shared = sum(s is not None for _, s, _, _ in observation_links(source_env, target_env, links))
     return (f"warm start from {policy_zip}: {shared} of {len(new['obs_mean'])} observation "
-            f"inputs and {sum(l.source is not None for l in action_links(source_env, target_env))}"
-            f" of {len(new['log_std'])} actions carried over")
+            f"inputs and {sum(l.source is not None for l in links)} of {len(links)} actions "
+            "carried over")

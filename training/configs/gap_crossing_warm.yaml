@@ -42,3 +42,9 @@ run_up_restarts:
   confirm_steps: 20
 ppo:
   ent_coef: 0.0
+  # The first 1.58M samples ran at Table S.1's learning rate 1e-4 and KL target 0.01: every
+  # update stopped inside its first epoch (the warm network with a std of 0.3 passes 1.5 x the KL
+  # target within a few minibatches), and the deterministic policy crossed no more gaps than the
+  # untrained transplant.  From 1.58M on, the shipped gap policy's later settings: all 10 epochs run.
+  learning_rate: 3.0e-5
+  target_kl: 0.03
