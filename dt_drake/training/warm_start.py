@@ -119,21 +119,20 @@ def transplant(source: dict, source_env, target_env) -> dict:
     "log_std": array, "obs_mean": array, "obs_var": array}; returns the same keys for the
     target's layout."""
     links = action_links(source_env, target_env)
-    obs = observation_links(source_env, target_env, links)
-    n_obs = len(obs)
+    obs_links = observation_links(source_env, target_env, links)
+    shared = [link for link in obs_links if link[1] is not None]
+    n_obs = len(obs_links)
     mean, var = np.zeros(n_obs), np.ones(n_obs)
     out = {}
     for key in ("pi", "vf"):
-        (W0, b0), rest = source[key][0], source[key][1:]
-        W = np.zeros((W0.shape[0], n_obs))
-        for i, s, k, c in obs:
-            if s is not None:
-                W[:, i] = W0[:, s]
-        out[key] = [(W, b0.copy())] + [(W.copy(), b.copy()) for W, b in rest]
-    for i, s, k, c in obs:
-        if s is not None:  # x' = k x + c: the same normalised input
-            mean[i] = k * source["obs_mean"][s] + c
-            var[i] = k * k * source["obs_var"][s]
+        (W_in, b_in), hidden = source[key][0], source[key][1:]
+        W_new = np.zeros((W_in.shape[0], n_obs))
+        for i, s, _, _ in shared:
+            W_new[:, i] = W_in[:, s]
+        out[key] = [(W_new, b_in.copy())] + [(W.copy(), b.copy()) for W, b in hidden]
+    for i, s, k, c in shared:  # x' = k x + c: the same normalised input
+        mean[i] = k * source["obs_mean"][s] + c
+        var[i] = k * k * source["obs_var"][s]
     Wa, ba = source["action"]
     W = np.zeros((len(links), Wa.shape[1]))
     b = np.zeros(len(links))
