@@ -101,6 +101,11 @@ class TrainConfig:
     vec_env: str = "shared_memory"
     # shared_memory only: processes the envs are split over; 0 = one per core.
     processes: int = 0
+    # Torch threads of the learner's PPO update (its rollouts always use one).  One by default:
+    # on an idle 2-core machine two made the update 1.37 x faster, but with one busy process
+    # beside it (an evaluation, a second run) 3.4 x slower, as OpenMP's threads spin on a shared
+    # core (`python -m dt_drake.training.bench_update`, docs/performance.md, session 14).
+    update_threads: int = 1
     seed: int = 0
     # Checkpoint (policy + normalisation) every this many environment steps.
     checkpoint_every: int = 100_000
@@ -138,6 +143,8 @@ class TrainConfig:
                 f"unknown {self.vec_env!r}; expected one of {', '.join(VEC_ENVS)}")
         require(self.processes >= 0, "processes", f"must be >= 0 (0 = one per core), "
                 f"got {self.processes}")
+        require(isinstance(self.update_threads, int) and self.update_threads >= 1,
+                "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
         require(self.ppo.batch_size % self.n_envs == 0, "ppo.batch_size",
                 f"must be a multiple of n_envs ({self.ppo.batch_size} % {self.n_envs} != 0)")

@@ -111,10 +111,8 @@ class LearningCurve:
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
-    cores), `update_threads` for the PPO update.  One by default: a second thread made the
-    update about 1.5 x faster on an idle machine, but on a shared one torch's spinning threads
-    made a 4096-sample
-    rollout plus update take 57 s instead of 11 s (docs/training.md)."""
+    cores), `update_threads` for the PPO update (TrainConfig.update_threads: why one by
+    default)."""
 
     def __new__(cls, path: Path, update_threads: int = 1, curriculum=None,
                 resume_at: int | None = None):
@@ -381,8 +379,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                                save_path=str(run_dir / rf.CHECKPOINTS),
                                name_prefix=rf.CHECKPOINT_PREFIX,
                                save_vecnormalize=config.normalize_observations),
-            LearningCurve(run_dir / rf.LEARNING_CURVE, curriculum=curriculum,
-                          resume_at=checkpoint[2] if checkpoint else None),
+            LearningCurve(run_dir / rf.LEARNING_CURVE, update_threads=config.update_threads,
+                          curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else None),
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)

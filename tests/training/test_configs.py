@@ -51,6 +51,8 @@ def test_bad_training_config_names_the_key(tmp_path):
         load_train_config(CONFIGS / "flat_trot.yaml", ["vec_env=threads"])
     with pytest.raises(ConfigError, match="processes"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["processes=-1"])
+    with pytest.raises(ConfigError, match="update_threads.*>= 1, got 0"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["update_threads=0"])
 
 
 def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids():

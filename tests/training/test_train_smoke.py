@@ -63,6 +63,31 @@ def test_numpy_policy_matches_sb3(run_dir):
         np.testing.assert_allclose(policy.act(obs), expected, atol=1e-5)
 
 
+def test_rollouts_use_one_torch_thread_and_the_update_the_configured_count(run_dir, tmp_path):
+    import collections
+
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+
+    from dt_drake.training.train import LearningCurve
+
+    model = PPO.load(str(run_dir / "policy.zip"), device="cpu")
+    model.set_logger(configure(None, []))
+    model.ep_info_buffer = collections.deque()
+    curve = LearningCurve(tmp_path / "curve.csv", update_threads=2)
+    curve.init_callback(model)
+    before = torch.get_num_threads()
+    try:
+        curve.on_rollout_start()
+        assert torch.get_num_threads() == 1
+        curve.on_rollout_end()
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)
+        curve.on_training_end()
+
+
 def test_evaluate_and_simulate_load_the_policy(run_dir, tmp_path):
     out = tmp_path / "eval.json"
     assert main(["evaluate", str(run_dir), "--episodes", "2", "--json", str(out)]) == 0
