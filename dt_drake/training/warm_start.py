@@ -8,6 +8,12 @@ from noise.  The new network computes exactly the source's drive on the observat
 - observation groups both have (same size) keep their weights and their normalisation; groups
   only the target has (e.g. the gap distances) get zero input weights, normalisation mean 0 and
   variance 1, so they change nothing until training gives them weight;
+- the commanded speed, which the target task holds at one value (gap crossing: 1 m/s) where the
+  source drew it from a range, is folded into the first layers' biases at that value and gets a
+  zero weight and normalisation (v, 1).  Carried over as it is, its running mean and variance
+  would move from the source's range onto the one value as training went on, and the policy
+  would see a drifting command (flat trot's statistics normalise 1 m/s to -1.37; after 1.9M
+  samples of gap training, at the source's count, to -0.48);
 - actions are matched by block (mu, omega, x_off) and leg.  Where the two configs scale an
   action differently (flat terrain: omega in [0, f(v_des)]; gaps: [0, 40] rad/s) the output row
   is mapped affinely, u_target = k u_source + c, so both give the same drive value; the
@@ -33,6 +39,8 @@ from dt_drake.task import observations
 from dt_drake.task.config import omega_upper_bound
 
 BLOCKS = ("mu", "omega", "x_offset")
+# VecNormalize's epsilon and the clip train() gives it: how the source normalised an input.
+NORM_EPS, NORM_CLIP = 1e-8, 10.0
 
 
 @dc.dataclass(frozen=True)
@@ -112,6 +120,16 @@ def observation_links(source_env, target_env, links: list[ActionLink]):
     return out
 
 
+def held_inputs(source_env, target_env) -> dict[int, tuple[int, float]]:
+    """{target index: (source index, value)} of the shared inputs the target task holds at one
+    value: the commanded speed (`commanded_speed`)."""
+    src = observations.group_slices(source_env.observation.groups, source_env.action.size)
+    tgt = observations.group_slices(target_env.observation.groups, target_env.action.size)
+    if "v_des" not in src or "v_des" not in tgt:
+        return {}
+    return {tgt["v_des"].start: (src["v_des"].start, commanded_speed(target_env))}
+
+
 def transplant(source: dict, source_env, target_env) -> dict:
     """The target network's arrays from the source's.
 
@@ -120,16 +138,24 @@ def transplant(source: dict, source_env, target_env) -> dict:
     target's layout."""
     links = action_links(source_env, target_env)
     obs_links = observation_links(source_env, target_env, links)
-    shared = [link for link in obs_links if link[1] is not None]
+    held = held_inputs(source_env, target_env)
+    shared = [link for link in obs_links if link[1] is not None and link[0] not in held]
     n_obs = len(obs_links)
     mean, var = np.zeros(n_obs), np.ones(n_obs)
+    for i, (s, value) in held.items():  # normalised to 0 at `value`, whatever the updates
+        mean[i] = value
+    # The source's normalised held inputs, a constant the first layers add to their biases.
+    z_held = {s: float(np.clip((value - source["obs_mean"][s])
+                               / np.sqrt(source["obs_var"][s] + NORM_EPS), -NORM_CLIP, NORM_CLIP))
+              for s, value in held.values()}
     out = {}
     for key in ("pi", "vf"):
         (W_in, b_in), hidden = source[key][0], source[key][1:]
         W_new = np.zeros((W_in.shape[0], n_obs))
         for i, s, _, _ in shared:
             W_new[:, i] = W_in[:, s]
-        out[key] = [(W_new, b_in.copy())] + [(W.copy(), b.copy()) for W, b in hidden]
+        b_new = b_in + sum((W_in[:, s] * z for s, z in z_held.items()), np.zeros_like(b_in))
+        out[key] = [(W_new, b_new)] + [(W.copy(), b.copy()) for W, b in hidden]
     for i, s, k, c in shared:  # x' = k x + c: the same normalised input
         mean[i] = k * source["obs_mean"][s] + c
         var[i] = k * k * source["obs_var"][s]

@@ -84,9 +84,12 @@ def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs):
     links = ws.action_links(source, target)
     obs_links = ws.observation_links(source, target, links)
     assert len(obs_links) == 78 and sum(s is not None for _, s, _, _ in obs_links) == 66
+    held = ws.held_inputs(source, target)
+    assert held == {69: (65, 1.0)}  # the commanded speed, 1 m/s on the gaps
     rng = np.random.default_rng(1)
     for _ in range(20):
         x_s = src["obs_mean"] + np.sqrt(src["obs_var"]) * rng.standard_normal(66)
+        x_s[65] = 1.0  # the one speed the gap task commands
         x_t = rng.uniform(-1, 1, 78)  # the gap distances and x_off inputs: anything
         for i, s, k, c in obs_links:
             if s is not None:
@@ -98,6 +101,30 @@ def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs):
             assert u_t[l.target] == pytest.approx(want, abs=1e-6)
         assert v_t == pytest.approx(v_s, abs=1e-6)
     assert new["log_std"][4] == pytest.approx(src["log_std"][4] + np.log(links[4].k))
+
+
+def test_the_held_speed_input_cannot_drift_with_the_normalisation(envs):
+    """Gap training updates the running statistics with v_des = 1 only: carried over, the source's
+    (mean 1.48, std 0.35) would move towards 1 and the command the network sees with them; folded,
+    the input normalises to 0 at any count and has no weight."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.running_mean_std import RunningMeanStd
+
+    source, target = envs
+    src = ws._arrays(PPO.load(str(FLAT / "policy.zip"), device="cpu").policy)
+    with open(FLAT / "vecnormalize.pkl", "rb") as f:
+        rms = pickle.load(f).obs_rms
+    src.update(obs_mean=np.asarray(rms.mean, float), obs_var=np.asarray(rms.var, float))
+    assert abs((1.0 - rms.mean[65]) / np.sqrt(rms.var[65])) > 1.0  # the source's view of 1 m/s
+    new = ws.transplant(src, source, target)
+    assert np.all(new["pi"][0][0][:, 69] == 0) and np.all(new["vf"][0][0][:, 69] == 0)
+    running = RunningMeanStd(shape=(78,))
+    running.mean, running.var, running.count = new["obs_mean"].copy(), new["obs_var"].copy(), rms.count
+    batch = np.random.default_rng(3).uniform(-1, 1, (4096, 78))
+    batch[:, 69] = 1.0
+    for _ in range(100):
+        running.update(batch)
+    assert (1.0 - running.mean[69]) / np.sqrt(running.var[69] + ws.NORM_EPS) == 0.0
 
 
 def test_train_warm_starts_a_new_run_from_the_flat_policy(tmp_path, capsys):
@@ -115,6 +142,7 @@ def test_train_warm_starts_a_new_run_from_the_flat_policy(tmp_path, capsys):
     obs_links = ws.observation_links(source, target, ws.action_links(source, target))
     rng = np.random.default_rng(2)
     x_s = flat.obs_mean + np.sqrt(flat.obs_var) * rng.standard_normal(66)
+    x_s[65] = 1.0  # the gap task's commanded speed
     x_t = rng.uniform(-1, 1, 78)
     for i, s, k, c in obs_links:
         if s is not None:
