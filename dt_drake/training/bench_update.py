@@ -5,8 +5,9 @@ Times SB3's `PPO.train()` (Table S.1's layout: a 4096-sample batch, minibatches 
 epochs, the [256, 256] tanh networks, 78 observations and 12 actions as GapCrossing-v0 with
 observation case 1) on a rollout buffer filled with fixed pseudo-random samples, with the KL stop
 off so every update runs its 10 epochs.  Each (torch threads, OpenMP wait policy) case runs in a
-fresh process (the wait policy is read when torch loads), the cases interleaved R times; medians
-in seconds per update.  `--busy N` runs N busy-looping processes beside it, as a second
+fresh process (the wait policy is read when torch loads), which times two updates and reports the
+faster (the first pays torch's warm-up); the cases are interleaved R times, and the medians over
+the R runs are printed, in seconds per update.  `--busy N` runs N busy-looping processes beside it, as a second
 training or an evaluation would: what a setting costs on a shared machine.
 """
 

@@ -16,7 +16,7 @@ from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError
 from dt_drake.run_folder import latest_checkpoint
 from dt_drake.training.config import TrainConfig
-from dt_drake.training.warm_start import warm_start
+from dt_drake.training.warm_start import NORM_CLIP, warm_start
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
@@ -359,7 +359,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             if checkpoint and checkpoint[1]:
                 venv = VecNormalize.load(str(checkpoint[1]), venv)
             else:
-                venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=10.0)
+                venv = VecNormalize(venv, norm_obs=True, norm_reward=False, clip_obs=NORM_CLIP)
         model = _ppo(config, venv, checkpoint, str(run_dir / rf.TENSORBOARD))
         if config.warm_start and not checkpoint:
             print(warm_start(model, venv, config.warm_start, env_config), flush=True)

@@ -39,7 +39,8 @@ from dt_drake.task import observations
 from dt_drake.task.config import omega_upper_bound
 
 BLOCKS = ("mu", "omega", "x_offset")
-# VecNormalize's epsilon and the clip train() gives it: how the source normalised an input.
+# VecNormalize's epsilon (SB3's default) and the clip train() gives it: how the source
+# normalised an input.
 NORM_EPS, NORM_CLIP = 1e-8, 10.0
 
 
