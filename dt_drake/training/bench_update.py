@@ -1,15 +1,15 @@
 """The PPO update's cost: `python -m dt_drake.training.bench_update [--threads 1,2] [--runs R]
 [--busy N] [--json F]`.
 
-Times SB3's `PPO.train()` (Table S.1's layout: a 4096-sample batch, minibatches of 128, 10
-epochs, the [256, 256] tanh networks, 78 observations and 12 actions as GapCrossing-v0 with
-observation case 1) on a rollout buffer filled with fixed pseudo-random samples, with the KL stop
-off so every update runs its 10 epochs.  Each (torch threads, OpenMP wait policy) case runs in a
-fresh process (the wait policy is read when torch loads), which times two updates and reports the
-faster (the first pays torch's warm-up); the cases are interleaved R times, and the medians over
-the R runs are printed, in seconds per update.  `--busy N` runs N busy-looping processes beside it, as a second
-training or an evaluation would: what a setting costs on a shared machine.
-"""
+Times SB3's `PPO.train()` with Table S.1's layout (`PpoConfig`'s defaults: a 4096-sample batch,
+minibatches of 128, 10 epochs, [256, 256] tanh networks), 78 observations and 12 actions as
+GapCrossing-v0 with observation case 1, on a rollout buffer filled with fixed pseudo-random
+samples and the KL stop off, so every update runs all its epochs.  Each (torch threads, OpenMP
+wait policy) case runs in a fresh process (the wait policy is read when torch loads), which times
+two updates and reports the faster (the first pays torch's warm-up); the cases are interleaved R
+times, and the medians over the R runs are printed, in seconds per update.  `--busy N` runs N
+busy-looping processes beside it, as a second training or an evaluation would: what a setting
+costs on a shared machine."""
 
 from __future__ import annotations
 
@@ -35,17 +35,23 @@ def time_updates(updates: int = 2) -> list[float]:
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.vec_env import DummyVecEnv
 
+    from dt_drake.training.config import PpoConfig
+    from dt_drake.training.train import ACTIVATIONS
+
     threads = int(os.environ.get("DT_BENCH_THREADS", "1"))
     torch.set_num_threads(threads)
+    p = PpoConfig()
 
     class Spaces(gym.Env):
         observation_space = gym.spaces.Box(-np.inf, np.inf, (OBS,), np.float32)
         action_space = gym.spaces.Box(-1.0, 1.0, (ACT,), np.float32)
 
     n_envs = 4
-    model = PPO("MlpPolicy", DummyVecEnv([Spaces] * n_envs), n_steps=4096 // n_envs,
-                batch_size=128, n_epochs=10, learning_rate=1e-4, target_kl=None, seed=0,
-                device="cpu", policy_kwargs=dict(net_arch=dict(pi=[256, 256], vf=[256, 256])))
+    model = PPO("MlpPolicy", DummyVecEnv([Spaces] * n_envs), n_steps=p.batch_size // n_envs,
+                batch_size=p.minibatch_size, n_epochs=p.n_epochs, learning_rate=p.learning_rate,
+                target_kl=None, seed=0, device="cpu",
+                policy_kwargs=dict(net_arch=dict(pi=p.hidden_layers, vf=p.hidden_layers),
+                                   activation_fn=getattr(torch.nn, ACTIVATIONS[p.activation])))
     model.set_logger(configure(None, []))
     buffer = model.rollout_buffer
     rng = np.random.default_rng(0)
@@ -113,12 +119,13 @@ def main(argv=None) -> int:
         for b in busy:
             b.terminate()
     base = statistics.median(seconds[cases[0]])
-    print(f"PPO update (4096 samples, minibatch 128, 10 epochs), {args.busy} busy process(es) "
+    print(f"PPO update (Table S.1's batch, minibatch and epochs), {args.busy} busy process(es) "
           f"beside, medians of {args.runs}:")
     result = []
     for (t, p), values in seconds.items():
         m = statistics.median(values)
-        print(f"  threads {t}  OMP_WAIT_POLICY {p:8s} {m:6.2f} s  ({base / m:4.2f} x the first case)")
+        print(f"  threads {t}  OMP_WAIT_POLICY {p:8s} {m:6.2f} s  "
+              f"({base / m:4.2f} x the first case)")
         result.append(dict(threads=t, wait_policy=p, seconds=values, median_s=m))
     if args.json:
         with open(args.json, "w") as f:

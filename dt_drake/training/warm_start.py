@@ -155,7 +155,9 @@ def transplant(source: dict, source_env, target_env) -> dict:
         W_new = np.zeros((W_in.shape[0], n_obs))
         for i, s, _, _ in shared:
             W_new[:, i] = W_in[:, s]
-        b_new = b_in + sum((W_in[:, s] * z for s, z in z_held.items()), np.zeros_like(b_in))
+        b_new = b_in.copy()
+        for s, z in z_held.items():
+            b_new += W_in[:, s] * z
         out[key] = [(W_new, b_new)] + [(W.copy(), b.copy()) for W, b in hidden]
     for i, s, k, c in shared:  # x' = k x + c: the same normalised input
         mean[i] = k * source["obs_mean"][s] + c

@@ -62,6 +62,18 @@ def test_a_range_of_commanded_speeds_is_refused(envs):
         target.episode.v_des_range = [1.0, 1.0]
 
 
+@pytest.fixture(scope="module")
+def flat_arrays():
+    """The flat trot policy's arrays as `transplant` takes them, and its normalisation count."""
+    from stable_baselines3 import PPO
+
+    src = ws._arrays(PPO.load(str(FLAT / "policy.zip"), device="cpu").policy)
+    with open(FLAT / "vecnormalize.pkl", "rb") as f:
+        rms = pickle.load(f).obs_rms
+    src.update(obs_mean=np.asarray(rms.mean, float), obs_var=np.asarray(rms.var, float))
+    return src, rms.count
+
+
 def _forward(net, obs):
     z = np.clip((obs - net["obs_mean"]) / np.sqrt(net["obs_var"] + 1e-8), -10, 10)
     h = v = z
@@ -72,14 +84,9 @@ def _forward(net, obs):
     return net["action"][0] @ h + net["action"][1], float((net["value"][0] @ v + net["value"][1])[0])
 
 
-def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs):
-    from stable_baselines3 import PPO
-
+def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs, flat_arrays):
     source, target = envs
-    src = ws._arrays(PPO.load(str(FLAT / "policy.zip"), device="cpu").policy)
-    with open(FLAT / "vecnormalize.pkl", "rb") as f:
-        rms = pickle.load(f).obs_rms
-    src.update(obs_mean=np.asarray(rms.mean, float), obs_var=np.asarray(rms.var, float))
+    src, _ = flat_arrays
     new = ws.transplant(src, source, target)
     links = ws.action_links(source, target)
     obs_links = ws.observation_links(source, target, links)
@@ -103,23 +110,21 @@ def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs):
     assert new["log_std"][4] == pytest.approx(src["log_std"][4] + np.log(links[4].k))
 
 
-def test_the_held_speed_input_cannot_drift_with_the_normalisation(envs):
+def test_the_held_speed_input_cannot_drift_with_the_normalisation(envs, flat_arrays):
     """Gap training updates the running statistics with v_des = 1 only: carried over, the source's
     (mean 1.48, std 0.35) would move towards 1 and the command the network sees with them; folded,
     the input normalises to 0 at any count and has no weight."""
-    from stable_baselines3 import PPO
     from stable_baselines3.common.running_mean_std import RunningMeanStd
 
     source, target = envs
-    src = ws._arrays(PPO.load(str(FLAT / "policy.zip"), device="cpu").policy)
-    with open(FLAT / "vecnormalize.pkl", "rb") as f:
-        rms = pickle.load(f).obs_rms
-    src.update(obs_mean=np.asarray(rms.mean, float), obs_var=np.asarray(rms.var, float))
-    assert abs((1.0 - rms.mean[65]) / np.sqrt(rms.var[65])) > 1.0  # the source's view of 1 m/s
+    src, count = flat_arrays
+    # The source's view of 1 m/s.
+    assert abs((1.0 - src["obs_mean"][65]) / np.sqrt(src["obs_var"][65])) > 1.0
     new = ws.transplant(src, source, target)
     assert np.all(new["pi"][0][0][:, 69] == 0) and np.all(new["vf"][0][0][:, 69] == 0)
     running = RunningMeanStd(shape=(78,))
-    running.mean, running.var, running.count = new["obs_mean"].copy(), new["obs_var"].copy(), rms.count
+    running.mean, running.var = new["obs_mean"].copy(), new["obs_var"].copy()
+    running.count = count
     batch = np.random.default_rng(3).uniform(-1, 1, (4096, 78))
     batch[:, 69] = 1.0
     for _ in range(100):
