@@ -2,8 +2,8 @@
 and the study's thresholds on it (fall height, foot contact, peak force).
 
 Everything else (the URDF generator, the leg kinematics, the PD, the LCM bridge, the safety layer,
-the metrics, the env) asks this module.  Numbers are the public A1 description used by the paper's PyBullet experiments
-(light 4.713 kg trunk, total about 12.45 kg).
+the metrics, the env) asks this module.  Numbers are the public A1 description used by the paper's
+PyBullet experiments (light 4.713 kg trunk, total about 12.45 kg).
 
 Conventions: legs in FR, FL, RR, RL order (as the Unitree SDK); joints per leg hip (abduction,
 axis x), thigh (axis y), calf (axis y); joint index = 3 * leg + k.  Base frame x forward, y left,

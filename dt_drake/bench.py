@@ -1,10 +1,12 @@
 """`dt-drake bench`: wall-clock microseconds per 1 ms physics step, median over several runs.
 
 Cases, each simulated for `--seconds` after a fresh Initialize:
-  plant        the A1 plant alone (same plant config, ground and in-plant PD) holding the standing pose
+  plant        the A1 plant alone (same plant config, ground and in-plant PD)
+               holding the standing pose
   plant_trot   the plant alone replaying the trot diagram's joint targets (a C++ trajectory source):
                the physics cost of the same stepping, without any of our systems
-  diagram      the full open-loop trot Diagram (CPG + PF + IK + PD + sensors present, nothing pulled)
+  diagram      the full open-loop trot Diagram
+               (CPG + PF + IK + PD + sensors present, nothing pulled)
                in the held-drive mode (oscillators and IK once per 10 ms, one call per step)
   per_tick     the same Diagram with the oscillators, the drive's omega and the IK every 1 ms
                (`per_tick_cpg`, the reference the held mode is tested against)
@@ -54,7 +56,8 @@ def trot_scenario() -> Scenario:
 
 def trot_targets(scenario: Scenario, seconds: float) -> PiecewisePolynomial:
     """The joint targets the trot diagram sends to the PD, sampled at every physics step."""
-    d = build_locomotion_diagram(scenario, sensors=False, log_period=scenario.plant_config.time_step,
+    d = build_locomotion_diagram(scenario, sensors=False,
+                                 log_period=scenario.plant_config.time_step,
                                  log_ports=["joint_targets"])
     simulator = Simulator(d.diagram)
     simulator.AdvanceTo(seconds)

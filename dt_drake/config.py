@@ -23,7 +23,8 @@ def require(condition: bool, key: str, message: str) -> None:
 def require_finite(value, key: str) -> None:
     values = value if isinstance(value, (list, tuple)) else [value]
     for v in values:
-        require(isinstance(v, (int, float)) and math.isfinite(v), key, f"must be finite, got {value!r}")
+        require(isinstance(v, (int, float)) and math.isfinite(v), key,
+                f"must be finite, got {value!r}")
 
 
 def require_four(values, key: str) -> None:

@@ -1,4 +1,5 @@
-"""The CPG's math in plain numpy: rhythm generator (paper eqs. 1-2) and pattern formation (eqs. 3-4).
+"""The CPG's math in plain numpy: rhythm generator (paper eqs. 1-2) and pattern formation
+(eqs. 3-4).
 
 Shared by the `OscillatorNetwork` and `PatternFormation` LeafSystems, the tests, and anything that
 replays hardware logs.  All arrays are per leg, legs FR, FL, RR, RL.

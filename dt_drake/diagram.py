@@ -1,5 +1,5 @@
-"""Builds the locomotion Diagram: A1 MultibodyPlant + terrain + RG + PF + in-plant joint PD at 1 kHz,
-from the builders of `dt_drake.builders` (plant, controller, sensing).
+"""Builds the locomotion Diagram: A1 MultibodyPlant + terrain + RG + PF + in-plant joint PD
+at 1 kHz, from the builders of `dt_drake.builders` (plant, controller, sensing).
 
     drive (open loop | exported inputs | policy)
         mu, omega ──> OscillatorNetwork ──cpg_state──> PatternFormation ──joint_targets──> plant PD
@@ -55,7 +55,8 @@ class LocomotionDiagram:
         return self.diagram.GetOutputPort(name)
 
     def initial_robot_state(self, cpg_state: np.ndarray | None = None) -> np.ndarray:
-        """Standing at the pattern's nominal height with joints at the IK of the first foot targets."""
+        """Standing at the pattern's nominal height with joints at the IK of the first foot targets.
+        """
         cpg_state = self.oscillators.default_state if cpg_state is None else cpg_state
         return initial_robot_state(self.scenario, cpg_state)
 
@@ -63,7 +64,8 @@ class LocomotionDiagram:
         """Write a robot_state (37, our layout) into the plant's state in a diagram context."""
         plant_x = np.empty(robot_state.SIZE)
         plant_x[self.state_permutation] = x
-        self.plant.SetPositionsAndVelocities(self.plant.GetMyMutableContextFromRoot(context), plant_x)
+        self.plant.SetPositionsAndVelocities(self.plant.GetMyMutableContextFromRoot(context),
+                                             plant_x)
 
     def set_cpg_state(self, context, cpg_state: np.ndarray) -> None:
         self.oscillators.set_state(self.oscillators.GetMyMutableContextFromRoot(context), cpg_state)

@@ -2,9 +2,9 @@
 
     LCM_Low_State ──> LcmSubscriberSystem(ReceivedLowState) ──> LowStateDecoder ──measurement──>
         StateEstimator ──robot_state──> (GapSensor, policy) ─┐
-    drive (open loop | external | PolicySystem) ──mu, omega, x_offset──> DriveGate ──> OscillatorNetwork
-        ──cpg_state──> PatternFormation ──joint_targets──> SafetyLayer ──motor_command──>
-        LowCmdEncoder ──low_cmd──> LcmPublisherSystem(LowCmd) ──> LCM_Low_Cmd
+    drive (open loop | external | PolicySystem) ──mu, omega, x_offset──> DriveGate ──>
+        OscillatorNetwork ──cpg_state──> PatternFormation ──joint_targets──> SafetyLayer
+        ──motor_command──> LowCmdEncoder ──low_cmd──> LcmPublisherSystem(LowCmd) ──> LCM_Low_Cmd
     DT_SAFETY_CMD ──> LcmSubscriberSystem(GuardedSafetyCmd) ──> SafetyLayer
     BridgeTelemetry: bridge_status_t on DT_BRIDGE_STATUS, LowCmd / drive records in the log.
 
@@ -248,7 +248,8 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
     builder.Connect(encoder.GetOutputPort("low_cmd"), telemetry.GetInputPort("low_cmd"))
     builder.Connect(safety.GetOutputPort("safety_status"), telemetry.GetInputPort("safety_status"))
     builder.Connect(safety.GetOutputPort("safety_reason"), telemetry.GetInputPort("safety_reason"))
-    builder.Connect(decoder.GetOutputPort("decoder_status"), telemetry.GetInputPort("decoder_status"))
+    builder.Connect(decoder.GetOutputPort("decoder_status"),
+                    telemetry.GetInputPort("decoder_status"))
     builder.Connect(fed_drive.get_output_port(), telemetry.GetInputPort("drive"))
 
     outputs = {

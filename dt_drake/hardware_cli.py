@@ -1,4 +1,5 @@
-"""`dt-drake bridge | sim-robot | estop | log-metrics`: the LCM bridge to a Unitree A1 and its tools.
+"""`dt-drake bridge | sim-robot | estop | log-metrics`: the LCM bridge to a Unitree A1 and its
+tools.
 
 Registered into `dt_drake.cli` through `register(subparsers)`.  Every bad argument or config is a
 ConfigError (`error: ...`, exit status 2), never a traceback.

@@ -208,7 +208,8 @@ class HardwareConfig:
 
 @dc.dataclass
 class HardwareScenario(Scenario):
-    """A `Scenario` with the bridge's `hardware:` and the simulated robot's `sim_robot:` sections."""
+    """A `Scenario` with the bridge's `hardware:` and the simulated robot's `sim_robot:` sections.
+    """
 
     hardware: HardwareConfig = dc.field(default_factory=HardwareConfig)
     sim_robot: SimRobotConfig = dc.field(default_factory=SimRobotConfig)

@@ -67,7 +67,8 @@ def _as_legs(q: np.ndarray) -> np.ndarray:
 
 
 def leg_fk(q: np.ndarray) -> np.ndarray:
-    """Foot-centre positions (..., 4, 3) in each leg frame for joints q of shape (..., 4, 3) or (12,)."""
+    """Foot-centre positions (..., 4, 3) in each leg frame for joints q of shape (..., 4, 3)
+    or (12,)."""
     q = _as_legs(q)
     q1, q2 = q[..., 0], q[..., 1]
     q23 = q2 + q[..., 2]
@@ -127,7 +128,8 @@ def _leg_ik_batch(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     q2 = _THIGH_MIN + (q2 - _THIGH_MIN) % _TWO_PI  # wrap into [min, min + 2 pi)
     # In the gap above the max: go to the nearer limit (the min lies 2 pi below its wrapped image).
     gap_to_max = q2 - _THIGH_MAX
-    q2 = np.where(gap_to_max > 0.0, np.where(gap_to_max < _THIGH_MIN + _TWO_PI - q2, _THIGH_MAX, _THIGH_MIN), q2)
+    q2 = np.where(gap_to_max > 0.0,
+                  np.where(gap_to_max < _THIGH_MIN + _TWO_PI - q2, _THIGH_MAX, _THIGH_MIN), q2)
 
     q = np.stack([q1, q2, q3], axis=-1)
     err = leg_fk(q) - p
@@ -210,7 +212,8 @@ def _leg_ik_single(
 
 
 def leg_jacobian(q: np.ndarray) -> np.ndarray:
-    """d(foot position in leg frame)/d(leg joints), shape (..., 4, 3, 3); J[..., i, j] = dp_i/dq_j."""
+    """d(foot position in leg frame)/d(leg joints), shape (..., 4, 3, 3); J[..., i, j] = dp_i/dq_j.
+    """
     q = _as_legs(q)
     q1, q2 = q[..., 0], q[..., 1]
     q23 = q2 + q[..., 2]
@@ -232,7 +235,8 @@ def leg_jacobian(q: np.ndarray) -> np.ndarray:
 
 
 def foot_positions_in_base(q12: np.ndarray) -> np.ndarray:
-    """Foot-sphere centres (4, 3) in the trunk frame for joints (12,) or (4, 3) (batched (..., 4, 3) ok).
+    """Foot-sphere centres (4, 3) in the trunk frame for joints (12,) or (4, 3)
+    (batched (..., 4, 3) ok).
 
     A single pose (the sensors' case, every policy step) runs the FK formulas on floats."""
     q12 = np.asarray(q12, dtype=float)
@@ -281,7 +285,8 @@ def foot_motion_in_base(q: list, dq: list) -> list:
 
 
 def feet_in_world(base_pos: np.ndarray, base_quat_wxyz: np.ndarray, q12: np.ndarray) -> np.ndarray:
-    """Foot-sphere centres (4, 3) in world for a base pose (position, unit quaternion w, x, y, z)."""
+    """Foot-sphere centres (4, 3) in world for a base pose (position, unit quaternion w, x, y, z).
+    """
     return np.array(feet_in_world_rows(base_pos, base_quat_wxyz, q12))
 
 

@@ -1,4 +1,5 @@
-"""The study's clocks, one place: physics, oscillators and supraspinal drive (paper Supplementary S.1).
+"""The study's clocks, one place: physics, oscillators and supraspinal drive
+(paper Supplementary S.1).
 
 The paper steps physics, the oscillators and the joint PD at 1 kHz and the policy at 100 Hz.  Here
 the physics step is a setting (training runs coarser, `docs/training.md`); the oscillators always

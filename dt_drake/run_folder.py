@@ -5,7 +5,8 @@
     policy.zip          the final policy (SB3 PPO)           vecnormalize.pkl  observation stats
     checkpoints/        ppo_<steps>_steps.zip + ppo_vecnormalize_<steps>_steps.pkl
     tb/                 TensorBoard logs                     learning_curve.csv  per-rollout means
-    eval.json           a sweep's evaluation of the run (dt_drake.sweep, read by the experiment tables)
+    eval.json           a sweep's evaluation of the run
+                        (dt_drake.sweep, read by the experiment tables)
 
 A shipped policy (models/policies/<name>/) is a run folder without checkpoints/ and tb/.
 Plain file-system code: no torch, no SB3, no env.

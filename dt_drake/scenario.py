@@ -27,9 +27,11 @@ STATE_SOURCES = ("ground_truth", "estimated")
 
 
 def default_plant_config() -> MultibodyPlantConfig:
-    # 1 ms, the paper's physics step (Supplementary S.1); training may run coarser (docs/training.md).
+    # 1 ms, the paper's physics step (Supplementary S.1); training may run coarser
+    # (docs/training.md).
     # Point contact between sphere feet and the ground: the cheap model.  SAP rather than Drake's
-    # default "lagged": about 20 % less CPU per trotting step here, same gaits (docs/performance.md).
+    # default "lagged": about 20 % less CPU per trotting step here, same gaits
+    # (docs/performance.md).
     return MultibodyPlantConfig(time_step=PHYSICS_DT, contact_model="point",
                                 discrete_contact_approximation="sap")
 
@@ -85,7 +87,8 @@ class Scenario:
         self.pd.validate("pd")
         self.drive.validate("drive")
         self.terrain.validate("terrain")
-        require(self.v_des >= 0, "v_des", f"must be >= 0 m/s (0: the policy's own), got {self.v_des}")
+        require(self.v_des >= 0, "v_des",
+                f"must be >= 0 m/s (0: the policy's own), got {self.v_des}")
         if self.policy:
             require(Path(self.policy).exists(), "policy", f"policy not found: {self.policy}")
 
@@ -112,7 +115,8 @@ def _is_struct(tp) -> bool:
 
 
 def _normalize(value, tp, key: str):
-    """Check `value` against type `tp`; returns it with YAML 1.1 number strings ('1e-6') as floats."""
+    """Check `value` against type `tp`; returns it with YAML 1.1 number strings ('1e-6') as floats.
+    """
     if _is_struct(tp):
         return check_schema(value, tp, key)
     if typing.get_origin(tp) is list:
@@ -156,7 +160,8 @@ def check_schema(data, schema, prefix: str = "") -> dict:
 def apply_override(data: dict, assignment: str) -> None:
     """Apply one `key.path=value` override (value parsed as YAML) to the raw scenario mapping."""
     key, sep, text = assignment.partition("=")
-    require(bool(sep) and bool(key.strip()), "--set", f"expected key.path=value, got {assignment!r}")
+    require(bool(sep) and bool(key.strip()), "--set",
+            f"expected key.path=value, got {assignment!r}")
     parts = key.strip().split(".")
     node = data
     for part in parts[:-1]:

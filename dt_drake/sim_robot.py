@@ -34,7 +34,8 @@ import time
 import numpy as np
 
 from dt_drake import robot_state
-from dt_drake.builders.plant import add_a1_plant, initial_robot_state as standing_pose, set_default_pose
+from dt_drake.builders.plant import (add_a1_plant, initial_robot_state as standing_pose,
+                                     set_default_pose)
 from dt_drake.config import ConfigError
 from dt_drake.hardware import BridgeLog, add_hardware_controller, make_lcm
 from dt_drake.hardware_config import SimRobotConfig
@@ -106,7 +107,8 @@ class SimRobot:
                         contact.GetInputPort("contact_results"))
         sender = builder.AddNamedSystem(prefix + "low_state_sender", LowStateSender(lcm, config))
         builder.Connect(rs, sender.GetInputPort("robot_state"))
-        builder.Connect(contact.GetOutputPort("contact_forces"), sender.GetInputPort("contact_forces"))
+        builder.Connect(contact.GetOutputPort("contact_forces"),
+                        sender.GetInputPort("contact_forces"))
         builder.Connect(motors.GetOutputPort("actuation"), sender.GetInputPort("motor_torque"))
 
         set_default_pose(plant, initial_robot_state(scenario, config))
@@ -123,7 +125,8 @@ class SimRobot:
         return self._eval_rs(root_context)
 
     def _eval_rs(self, root_context) -> np.ndarray:
-        plant_x = self.plant.GetPositionsAndVelocities(self.plant.GetMyContextFromRoot(root_context))
+        plant_x = self.plant.GetPositionsAndVelocities(
+            self.plant.GetMyContextFromRoot(root_context))
         return plant_x[self.state_permutation]
 
     def set_robot_state(self, root_context, x: np.ndarray) -> None:

@@ -11,8 +11,8 @@ Geometry (world frame, x = direction of travel, z up; the robot starts at x = 0)
   "Training Locomotion Policies for Gap Crossing Scenarios"): a run-up platform from ``start_x`` to
   ``run_up``, then ``num_gaps`` gaps of width U[gap_width_min, gap_width_max] separated by platforms
   of ``platform_length``, then a landing platform of ``landing_length``.  Platforms are boxes of
-  height ``depth`` with their top at z = 0 and span ``lateral_width`` in y; a floor half-space lies at
-  z = -depth, so a foot in a gap falls ``depth`` and the base drops below the fall height.
+  height ``depth`` with their top at z = 0 and span ``lateral_width`` in y; a floor half-space lies
+  at z = -depth, so a foot in a gap falls ``depth`` and the base drops below the fall height.
   ``num_series`` > 1 repeats the gap series, separated by flat platforms of ``series_spacing``
   (the paper's "two series of 6 consecutive gaps" test set, Fig. 4 caption).
 * ``stepping_stones`` (paper Fig. 8-b, "Locomotion across small stepping stones", Isaac Gym): as

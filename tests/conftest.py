@@ -1,4 +1,5 @@
-"""Shared fixtures: scenarios built in code (tests never depend on the shell's working directory)."""
+"""Shared fixtures: scenarios built in code (tests never depend on the shell's working directory).
+"""
 
 from pathlib import Path
 

@@ -1,4 +1,5 @@
-"""The generated A1 URDF, as Drake sees it: mass, joints, actuators, kinematics, collision, packaging."""
+"""The generated A1 URDF, as Drake sees it: mass, joints, actuators, kinematics, collision,
+packaging."""
 
 from __future__ import annotations
 
@@ -27,7 +28,8 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def load(path: Path | str | None = None, *, ground: bool = False):
-    """Strictly parse (warnings are errors) into a 1 kHz discrete plant; returns plant, scene graph, ground id."""
+    """Strictly parse (warnings are errors) into a 1 kHz discrete plant; returns plant, scene graph,
+    ground id."""
     builder = DiagramBuilder()
     plant, scene_graph = AddMultibodyPlantSceneGraph(builder, 1e-3)
     parser = Parser(plant)
@@ -57,7 +59,8 @@ def test_total_mass(minimal):
     mass = plant.CalcTotalMass(plant.CreateDefaultContext())
     assert abs(mass - 12.45) < 0.3
     assert mass == pytest.approx(a1.TOTAL_MASS, abs=1e-9)
-    assert plant.GetBodyByName(a1.BASE_LINK).default_mass() == pytest.approx(a1.TRUNK_MASS, abs=1e-12)
+    assert plant.GetBodyByName(a1.BASE_LINK).default_mass() == pytest.approx(
+        a1.TRUNK_MASS, abs=1e-12)
     # The free-floating base is the trunk.
     assert plant.GetBodyByName(a1.BASE_LINK).is_floating_base_body()
     assert plant.num_positions() == 19 and plant.num_velocities() == 18
@@ -82,13 +85,15 @@ def test_joints_and_limits(minimal):
     for leg in a1.LEG_NAMES:
         fixed = plant.GetJointByName(f"{leg}_foot_fixed")
         assert fixed.type_name() == "weld"
-        assert fixed.parent_body().name() == f"{leg}_calf" and fixed.child_body().name() == f"{leg}_foot"
+        assert (fixed.parent_body().name() == f"{leg}_calf"
+                and fixed.child_body().name() == f"{leg}_foot")
 
 
 def test_actuators(minimal):
     plant, _, _, _ = minimal
     assert plant.num_actuators() == 12
-    actuators = [plant.get_joint_actuator(JointActuatorIndex(i)) for i in range(plant.num_actuators())]
+    actuators = [plant.get_joint_actuator(JointActuatorIndex(i))
+                 for i in range(plant.num_actuators())]
     assert [a.name() for a in actuators] == [f"{j}_motor" for j in a1.JOINT_NAMES]
     assert [a.joint().name() for a in actuators] == list(a1.JOINT_NAMES)
     assert all(a.effort_limit() == 33.5 == a1.EFFORT_LIMIT for a in actuators)
@@ -110,7 +115,8 @@ def test_fk_matches_drake(minimal):
         np.testing.assert_array_equal(q[:7], [1, 0, 0, 0, 0, 0, 0])
         q[starts] = q12
         plant.SetPositions(context, q)
-        drake_feet = np.array([plant.EvalBodyPoseInWorld(context, foot).translation() for foot in feet])
+        drake_feet = np.array([plant.EvalBodyPoseInWorld(context, foot).translation()
+                               for foot in feet])
         np.testing.assert_allclose(drake_feet, foot_positions_in_base(q12), rtol=0, atol=1e-9)
 
 
@@ -136,7 +142,8 @@ def test_collision_geometry_friction_and_self_filter():
         counts[collision] = len(robot)
         bodies = [plant.GetBodyFromFrameId(inspector.GetFrameId(g)).name() for g in robot]
         for g in robot:
-            friction = inspector.GetProximityProperties(g).GetProperty("material", "coulomb_friction")
+            friction = inspector.GetProximityProperties(g).GetProperty("material",
+                                                                       "coulomb_friction")
             assert friction.static_friction() == a1.CONTACT_FRICTION == friction.dynamic_friction()
             # Never self-colliding; always colliding with the ground.
             assert not inspector.CollisionFiltered(g, ground)
@@ -156,7 +163,8 @@ def test_collision_geometry_friction_and_self_filter():
 
 
 def test_standing_pose_feet_touch_the_ground():
-    """At the nominal standing pose the foot spheres' bottoms sit about STANDING_BASE_HEIGHT below the base."""
+    """At the nominal standing pose the foot spheres' bottoms sit about STANDING_BASE_HEIGHT below
+    the base."""
     feet_z = foot_positions_in_base(a1.STANDING_Q)[:, 2] - a1.FOOT_RADIUS
     assert np.all(np.abs(feet_z + a1.STANDING_BASE_HEIGHT) < 0.01)
 
@@ -174,7 +182,8 @@ def test_model_loads_from_built_wheel(tmp_path):
         shutil.copytree(REPO_ROOT / name, src / name, ignore=ignore)
     wheels = tmp_path / "wheels"
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(src)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
+         str(wheels), str(src)],
         check=True,
         cwd=tmp_path,
         capture_output=True,
@@ -185,7 +194,8 @@ def test_model_loads_from_built_wheel(tmp_path):
     with zipfile.ZipFile(wheel) as zf:
         names = zf.namelist()
         zf.extractall(unzipped)
-    assert "dt_drake/models/a1/a1.urdf" in names and "dt_drake/models/a1/a1_full_collision.urdf" in names
+    assert ("dt_drake/models/a1/a1.urdf" in names
+            and "dt_drake/models/a1/a1_full_collision.urdf" in names)
 
     script = textwrap.dedent(
         """
@@ -206,7 +216,8 @@ def test_model_loads_from_built_wheel(tmp_path):
     )
     env = dict(os.environ, PYTHONPATH=str(unzipped))
     out = subprocess.run(
-        [sys.executable, "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", script], cwd=tmp_path, env=env, capture_output=True, text=True,
+        timeout=120
     )
     assert out.returncode == 0, out.stderr
     module_file, model, n_actuators = out.stdout.split()

@@ -12,9 +12,10 @@ from tests.conftest import scenario_file
 
 OUTPUTS = {"cpg_state": 16, "foot_positions": 12, "joint_targets": 24, "ik_reachable": 4,
            "robot_state": 37, "applied_torques": 12, "contact_forces": 4, "foot_contact": 4,
-           "trunk_contact_force": 1, "center_of_pressure": 4, "com": 6, "dcm": 2, "cop": 2, "dcm_offset": 2,
-           "feet_gap_distances": 8, "front_feet_gap_distances": 4, "base_gap_distances": 2,
-           "feet_in_gap": 4, "lidar": 15, "height_scan": 60, "mu": 4, "omega": 4, "x_offset": 4}
+           "trunk_contact_force": 1, "center_of_pressure": 4, "com": 6, "dcm": 2, "cop": 2,
+           "dcm_offset": 2, "feet_gap_distances": 8, "front_feet_gap_distances": 4,
+           "base_gap_distances": 2, "feet_in_gap": 4, "lidar": 15, "height_scan": 60, "mu": 4,
+           "omega": 4, "x_offset": 4}
 
 
 @pytest.fixture(scope="module")

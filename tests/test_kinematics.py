@@ -29,14 +29,18 @@ def assert_in_limits(q: np.ndarray) -> None:
 def test_fk_known_poses():
     # All joints zero: foot straight below the thigh joint, offset sideways by l1.
     p0 = leg_fk(np.zeros(12))
-    expected = np.stack([np.zeros(4), a1.LEG_SIDE * a1.L_HIP, np.full(4, -(a1.L_THIGH + a1.L_CALF))], axis=1)
+    expected = np.stack([np.zeros(4), a1.LEG_SIDE * a1.L_HIP,
+                         np.full(4, -(a1.L_THIGH + a1.L_CALF))], axis=1)
     np.testing.assert_allclose(p0, expected, atol=1e-15)
     # Standing pose (0, 0.785, -1.57): thigh and calf form an isosceles triangle, foot almost under
     # the hip at height 2 l cos(0.785).
     p = leg_fk(a1.STANDING_Q)
     c = np.cos(0.785)
-    np.testing.assert_allclose(p[:, 2], -a1.L_THIGH * c - a1.L_CALF * np.cos(0.785 - 1.57), atol=1e-15)
-    np.testing.assert_allclose(p[:, 0], -a1.L_THIGH * np.sin(0.785) - a1.L_CALF * np.sin(0.785 - 1.57), atol=1e-15)
+    np.testing.assert_allclose(p[:, 2], -a1.L_THIGH * c - a1.L_CALF * np.cos(0.785 - 1.57),
+                               atol=1e-15)
+    np.testing.assert_allclose(p[:, 0],
+                               -a1.L_THIGH * np.sin(0.785) - a1.L_CALF * np.sin(0.785 - 1.57),
+                               atol=1e-15)
     assert abs(p[0, 0]) < 1e-3 and p[0, 2] == pytest.approx(-0.2828, abs=1e-3)
     # Positive thigh swings the foot backward; positive hip abduction moves the foot to +y.
     q = np.zeros(12)
@@ -110,7 +114,8 @@ def test_ik_single_and_batch_paths_agree():
         [
             rng.uniform(-0.6, 0.6, size=(400, 4, 3)),  # mostly unreachable
             leg_fk(random_q(rng, 400)),  # reachable
-            leg_fk(random_q(rng, 200)) * rng.uniform(0.0, 1.5, size=(200, 4, 1)),  # near the boundary
+            leg_fk(random_q(rng, 200))
+            * rng.uniform(0.0, 1.5, size=(200, 4, 1)),  # near the boundary
         ]
     )
     q_b, r_b = leg_ik(targets)
@@ -175,7 +180,8 @@ def test_ik_reachability_boundary():
         if expect:
             np.testing.assert_allclose(leg_fk(q), p, atol=1e-12)
         else:
-            assert np.linalg.norm(leg_fk(q) - p, axis=1) == pytest.approx(np.full(4, 1e-4), rel=1e-3)
+            assert np.linalg.norm(leg_fk(q) - p, axis=1) == pytest.approx(
+                np.full(4, 1e-4), rel=1e-3)
 
 
 def test_jacobian_matches_finite_differences():

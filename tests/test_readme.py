@@ -36,8 +36,9 @@ REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
 COMMAND_TIMEOUT_S = 300
 SHORT = {"--duration": "1", "--episodes": "1 --set episode.duration=2"}
-SETUP_OR_TEST = re.compile(r"^(python3? -m venv\b|\. \.venv/bin/activate$|source \.venv/bin/activate$"
-                           r"|pip3? install\b|python3? -m pip install\b|python3? -m pytest\b|pytest\b)")
+SETUP_OR_TEST = re.compile(r"^(python3? -m venv\b|\. \.venv/bin/activate$"
+                           r"|source \.venv/bin/activate$|pip3? install\b"
+                           r"|python3? -m pip install\b|python3? -m pytest\b|pytest\b)")
 
 
 def code_blocks(text: str) -> list[tuple[str, list[str]]]:

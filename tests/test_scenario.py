@@ -11,7 +11,8 @@ def test_defaults_are_the_papers():
     s = Scenario()
     assert s.plant_config.time_step == 1e-3
     assert (s.pd.kp, s.pd.kd) == (100.0, 2.0)
-    assert (s.pattern.height, s.pattern.ground_clearance, s.pattern.ground_penetration) == (0.30, 0.07, 0.01)
+    assert (s.pattern.height, s.pattern.ground_clearance, s.pattern.ground_penetration) == (
+        0.30, 0.07, 0.01)
     assert s.terrain.kind == "flat"
 
 
@@ -26,7 +27,8 @@ def test_shipped_scenarios_load():
 @pytest.mark.parametrize("name", ["flat_trot.yaml", "gaps_open_loop.yaml", "gaps_hardware.yaml",
                                   "hardware_trot.yaml"])
 def test_open_loop_trot_files_carry_the_one_trot_drive(name):
-    # dt_drake.config.open_loop_trot is the drive's home; these files write it out, the bench runs it.
+    # dt_drake.config.open_loop_trot is the drive's home; these files write it out,
+    # the bench runs it.
     from dt_drake.bench import trot_scenario
     from dt_drake.hardware_config import HardwareScenario
 

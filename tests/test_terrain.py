@@ -69,7 +69,8 @@ def test_bad_config_names_the_key(kwargs, key):
 
 
 def test_min_max_message_shows_the_values():
-    with pytest.raises(ValueError, match=r"terrain\.gap_width_min.*terrain\.gap_width_max \(0\.3 > 0\.2\)"):
+    with pytest.raises(ValueError,
+                       match=r"terrain\.gap_width_min.*terrain\.gap_width_max \(0\.3 > 0\.2\)"):
         TerrainConfig(gap_width_min=0.3, gap_width_max=0.2).validate()
 
 
@@ -177,7 +178,8 @@ def test_stepping_stones():
     stones = [b for b in tm.platforms if b.size[1] < 1.0]
     np.testing.assert_allclose(sorted(b.center[1] for b in stones[:10]),
                                [-0.9, -0.7, -0.5, -0.3, -0.1, 0.1, 0.3, 0.5, 0.7, 0.9], atol=1e-12)
-    assert all(b.size[0] == pytest.approx(0.14) and b.size[1] == pytest.approx(0.14) for b in stones)
+    assert all(b.size[0] == pytest.approx(0.14) and b.size[1] == pytest.approx(0.14)
+               for b in stones)
 
 
 # ------------------------------------------------------------------------------------ plant

@@ -22,7 +22,8 @@ from dt_drake.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpo
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
 parser.add_argument("dest", type=Path,
-                    help="folder to write (its files are overwritten; others, e.g. README.md, kept)")
+                    help="folder to write (its files are overwritten; "
+                         "others, e.g. README.md, kept)")
 parser.add_argument("--steps", type=int, help="the checkpoint's sample count (default: newest)")
 args = parser.parse_args()
 

@@ -22,10 +22,10 @@ Conventions
   `episode_metrics` uses this project's constants MIN_SWING_S and MIN_STANCE_S, the same for
   simulation logs (`dt_drake.analysis.report`) and hardware logs (`dt_drake.hardware`).
 * Gait labels come from `dt_drake.gaits.GAIT_PHASES` (walk, trot, pace, bound, pronk), plus
-  ``"ambiguous"`` for a stride whose footfalls are near a library pattern but not clearly one (between
-  two patterns, a foot touching down twice, feet not stepping at one rhythm) and ``"other"`` for
-  strides that match none of them (a foot that skipped its step, or footfalls far from every
-  pattern).  Neither is ever counted as a gait (`gait_transitions` drops them).
+  ``"ambiguous"`` for a stride whose footfalls are near a library pattern but not clearly one
+  (between two patterns, a foot touching down twice, feet not stepping at one rhythm) and
+  ``"other"`` for strides that match none of them (a foot that skipped its step, or footfalls far
+  from every pattern).  Neither is ever counted as a gait (`gait_transitions` drops them).
 """
 
 from __future__ import annotations
@@ -53,10 +53,10 @@ DEFAULT_PERIOD_RATIO = 1.5
 REFERENCE_FOOT = 0  # FR
 # The stride debounce of simulation and hardware logs alike.  A foot that leaves the ground for less
 # than MIN_SWING_S is bouncing, not swinging (the shortest real swing of the shipped gaits, the
-# pronk's, is 50 ms; the trained trot's about 90 ms); a contact shorter than MIN_STANCE_S is a scuff,
-# not a stance (the shortest real stance, the bound's, is 40 ms).  At 100 Hz logging: airborne gaps
-# of up to 3 samples are filled, contacts of up to 2 samples dropped; the values lie half-way between
-# sample multiples so that the rounding of logged times never decides.
+# pronk's, is 50 ms; the trained trot's about 90 ms); a contact shorter than MIN_STANCE_S is a
+# scuff, not a stance (the shortest real stance, the bound's, is 40 ms).  At 100 Hz logging:
+# airborne gaps of up to 3 samples are filled, contacts of up to 2 samples dropped; the values lie
+# half-way between sample multiples so that the rounding of logged times never decides.
 MIN_SWING_S = 0.035
 MIN_STANCE_S = 0.025
 
@@ -129,8 +129,8 @@ def _as_contact(contact) -> np.ndarray:
 def cost_of_transport(tau, qdot, t, base_x, mass: float, g: float = a1.GRAVITY) -> float | None:
     """Dimensionless Cost of Transport, CoT = P / (m g v) (Methods, "Energy Efficiency").
 
-    P = mean over samples of sum_j |tau_j * qdot_j| (mechanical joint power, negative work counted as
-    spent), v = (base_x[-1] - base_x[0]) / (t[-1] - t[0]) (average forward velocity from the net
+    P = mean over samples of sum_j |tau_j * qdot_j| (mechanical joint power, negative work counted
+    as spent), v = (base_x[-1] - base_x[0]) / (t[-1] - t[0]) (average forward velocity from the net
     displacement).  `tau`, `qdot` are (N, n_joints); `t`, `base_x` are (N,).
 
     Returns None (not inf) when v <= 0 or the duration is not positive: without forward progress the
@@ -165,8 +165,8 @@ class FootStrides:
     """Whole strides of one foot: stride k runs from touchdown k to touchdown k + 1.
 
     start: touchdown time opening each stride (s); duration: stride durations (s); length: stride
-    lengths (m, difference of the foot's world x at consecutive touchdowns).  All arrays have the same
-    length (number of touchdowns - 1, or 0).
+    lengths (m, difference of the foot's world x at consecutive touchdowns).  All arrays have the
+    same length (number of touchdowns - 1, or 0).
     """
 
     start: np.ndarray
@@ -215,14 +215,15 @@ def debounce_contact(t, contact, min_swing: float = 0.0, min_stance: float = 0.0
 
 def touchdown_indices(t, contact, min_swing: float = 0.0, min_stance: float = 0.0
                       ) -> list[np.ndarray]:
-    """Per foot, the sample indices k of touchdowns: contact[k - 1] False and contact[k] True, k >= 1.
+    """Per foot, the sample indices k of touchdowns: contact[k - 1] False and contact[k] True,
+    k >= 1.
 
     The first sample's state is ignored (a foot in contact at k = 0 has no touchdown there).
-    `min_swing` (s) debounces chattering contact (hardware, or bouncing in simulation): a rising edge
-    counts only if the foot was airborne for at least `min_swing` before it (time from its lift-off
-    sample to the rising edge).  A foot airborne since the first sample always counts.  `min_stance`
-    (s) drops scuffs: a contact shorter than it is no touchdown (see `debounce_contact`, applied
-    first).  The defaults 0 keep every rising edge.
+    `min_swing` (s) debounces chattering contact (hardware, or bouncing in simulation): a rising
+    edge counts only if the foot was airborne for at least `min_swing` before it (time from its
+    lift-off sample to the rising edge).  A foot airborne since the first sample always counts.
+    `min_stance` (s) drops scuffs: a contact shorter than it is no touchdown (see
+    `debounce_contact`, applied first).  The defaults 0 keep every rising edge.
     """
     t = np.asarray(t, dtype=float)
     c = debounce_contact(t, contact, min_swing, min_stance)
@@ -260,8 +261,8 @@ def strides(t, contact, foot_x, min_swing: float = 0.0, min_stance: float = 0.0
 def coefficient_of_variation(values: Iterable[float]) -> float | None:
     """CV = std / mean (Methods, "Stride Duration Variability"), std the population std (ddof = 0).
 
-    Returns None for fewer than two values or a zero mean.  The sign follows the mean (stride lengths
-    of a robot walking backwards give a negative CV).
+    Returns None for fewer than two values or a zero mean.  The sign follows the mean (stride
+    lengths of a robot walking backwards give a negative CV).
     """
     v = np.asarray(list(values) if not isinstance(values, np.ndarray) else values, dtype=float)
     v = v.ravel()
@@ -277,8 +278,8 @@ def cv_stride_duration(t, contact, min_swing: float = 0.0, min_stance: float = 0
                        ) -> float | None:
     """CV of the stride duration pooled over all whole strides of all limbs in the episode.
 
-    Paper (Methods): "The CV is calculated for all whole strides by all limbs".  None when fewer than
-    two strides exist.
+    Paper (Methods): "The CV is calculated for all whole strides by all limbs".  None when fewer
+    than two strides exist.
     """
     c = _as_contact(contact)
     fs = strides(t, c, np.zeros(c.shape, dtype=float), min_swing, min_stance)
@@ -308,7 +309,8 @@ def mean_body_angular_velocity(omega) -> float | None:
 
 
 def peak_force(fn) -> float | None:
-    """Peak ground reaction force: max over samples and feet of the normal contact force (Methods)."""
+    """Peak ground reaction force: max over samples and feet of the normal contact force (Methods).
+    """
     f = np.asarray(fn, dtype=float)
     if f.size == 0:
         return None
@@ -316,7 +318,8 @@ def peak_force(fn) -> float | None:
 
 
 def mean_force_excess(fn, threshold: float = a1.PEAK_FORCE_THRESHOLD) -> float | None:
-    """Mean over samples of sum_i max(0, F_i - threshold): the quantity the peak-force reward penalises.
+    """Mean over samples of sum_i max(0, F_i - threshold): the quantity the peak-force reward
+    penalises.
 
     `fn` (N, n_feet) normal contact forces (N); `threshold` 180 N by default.  None when N = 0.
     """
@@ -331,7 +334,8 @@ def mean_force_excess(fn, threshold: float = a1.PEAK_FORCE_THRESHOLD) -> float |
 def mean_abs_dcm_offset_y(dcm_offset) -> float | None:
     """Average lateral DCM offset, mean_t |b_xi,y| (Supplementary S.3, b_xi = xi - r_CoP).
 
-    `dcm_offset` (N, 2) horizontal DCM offset (x, y) in metres, or None (metric unavailable -> None).
+    `dcm_offset` (N, 2) horizontal DCM offset (x, y) in metres, or None
+    (metric unavailable -> None).
     """
     if dcm_offset is None:
         return None
@@ -348,12 +352,12 @@ def mean_abs_dcm_offset_y(dcm_offset) -> float | None:
 def gap_success(base_x, fell, gaps: Sequence[tuple[float, float]]) -> dict:
     """Success rate of gap crossing (Methods, "Viability": gaps crossed / gaps encountered).
 
-    `gaps` is a list of (x_start, x_end) in travel order; every gap of the course counts as encountered
-    in one attempt, so gaps_total = len(gaps).  A gap is crossed when the base x passes (strictly
-    exceeds) its far edge x_end at a sample before the fall.  `fell` is either a bool for the whole
-    episode or a per-sample boolean array (N,) marking fallen samples: with an array, only samples
-    before the first fallen one count; with a bool the fall time is unknown and every sample counts
-    (a fallen robot does not advance, so the gaps whose x_end was passed are those crossed).
+    `gaps` is a list of (x_start, x_end) in travel order; every gap of the course counts as
+    encountered in one attempt, so gaps_total = len(gaps).  A gap is crossed when the base x passes
+    (strictly exceeds) its far edge x_end at a sample before the fall.  `fell` is either a bool for
+    the whole episode or a per-sample boolean array (N,) marking fallen samples: with an array, only
+    samples before the first fallen one count; with a bool the fall time is unknown and every sample
+    counts (a fallen robot does not advance, so the gaps whose x_end was passed are those crossed).
 
     Returns {"gaps_total": int, "gaps_crossed": int, "success_rate": crossed / total or None when
     there are no gaps}.  A run that falls into gap 2 of 4 scores 1 / 4 = 0.25.
@@ -384,8 +388,8 @@ def gap_success(base_x, fell, gaps: Sequence[tuple[float, float]]) -> dict:
 def expected_relative_phases(gait: str) -> np.ndarray:
     """Touchdown phase of each leg within FR's cycle (fraction in [0, 1)) for a library gait.
 
-    A leg with phase p_i (gaits.GAIT_PHASES) leads FR by p_i, so it touches down p_i / (2 pi) of a cycle
-    earlier than FR: its relative touchdown phase in FR's cycle is (-p_i / (2 pi)) mod 1.
+    A leg with phase p_i (gaits.GAIT_PHASES) leads FR by p_i, so it touches down p_i / (2 pi) of a
+    cycle earlier than FR: its relative touchdown phase in FR's cycle is (-p_i / (2 pi)) mod 1.
     """
     p = np.asarray(gaits.GAIT_PHASES[gait], dtype=float)
     return np.mod(-p / (2 * np.pi), 1.0)
@@ -401,8 +405,9 @@ def relative_touchdown_phases(
 ) -> list[tuple[float, float, list[np.ndarray]]]:
     """Per whole stride [td_k, td_{k+1}) of the reference foot: (start, end, phases per foot).
 
-    phases[i] holds the touchdown phases (t_td - td_k) / (td_{k+1} - td_k) in [0, 1) of foot i within
-    the stride (empty when the foot did not touch down in it; the reference foot itself gives [0]).
+    phases[i] holds the touchdown phases (t_td - td_k) / (td_{k+1} - td_k) in [0, 1) of foot i
+    within the stride (empty when the foot did not touch down in it; the reference foot itself
+    gives [0]).
     """
     t = np.asarray(t, dtype=float)
     tds = touchdowns(t, contact, min_swing, min_stance)
@@ -466,7 +471,8 @@ class StrideScores:
 
 
 def _own_period(ti: np.ndarray, j: int) -> float | None:
-    """The stride of a foot around its touchdown j: to the next touchdown, else from the previous."""
+    """The stride of a foot around its touchdown j: to the next touchdown, else from the previous.
+    """
     if j + 1 < len(ti):
         return float(ti[j + 1] - ti[j])
     if j >= 1:
@@ -480,12 +486,13 @@ def gait_scores(
 ) -> list[StrideScores]:
     """Per whole stride [t0, t1) of the reference foot (period T = t1 - t0), its fit to every gait.
 
-    For gait g, foot i is expected to touch down at c_i = t0 + e_i T (e = `expected_relative_phases`;
-    the reference foot at t0 itself).  Its window is the cycle centred there, [c_i - T/2, c_i + T/2),
-    so a synchronous foot landing just before the reference foot is found as well as one landing
-    just after.  The error d_i = (t_td - c_i) / T of the touchdown nearest c_i (d_ref = 0) is a phase
-    error; the reference foot's own timing is no better a clock than any other foot's, so the score
-    is the error left after the best common shift of all four footfalls, (max d - min d) / 2.
+    For gait g, foot i is expected to touch down at c_i = t0 + e_i T
+    (e = `expected_relative_phases`; the reference foot at t0 itself).  Its window is the cycle
+    centred there, [c_i - T/2, c_i + T/2), so a synchronous foot landing just before the reference
+    foot is found as well as one landing just after.  The error d_i = (t_td - c_i) / T of the
+    touchdown nearest c_i (d_ref = 0) is a phase error; the reference foot's own timing is no better
+    a clock than any other foot's, so the score is the error left after the best common shift of all
+    four footfalls, (max d - min d) / 2.
     A foot with more than one touchdown in its window, or whose own stride there is more than
     `period_ratio` times longer or shorter than T, makes the stride irregular for g.
     """
@@ -560,14 +567,15 @@ def classify_strides(
             for s in gait_scores(t, contact, reference, min_swing, min_stance)]
 
 
-def gait_transitions(strides_labels: Sequence[tuple[float, str]], min_strides: int = 2) -> list[dict]:
+def gait_transitions(strides_labels: Sequence[tuple[float, str]], min_strides: int = 2
+                     ) -> list[dict]:
     """Gait transitions from per-stride labels: list of {"time", "from", "to"}.
 
-    "other" and "ambiguous" strides are dropped first (they neither start nor break a gait).  A gait is established
-    when its label persists for at least `min_strides` consecutive (non-"other") strides; the first
-    established gait is the initial one, and every later run of a different label lasting at least
-    `min_strides` strides is a transition from the current gait, timed at the start of its first
-    stride.  Shorter runs are ignored (the current gait continues through them).
+    "other" and "ambiguous" strides are dropped first (they neither start nor break a gait).  A gait
+    is established when its label persists for at least `min_strides` consecutive (non-"other")
+    strides; the first established gait is the initial one, and every later run of a different label
+    lasting at least `min_strides` strides is a transition from the current gait, timed at the start
+    of its first stride.  Shorter runs are ignored (the current gait continues through them).
     """
     if min_strides < 1:
         raise ValueError("min_strides must be >= 1")
@@ -599,7 +607,8 @@ class EpisodeSignals:
 
     base_pos (N, 3) world, m; base_ang_vel (N, 3) rad/s; joint_torque, joint_vel (N, 12) in the
     a1.JOINT_NAMES order; contact_force (N, 4) normal foot forces, N (legs FR, FL, RR, RL); foot_pos
-    (N, 4, 3) world foot positions, m; dcm_offset (N, 2) horizontal DCM offset, m, or None; mass, kg.
+    (N, 4, 3) world foot positions, m; dcm_offset (N, 2) horizontal DCM offset, m, or None;
+    mass, kg.
     """
 
     t: np.ndarray
@@ -648,14 +657,15 @@ def episode_metrics(
 ) -> dict:
     """All metrics of one episode as a JSON-serialisable dict (plain floats / ints / lists / None).
 
-    contact = contact_force > contact_threshold (N).  fell = min base z < fall_height OR the explicit
-    `fell` flag; for the gap success rate, the samples from the first one with base z < fall_height on
-    are excluded.  Undefined metrics are None (no NaN / inf).  Keys: cot, cv_stride_duration,
-    cv_stride_length, mean_angular_velocity, peak_force_n, mean_force_excess_n (mean over samples
-    of the summed excess over `force_threshold`), mean_abs_dcm_offset_y, gaps_total, gaps_crossed,
-    success_rate, gait_per_stride (labels of FR's whole strides), transitions ([{time, from, to}]),
-    distance_m, mean_forward_speed_mps, min_base_height_m, fell, duration_s.  Strides use the
-    debounce `min_swing`, `min_stance` (this project's MIN_SWING_S, MIN_STANCE_S by default).
+    contact = contact_force > contact_threshold (N).  fell = min base z < fall_height OR the
+    explicit `fell` flag; for the gap success rate, the samples from the first one with
+    base z < fall_height on are excluded.  Undefined metrics are None (no NaN / inf).  Keys: cot,
+    cv_stride_duration, cv_stride_length, mean_angular_velocity, peak_force_n, mean_force_excess_n
+    (mean over samples of the summed excess over `force_threshold`), mean_abs_dcm_offset_y,
+    gaps_total, gaps_crossed, success_rate, gait_per_stride (labels of FR's whole strides),
+    transitions ([{time, from, to}]), distance_m, mean_forward_speed_mps, min_base_height_m, fell,
+    duration_s.  Strides use the debounce `min_swing`, `min_stance` (this project's MIN_SWING_S,
+    MIN_STANCE_S by default).
     """
     s = signals
     t = np.asarray(s.t, dtype=float).ravel()

@@ -60,7 +60,8 @@ class Controller:
     pattern: PatternFormation
     gate: object  # None without a gate
     drive_source: object  # OpenLoopDrive, PolicySystem, or None (external or a policy factory)
-    drive: dict  # name -> the drive's output port (empty for an external drive without PassThroughs)
+    drive: dict  # name -> the drive's output port
+                 # (empty for an external drive without PassThroughs)
     drive_inputs: dict  # name -> input port to export or fix (drive="external")
 
     @property

@@ -149,7 +149,8 @@ def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
     def register_plane(z, name, color):
         # Meshcat does not draw half-spaces: show a large thin slab whose top is the plane.
         slab = RigidTransform([_SLAB_CENTER_X, 0.0, z - _SLAB_SIZE[2] / 2])
-        register(RigidTransform([0.0, 0.0, z]), HalfSpace(), name, color, slab, DrakeBox(*_SLAB_SIZE))
+        register(RigidTransform([0.0, 0.0, z]), HalfSpace(), name, color, slab,
+                 DrakeBox(*_SLAB_SIZE))
 
     for i, box in enumerate(terrain_map.platforms):
         register(RigidTransform(np.asarray(box.center)), DrakeBox(*box.size),

@@ -27,7 +27,8 @@ def add_sensors(builder, plant, robot_state_port, terrain_map) -> dict:
     observation at 100 Hz), never by the 1 kHz physics loop.
     """
     contact = builder.AddNamedSystem("contact_sensor", ContactSensor(plant))
-    builder.Connect(plant.get_contact_results_output_port(), contact.GetInputPort("contact_results"))
+    builder.Connect(plant.get_contact_results_output_port(),
+                    contact.GetInputPort("contact_results"))
     dcm = builder.AddNamedSystem("dcm_estimator", DcmEstimator(plant, terrain_map))
     builder.Connect(plant.get_state_output_port(), dcm.GetInputPort("plant_state"))
     builder.Connect(contact.GetOutputPort("center_of_pressure"),

@@ -1,14 +1,17 @@
 """Gymnasium environments of dt_drake; importing this module registers the ids.
 
-    dt_drake/GapCrossing-v0   a = [mu, omega, x_off] in R^12, gaps terrain (dt_drake.task.config.EnvConfig)
+    dt_drake/GapCrossing-v0   a = [mu, omega, x_off] in R^12, gaps terrain
+                              (dt_drake.task.config.EnvConfig)
     dt_drake/FlatTerrain-v0   a = [mu, omega] in R^8, flat terrain, trot (FlatTerrainEnvConfig) or
                               gait="walk" (FlatWalkEnvConfig)
 
-    gym.make(id, config="env.yaml", overrides=["reward.weights.power=-0.001"], episode__duration=5.0)
+    gym.make(id, config="env.yaml", overrides=["reward.weights.power=-0.001"],
+             episode__duration=5.0)
 
-See dt_drake.envs.locomotion_env for the step / reset / episode semantics, dt_drake.task.observations
-for the observation groups and dt_drake.task.rewards for the reward terms (the task's math lives
-in dt_drake.task, below the simulator, so the Diagram's PolicySystem shares it).
+See dt_drake.envs.locomotion_env for the step / reset / episode semantics,
+dt_drake.task.observations for the observation groups and dt_drake.task.rewards for the reward
+terms (the task's math lives in dt_drake.task, below the simulator, so the Diagram's
+PolicySystem shares it).
 """
 
 from __future__ import annotations

@@ -19,7 +19,8 @@ and, at the first physics step,
 and, with --ipc only,
   ipc         the round trip to a second process that is busy 0, 0.5 or 2.7 ms before it
               answers, over a blocking pipe (SubprocVecEnv's way) and over a shared-memory flag
-              both sides spin on, yielding as SharedMemoryVecEnv does, medians of 3 x 300 round trips
+              both sides spin on, yielding as SharedMemoryVecEnv does,
+              medians of 3 x 300 round trips
 Run on an otherwise idle machine; the numbers vary with load.
 """
 

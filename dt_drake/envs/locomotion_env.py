@@ -324,14 +324,17 @@ class LocomotionEnv(gym.Env):
             raise ConfigError("set_run_up_restarts: this env's terrain has no run-up")
         restarts = RunUpRestarts(probability, (low, high), capacity, confirm_steps)
         r = self.config.randomisation
-        drawn = [name for name in ("friction", "added_base_mass", "base_com_offset", "pd_gain_scale")
+        drawn = [name for name in ("friction", "added_base_mass", "base_com_offset",
+                                   "pd_gain_scale")
                  if getattr(r, name)]
         if drawn:
-            raise ConfigError(f"run-up restarts: not with dynamics randomisation ({', '.join(drawn)})")
+            raise ConfigError("run-up restarts: not with dynamics randomisation "
+                              f"({', '.join(drawn)})")
         self._restarts = restarts
 
     def set_robot_state(self, x: np.ndarray) -> None:
-        """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging)."""
+        """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging).
+        """
         self._sim.locomotion.set_robot_state(self._sim.context, np.asarray(x, dtype=float))
 
     # ------------------------------------------------------------------------------ internals
@@ -507,8 +510,9 @@ class LocomotionEnv(gym.Env):
         self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)
         self._last_obs = obs
-        info = {"v_des": self.v_des, "restart_time": snap.time if snap else None, "terrain_seed": sim.locomotion.terrain.seed
-                if not self._flat else None, "gaps": [list(g) for g in sim.gaps],
+        info = {"v_des": self.v_des, "restart_time": snap.time if snap else None,
+                "terrain_seed": sim.locomotion.terrain.seed if not self._flat else None,
+                "gaps": [list(g) for g in sim.gaps],
                 "omega_max": self.actions.omega_max, "action_latency_steps": self._latency,
                 "randomisation": {k: (v.tolist() if isinstance(v, np.ndarray) else v)
                                   for k, v in drawn.items()}}

@@ -15,8 +15,9 @@ table also reads an observation_cases sweep.  Missing couplings are listed, neve
 import sys
 from pathlib import Path
 
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim, claim,
-                                              env_value, figure, fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
+                                              claim, env_value, figure, fmt_bool, fmt_stat, scan,
+                                              write_json)
 
 COUPLINGS = ("none", "walk", "trot", "bound")
 OBSERVATION_CASE = {"none": 1, "walk": 11, "trot": 12, "bound": 13}

@@ -17,8 +17,9 @@ Oscillator Couplings"); the rest of Fig. 5 is a plot whose values the text does 
 import sys
 from pathlib import Path
 
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim, claim,
-                                              env_value, figure, fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
+                                              claim, env_value, figure, fmt_bool, fmt_stat, scan,
+                                              write_json)
 
 CASES = {
     1: ("01_all_feet_distances", "blind + distances of all feet to the gap"),

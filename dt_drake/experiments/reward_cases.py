@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dt_drake.experiments.run_folders import (case_entry, case_number, check_claim, claim, env_value,
-                                              figure, fmt_bool, fmt_stat, scan, write_json)
+from dt_drake.experiments.run_folders import (case_entry, case_number, check_claim, claim,
+                                              env_value, figure, fmt_bool, fmt_stat, scan,
+                                              write_json)
 
 LEVELS = ("low", "medium", "high")
 # Supplementary Table S.2 (the weights of training/configs/reward_cases/).

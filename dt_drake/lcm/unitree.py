@@ -278,7 +278,8 @@ def _nonfinite_message(kind: str, names, arrays) -> str:
     for name, arr in zip(names, arrays):
         idx = np.flatnonzero(~np.isfinite(np.asarray(arr, dtype=_F8)))
         if idx.size:
-            bad.append(f"{name}[{', '.join(str(i) for i in idx[:6])}{', ...' if idx.size > 6 else ''}]")
+            bad.append(f"{name}[{', '.join(str(i) for i in idx[:6])}"
+                       f"{', ...' if idx.size > 6 else ''}]")
     return f"{kind}: non-finite float field(s): {'; '.join(bad) or '?'}"
 
 
@@ -335,8 +336,10 @@ class MotorCmd:
         self.valid, self.error = True, None
 
     def encode(self) -> bytes:
-        _check_finite_scalars("MotorCmd", q=self.q, dq=self.dq, tau=self.tau, kp=self.kp, kd=self.kd)
-        return _MOTOR_CMD_S.pack(self.mode, self.q, self.dq, self.tau, self.kp, self.kd, *self.reserve)
+        _check_finite_scalars("MotorCmd", q=self.q, dq=self.dq, tau=self.tau, kp=self.kp,
+                              kd=self.kd)
+        return _MOTOR_CMD_S.pack(self.mode, self.q, self.dq, self.tau, self.kp, self.kd,
+                                 *self.reserve)
 
     @classmethod
     def decode(cls, data):
@@ -556,7 +559,8 @@ class LowCmd:
         if np.count_nonzero(self.motor_reserve):
             m["reserve"] = self.motor_reserve
         if np.count_nonzero(self.led):
-            np.frombuffer(buf, np.uint8, 12, _CMD_LED)[:] = np.asarray(self.led, np.uint8).reshape(12)
+            np.frombuffer(buf, np.uint8, 12, _CMD_LED)[:] = np.asarray(
+                self.led, np.uint8).reshape(12)
         _CMD_TAIL_S.pack_into(buf, _CMD_TAIL, _remote(self.wireless_remote), self.reserve, self.crc)
         return bytes(buf)
 
@@ -655,8 +659,9 @@ class LowState:
 
     @classmethod
     def from_joints(cls, q, dq=0.0, tau_est=0.0, *, quaternion=(1.0, 0.0, 0.0, 0.0),
-                    gyroscope=(0.0, 0.0, 0.0), accelerometer=(0.0, 0.0, GRAVITY), rpy=(0.0, 0.0, 0.0),
-                    foot_force=(0, 0, 0, 0), tick=0, mode=MODE_SERVO) -> "LowState":
+                    gyroscope=(0.0, 0.0, 0.0), accelerometer=(0.0, 0.0, GRAVITY),
+                    rpy=(0.0, 0.0, 0.0), foot_force=(0, 0, 0, 0), tick=0,
+                    mode=MODE_SERVO) -> "LowState":
         """A state with motors 0..11 from 12-vectors in A1 joint order (for simulated robots and
         tests); motors 12..19 stay zero."""
         st = cls()

@@ -1,4 +1,5 @@
-"""DcmEstimator: LIPM divergent component of motion, CoP and DCM offset (paper Supplementary S.3)."""
+"""DcmEstimator: LIPM divergent component of motion, CoP and DCM offset (paper Supplementary S.3).
+"""
 
 from __future__ import annotations
 

@@ -46,7 +46,8 @@ class DriveGate(LeafSystem):
                                      prerequisites_of_calc={tk(self._mu.get_index())})
         self.DeclareVectorOutputPort(
             "omega", 4, self._calc_omega,
-            prerequisites_of_calc={tk(p.get_index()) for p in (self._omega, self._cpg, self._enable)})
+            prerequisites_of_calc={tk(p.get_index())
+                                   for p in (self._omega, self._cpg, self._enable)})
         self.DeclareVectorOutputPort(
             "x_offset", 4, lambda c, o: o.SetFromVector(self._x_offset.Eval(c)),
             prerequisites_of_calc={tk(self._x_offset.get_index())})

@@ -30,7 +30,8 @@ VALID = 53  # 1 once a valid, fresh LowState has been received
 
 # `decoder_status` layout (7 values).
 STATUS_SIZE = 7
-ST_FRESH, ST_REJECTED, ST_STALE, ST_GAPS, ST_LAST_TICK, ST_LAST_FRESH_TIME, ST_MAX_TICK_STEP = range(7)
+(ST_FRESH, ST_REJECTED, ST_STALE, ST_GAPS, ST_LAST_TICK, ST_LAST_FRESH_TIME,
+ ST_MAX_TICK_STEP) = range(7)
 
 _TICK_WRAP = 1 << 32
 
@@ -89,7 +90,8 @@ class LowStateDecoder(LeafSystem):
         super().__init__()
         self.period = float(period)
         self._gap_us = 1.5 * state_period * 1e6
-        self._input = self.DeclareAbstractInputPort("low_state", AbstractValue.Make(GuardedLowState()))
+        self._input = self.DeclareAbstractInputPort("low_state",
+                                                    AbstractValue.Make(GuardedLowState()))
         init = np.concatenate([default_measurement(), [0, 0, 0, 0, -1, -math.inf, 0]])
         self._xd = self.DeclareDiscreteState(init)
         # The last message object seen (identity tells a new one from the held one).

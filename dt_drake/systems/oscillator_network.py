@@ -1,4 +1,5 @@
-"""OscillatorNetwork: the rhythm generator (RG) layer, four amplitude-controlled phase oscillators."""
+"""OscillatorNetwork: the rhythm generator (RG) layer, four amplitude-controlled phase oscillators.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""PatternFormation: the PF layer, CPG state -> foot trajectories -> joint targets by analytic IK."""
+"""PatternFormation: the PF layer, CPG state -> foot trajectories -> joint targets by analytic IK.
+"""
 
 from __future__ import annotations
 
@@ -78,10 +79,12 @@ class PatternFormation(LeafSystem):
             calc_targets = self._calc_targets
             targets_prerequisites = inputs
         every = {self.time_ticket(), *inputs} if held else inputs
-        self.DeclareVectorOutputPort("foot_positions", 12, self._calc_feet, prerequisites_of_calc=every)
+        self.DeclareVectorOutputPort("foot_positions", 12, self._calc_feet,
+                                     prerequisites_of_calc=every)
         self.DeclareVectorOutputPort("joint_targets", 24, calc_targets,
                                      prerequisites_of_calc=targets_prerequisites)
-        self.DeclareVectorOutputPort("ik_reachable", 4, self._calc_reachable, prerequisites_of_calc=every)
+        self.DeclareVectorOutputPort("ik_reachable", 4, self._calc_reachable,
+                                     prerequisites_of_calc=every)
 
     def _held_cpg_state(self, context) -> np.ndarray:
         return self._oscillators.state_at(self._traj.Eval(context), context.get_time())

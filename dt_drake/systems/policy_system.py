@@ -40,7 +40,8 @@ class PolicySystem(LeafSystem):
         self.actions = ActionMap(cfg.action)
         lo, hi = cfg.episode.v_des_range
         self.v_des = float((lo + hi) / 2 if v_des is None else v_des)
-        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des, cfg.episode.v_des_range))
+        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des,
+                                                     cfg.episode.v_des_range))
         n_a = self.actions.size
         size = observations.observation_size(self.groups, n_a, port_sizes)
         if size != policy.observation_size:
@@ -51,16 +52,19 @@ class PolicySystem(LeafSystem):
                         for name in self.port_names}
         mu, omega, x_off = self.actions.drive(np.zeros(n_a))
         self._n_a = n_a
-        state = self.DeclareDiscreteState(BasicVector(np.concatenate([np.zeros(n_a), mu, omega, x_off])))
+        state = self.DeclareDiscreteState(
+            BasicVector(np.concatenate([np.zeros(n_a), mu, omega, x_off])))
         # An unrestricted update: at each 10 ms tick Drake applies it before the tick's discrete
         # updates (oscillators, plant), so the new drive acts from that physics step on.
         self.DeclarePeriodicUnrestrictedUpdateEvent(CONTROL_DT, 0.0, self._update)
         for name, start in (("mu", n_a), ("omega", n_a + 4), ("x_offset", n_a + 8)):
             self.DeclareVectorOutputPort(
-                name, 4, lambda c, o, s=start: o.SetFromVector(c.get_discrete_state_vector().value()[s:s + 4]),
+                name, 4, lambda c, o, s=start: o.SetFromVector(
+                    c.get_discrete_state_vector().value()[s:s + 4]),
                 prerequisites_of_calc={self.xd_ticket()})
         self.DeclareVectorOutputPort(
-            "action", n_a, lambda c, o: o.SetFromVector(c.get_discrete_state_vector().value()[:n_a]),
+            "action", n_a, lambda c, o: o.SetFromVector(
+                c.get_discrete_state_vector().value()[:n_a]),
             prerequisites_of_calc={self.xd_ticket()})
         self._state_index = state
 

@@ -103,7 +103,8 @@ class SafetyLimits:
     (`dt_drake.hardware_config.HardwareConfig`) with the A1's PD."""
 
     period: float = _HW.command_period  # update / command period, s
-    watchdog_timeout: float = _HW.watchdog_timeout  # s without a fresh LowState -> damping (latched)
+    watchdog_timeout: float = _HW.watchdog_timeout  # s without a fresh LowState -> damping
+                                                    # (latched)
     roll_limit: float = _HW.roll_limit  # rad, |roll| above -> damping
     pitch_limit: float = _HW.pitch_limit  # rad
     soft_start_duration: float = _HW.soft_start_duration  # s, position ramp with soft gains
@@ -273,13 +274,15 @@ class SafetyLayer(LeafSystem):
         self._age = self.DeclareVectorInputPort("state_age", 1)
         self._drive = self.DeclareVectorInputPort("drive", 12)
         self._cpg = self.DeclareVectorInputPort("cpg_state", 16)
-        self._cmd_in = self.DeclareAbstractInputPort("safety_cmd", AbstractValue.Make(GuardedSafetyCmd()))
+        self._cmd_in = self.DeclareAbstractInputPort("safety_cmd",
+                                                     AbstractValue.Make(GuardedSafetyCmd()))
         x0 = np.zeros(_STATE_SIZE)
         x0[S_MODE], x0[S_REASON], x0[S_STATE_AGE] = MODE_WAITING, REASON_WAITING, math.inf
         x0[S_SOFT_START_T0] = -math.inf
         self._xd = self.DeclareDiscreteState(x0)
         self._last_msg = self.DeclareAbstractState(AbstractValue.Make(Shared(None)))
-        self._reason_text = self.DeclareAbstractState(AbstractValue.Make(REASON_NAMES[REASON_WAITING]))
+        self._reason_text = self.DeclareAbstractState(
+            AbstractValue.Make(REASON_NAMES[REASON_WAITING]))
         self._decision = self.DeclareCacheEntry(
             "decision", ValueProducer(allocate=lambda: AbstractValue.Make(object()),
                                       calc=lambda c, v: v.set_value(self._decide(c))),
@@ -295,7 +298,8 @@ class SafetyLayer(LeafSystem):
             prerequisites_of_calc=xd_ticket)
         self.DeclareVectorOutputPort(
             "run_enable", 1,
-            lambda c, o: o.SetAtIndex(0, float(c.get_discrete_state(self._xd)[S_MODE] == MODE_RUNNING)),
+            lambda c, o: o.SetAtIndex(
+                0, float(c.get_discrete_state(self._xd)[S_MODE] == MODE_RUNNING)),
             prerequisites_of_calc=xd_ticket)
         self.DeclareAbstractOutputPort(
             "safety_reason", lambda: AbstractValue.Make(""),
@@ -411,7 +415,8 @@ class SafetyLayer(LeafSystem):
         x[S_MODE], x[S_REASON] = d.mode, d.reason
         x[S_PROGRESS], x[S_STATE_AGE] = d.progress, d.age
         x[S_ROLL], x[S_PITCH] = d.roll, d.pitch
-        for slot, hit in zip((S_GAIN_CLAMPS, S_LIMIT_CLAMPS, S_JUMP_CLAMPS, S_TORQUE_CLAMPS), d.flags):
+        for slot, hit in zip((S_GAIN_CLAMPS, S_LIMIT_CLAMPS, S_JUMP_CLAMPS, S_TORQUE_CLAMPS),
+                             d.flags):
             x[slot] += hit
         x[S_ESTOPS] += d.estop
         x[S_RESETS] += d.reset

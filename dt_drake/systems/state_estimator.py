@@ -1,4 +1,5 @@
-"""StateEstimator: the simulation's `robot_state` (37) rebuilt from IMU, encoders and foot forces."""
+"""StateEstimator: the simulation's `robot_state` (37) rebuilt from IMU, encoders and foot forces.
+"""
 
 from __future__ import annotations
 

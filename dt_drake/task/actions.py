@@ -55,7 +55,8 @@ class ActionMap:
         nonfinite = not finite.all()
         if nonfinite:
             if self.config.nonfinite == "raise":
-                raise ValueError(f"action: non-finite entries at {np.flatnonzero(~finite).tolist()}")
+                raise ValueError("action: non-finite entries at "
+                                 f"{np.flatnonzero(~finite).tolist()}")
             a = np.where(finite, a, 0.0)
         return np.clip(a, -1.0, 1.0), nonfinite
 

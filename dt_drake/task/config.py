@@ -1,4 +1,5 @@
-"""`EnvConfig`: the typed configuration of the gymnasium environments (paper Methods, Supplementary S.1-S.2).
+"""`EnvConfig`: the typed configuration of the gymnasium environments
+(paper Methods, Supplementary S.1-S.2).
 
 One YAML file (loaded with `dt_drake.scenario.load_scenario(path, overrides, schema=...)`) holds
 
@@ -160,7 +161,8 @@ class RewardConfig:
         for name in ("v_max", "velocity_tracking_scale", "contact_force_threshold"):
             require_finite(getattr(self, name), f"{prefix}.{name}")
         require(self.v_max >= 0, f"{prefix}.v_max", "must be >= 0 (0 = use v_des)")
-        require(self.velocity_tracking_scale > 0, f"{prefix}.velocity_tracking_scale", "must be > 0")
+        require(self.velocity_tracking_scale > 0, f"{prefix}.velocity_tracking_scale",
+                "must be > 0")
         require(self.power_mode in POWER_MODES, f"{prefix}.power_mode",
                 f"expected one of {POWER_MODES}, got {self.power_mode!r}")
 
@@ -204,7 +206,8 @@ class EpisodeConfig:
                 f"must be >= one control step ({CONTROL_DT} s), got {self.duration}")
         _range(self.v_des_range, f"{prefix}.v_des_range", allow_empty=False)
         require_finite(self.v_des, f"{prefix}.v_des")
-        require(self.v_des >= 0, f"{prefix}.v_des", f"must be >= 0 m/s (0: drawn), got {self.v_des}")
+        require(self.v_des >= 0, f"{prefix}.v_des",
+                f"must be >= 0 m/s (0: drawn), got {self.v_des}")
         require(self.terrain_pool >= 0, f"{prefix}.terrain_pool", "must be >= 0")
         require(self.terrain_cache_size >= 1, f"{prefix}.terrain_cache_size", "must be >= 1")
 
@@ -298,7 +301,8 @@ class EnvConfig:
         self.randomisation.validate()
         if self.action.omega_max_schedule:
             lo, hi = self.episode.v_des_range
-            require(hi > lo or self.action.omega_max_schedule[0] == self.action.omega_max_schedule[1],
+            require(hi > lo
+                    or self.action.omega_max_schedule[0] == self.action.omega_max_schedule[1],
                     "action.omega_max_schedule",
                     "needs episode.v_des_range with v_max > v_min (or equal omega_max values)")
 
@@ -363,6 +367,7 @@ def env_config_schema(env_id: str):
     return schemas[env_id]
 
 
-__all__ = ["CONTROL_DT", "GAP_CROSSING_ID", "FLAT_TERRAIN_ID", "ENV_IDS", "env_config_schema", "ActionConfig", "ObservationConfig", "RewardConfig", "EpisodeConfig",
+__all__ = ["CONTROL_DT", "GAP_CROSSING_ID", "FLAT_TERRAIN_ID", "ENV_IDS", "env_config_schema",
+           "ActionConfig", "ObservationConfig", "RewardConfig", "EpisodeConfig",
            "RandomisationConfig", "EnvConfig", "FlatTerrainEnvConfig", "FlatWalkEnvConfig",
            "omega_upper_bound", "gap_scenario", "flat_scenario", "ENV_STEP_LENGTH"]

@@ -12,7 +12,7 @@ signals and it builds the same vector.
 The observation is the concatenation of the resolved groups in the canonical order of `GROUPS`
 (below), whatever order the list gives.  Macros expand to groups:
 
-    vestibular     = base_rpy, base_lin_vel, base_ang_vel            (IMU: body orientation, velocities)
+    vestibular     = base_rpy, base_lin_vel, base_ang_vel  (IMU: body orientation, velocities)
     proprioceptive = joint_pos, joint_vel
     cpg            = cpg_r, cpg_r_dot, cpg_theta, cpg_theta_dot
     blind          = vestibular + proprioceptive + foot_contact + previous_action + cpg + v_des
@@ -170,7 +170,8 @@ def _resolve(groups: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def resolve_groups(groups: Sequence[str]) -> tuple[str, ...]:
-    """Expand macros, drop duplicates, sort into the canonical order; ValueError on unknown names."""
+    """Expand macros, drop duplicates, sort into the canonical order; ValueError on unknown names.
+    """
     return _resolve(tuple(groups))
 
 

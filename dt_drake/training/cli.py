@@ -83,8 +83,8 @@ def cmd_evaluate(args) -> int:
             "; touchdown phase in FR's stride FR FL RR RL " + " ".join(
                 "-" if p is None else f"{p:.2f}" for p in phases) if phases else ""))
     if s["drive"]:
-        print("drive at its bounds (share of control steps, legs FR FL RR RL; mean change per step, "
-              "share of the range): " + "; ".join(
+        print("drive at its bounds (share of control steps, legs FR FL RR RL; "
+              "mean change per step, share of the range): " + "; ".join(
                   f"{k} " + " ".join(f"{v:.0%}" for v in d["at_bounds"])
                   + f", {sum(d['mean_step_change']) / 4:.2f}" for k, d in s["drive"].items()))
     table = s["table1"]
@@ -145,7 +145,8 @@ def cmd_play(args) -> int:
                     title=Path(str(args.policy)).name)
     r = result.report
     print(f"{args.policy}: {r['duration_s']:.2f} s, {r['distance_m']:.2f} m, "
-          f"{'FELL' if r['fell'] else 'no fall'}, gaps {r.get('gaps_crossed')}/{r.get('gaps_total')}"
+          f"{'FELL' if r['fell'] else 'no fall'}, gaps "
+          f"{r.get('gaps_crossed')}/{r.get('gaps_total')}"
           f" -> {args.html}")
     return 0
 
@@ -185,7 +186,8 @@ def register(sub) -> None:
     ev.add_argument("--episodes", type=positive_int, default=5,
                     help="seeded episodes (default 5)")
     ev.add_argument("--seed", type=int, default=1000,
-                    help="seed of the first episode (default 1000; training seeds its workers from 0)")
+                    help="seed of the first episode (default 1000; training seeds its workers "
+                         "from 0)")
     ev.add_argument("--time-step", dest="time_step", type=float, default=PHYSICS_DT,
                     help="physics step, s (default 0.001, the paper's 1 kHz, whatever the "
                          "policy was trained at)")

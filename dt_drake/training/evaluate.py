@@ -295,7 +295,8 @@ def summarize(episodes: list[dict]) -> dict:
     for e in episodes:
         for seg, ph in (e.get("touchdown_phases") or {}).items():
             if ph is not None:
-                phases.setdefault(seg, []).append([np.nan if v is None else v for v in ph["phases"]])
+                phases.setdefault(seg, []).append([np.nan if v is None else v
+                                                   for v in ph["phases"]])
     summary["touchdown_phases"] = {seg: metrics.circular_means(rows) | {"episodes": len(rows)}
                                    for seg, rows in phases.items()}
     drives = [e["drive"] for e in episodes if e.get("drive")]
@@ -320,8 +321,9 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     whatever step it was trained at), with the DCM metric on and env `overrides`
     ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
     (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
-    terrain.seed + k, k < pool per worker), unless an override says otherwise.  `progress(k, episode)` is called after each episode; `log`, a
-    path, receives the first episode's signals (numpy .npz, see the module docstring)."""
+    terrain.seed + k, k < pool per worker), unless an override says otherwise.
+    `progress(k, episode)` is called after each episode; `log`, a path, receives the first
+    episode's signals (numpy .npz, see the module docstring)."""
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)

@@ -289,6 +289,22 @@ class GapCurriculum:
             print(f"curriculum: level {self.level}, gap widths U{self.widths} m", flush=True)
 
 
+def check_curriculum_level(curve: Path, config: TrainConfig) -> None:
+    """A resumed run restarts its curriculum at the learning curve's last level; refuse one that
+    the config's `curriculum.gap_widths` has no entry for (a run branched with a longer
+    curriculum and resumed without it), before any worker starts."""
+    levels = len(config.curriculum.gap_widths)
+    if not levels or not curve.exists():
+        return
+    with curve.open() as f:
+        logged = [r["curriculum_level"] for r in csv.DictReader(f) if r.get("curriculum_level")]
+    if logged and int(logged[-1]) >= levels:
+        raise ConfigError(
+            f"--resume: {curve} ends at curriculum level {logged[-1]}, but curriculum.gap_widths "
+            f"has {levels} levels (0-{levels - 1}); resume with the run's own curriculum "
+            f"(its {rf.TRAIN_CONFIG} lists it)")
+
+
 def _ppo(config: TrainConfig, venv, checkpoint, tensorboard_log: str):
     """A new PPO with the config's Table S.1 settings, or the checkpoint's (resume_ppo)."""
     import torch
@@ -312,11 +328,11 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
     checkpoint (same network and batch layout; the config's RESUMABLE_PPO settings replace the
     saved ones); without it an existing run folder with checkpoints, a policy or a
-    learning curve is refused.  `action_std` (a number or a list, `set_action_std`) sets the policy's
-    exploration std before training (a one-off: the learning curve's action_std column records it).  The end of a run is saved
-    as a checkpoint too, so every run can be resumed (e.g. to a larger total_timesteps); a
-    resumed run reseeds its workers from its step count, so it meets new terrains rather than
-    replaying the first sitting's."""
+    learning curve is refused.  `action_std` (a number or a list, `set_action_std`) sets the
+    policy's exploration std before training (a one-off: the learning curve's action_std column
+    records it).  The end of a run is saved as a checkpoint too, so every run can be resumed
+    (e.g. to a larger total_timesteps); a resumed run reseeds its workers from its step count,
+    so it meets new terrains rather than replaying the first sitting's."""
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed
@@ -334,6 +350,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
     if checkpoint:
         check_resumable(checkpoint[0], config)
+        check_curriculum_level(run_dir / rf.LEARNING_CURVE, config)
     elif config.warm_start:
         rf.policy_files(config.warm_start)  # a missing folder fails before the run starts
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -35,8 +35,10 @@ def test_cot_constant_power_and_velocity():
     qdot = np.full((n, 12), 3.0)
     base_x = 0.5 * t + 0.2  # 0.5 m/s
     # P = 12 * 2 * 3 = 72 W; m g v = 12 * 9.81 * 0.5 = 58.86
-    assert m.cost_of_transport(tau, qdot, t, base_x, mass=12.0) == pytest.approx(72.0 / 58.86, rel=1e-12)
-    assert m.cost_of_transport(tau, qdot, t, base_x, mass=12.0, g=10.0) == pytest.approx(1.2, rel=1e-12)
+    assert m.cost_of_transport(tau, qdot, t, base_x, mass=12.0) == pytest.approx(
+        72.0 / 58.86, rel=1e-12)
+    assert m.cost_of_transport(tau, qdot, t, base_x, mass=12.0, g=10.0) == pytest.approx(
+        1.2, rel=1e-12)
 
 
 def test_cot_undefined_without_forward_progress():
@@ -70,7 +72,8 @@ def test_strides_from_square_wave():
     n = 2400
     t = np.arange(n) * DT
     contact = np.zeros((n, 4), dtype=bool)
-    contact[:, 0] = square_wave(n, 400, 240, 100)  # touchdowns 100, 500, ..., 2100: 5 strides of 0.4 s
+    contact[:, 0] = square_wave(n, 400, 240, 100)  # touchdowns 100, 500, ..., 2100:
+                                                   # 5 strides of 0.4 s
     contact[:, 1] = square_wave(n, 600, 300, 100)  # 100, 700, 1300, 1900: 3 strides of 0.6 s
     contact[:, 2] = True  # in contact from the first sample: no touchdown, no stride
     contact[:, 3] = square_wave(n, 400, 240, 300)
@@ -365,7 +368,8 @@ def test_transition_trot_to_pronk():
     t = np.arange(int(6.0 / DT)) * DT
     t_switch = 3.0
     phases = np.where(
-        (t < t_switch)[:, None], np.array(gaits.GAIT_PHASES["trot"]), np.array(gaits.GAIT_PHASES["pronk"])
+        (t < t_switch)[:, None], np.array(gaits.GAIT_PHASES["trot"]),
+        np.array(gaits.GAIT_PHASES["pronk"])
     )
     contact = gait_contact(t, phases, duty=0.5)
     labels = m.classify_strides(t, contact)
@@ -378,7 +382,8 @@ def test_transition_trot_to_pronk():
 
 
 def test_gait_transitions_persistence_and_other():
-    lab = ["trot", "trot", "pronk", "trot", "other", "trot", "pronk", "other", "pronk", "pronk", "bound"]
+    lab = ["trot", "trot", "pronk", "trot", "other", "trot", "pronk", "other", "pronk", "pronk",
+           "bound"]
     seq = [(0.5 * k, x) for k, x in enumerate(lab)]
     # the single pronk at 1.0 is ignored; "other" at 3.5 does not break the pronk run 3.0, 4.0, 4.5
     assert m.gait_transitions(seq) == [{"time": 3.0, "from": "trot", "to": "pronk"}]
@@ -461,7 +466,8 @@ def test_episode_metrics_fall_and_degenerate_cases():
     json.dumps(out, allow_nan=False)
     for k in ("cot", "cv_stride_duration", "cv_stride_length", "success_rate"):
         assert out[k] is None
-    assert out["gait_per_stride"] == [] and out["gaps_total"] == 0 and out["mean_force_excess_n"] == 0.0
+    assert (out["gait_per_stride"] == [] and out["gaps_total"] == 0
+            and out["mean_force_excess_n"] == 0.0)
 
 
 def test_episode_window():

@@ -76,7 +76,8 @@ def test_reward_cases_are_generated_and_load():
     assert len(files) == 27
     levels = {}
     for path in files:
-        n, v, c, f = re.match(r"(\d+)_viability-(\w+)_cot-(\w+)_force-(\w+)\.yaml", path.name).groups()
+        n, v, c, f = re.match(r"(\d+)_viability-(\w+)_cot-(\w+)_force-(\w+)\.yaml",
+                              path.name).groups()
         cfg = load_env_config(EnvConfig, path)
         w = cfg.reward.weights
         assert w["forward_progress"] == gen.VIABILITY[v] and w["power"] == gen.COT[c]

@@ -1,4 +1,5 @@
-"""Episode semantics: falls terminate, the time limit and physics failures truncate, metrics at the end."""
+"""Episode semantics: falls terminate, the time limit and physics failures truncate,
+metrics at the end."""
 
 import gymnasium as gym
 import numpy as np
@@ -9,7 +10,8 @@ from dt_drake.config import ConfigError
 
 
 def fallen_state(env):
-    """On its back: rolled over (roll = pi), the trunk box resting on the ground, legs in the air."""
+    """On its back: rolled over (roll = pi), the trunk box resting on the ground, legs in the air.
+    """
     x = env.unwrapped.locomotion.initial_robot_state()
     x[robot_state.QUAT] = (0.0, 1.0, 0.0, 0.0)
     x[robot_state.POS] = (0.0, 0.0, 0.05)

@@ -23,7 +23,8 @@ def test_everything_off_by_default():
 
 
 def test_mass_and_com():
-    env = make(randomisation__added_base_mass=[1.5, 1.5], randomisation__base_com_offset=[0.02, 0, 0])
+    env = make(randomisation__added_base_mass=[1.5, 1.5],
+               randomisation__base_com_offset=[0.02, 0, 0])
     _, info = env.reset(seed=0)
     assert total_mass(env) == pytest.approx(a1.TOTAL_MASS + 1.5, rel=1e-6)
     com = env._sim.trunk.CalcCenterOfMassInBodyFrame(env._sim.plant_context)
@@ -42,7 +43,8 @@ def test_friction_and_gains():
         assert f.static_friction() == pytest.approx(0.3)
     plant = env.locomotion.plant
     gains = plant.get_joint_actuator(plant.GetJointActuatorIndices()[0]).get_controller_gains()
-    assert gains.p == pytest.approx(0.5 * a1.KP_DEFAULT) and gains.d == pytest.approx(0.5 * a1.KD_DEFAULT)
+    assert (gains.p == pytest.approx(0.5 * a1.KP_DEFAULT)
+            and gains.d == pytest.approx(0.5 * a1.KD_DEFAULT))
 
 
 def test_latency_delays_the_drive():

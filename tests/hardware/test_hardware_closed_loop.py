@@ -1,4 +1,5 @@
-"""The hardware Diagram driving the simulated A1 over a shared memq:// LCM bus: the open-loop trot."""
+"""The hardware Diagram driving the simulated A1 over a shared memq:// LCM bus: the open-loop trot.
+"""
 
 import numpy as np
 
@@ -115,7 +116,8 @@ def test_a_policy_system_drives_the_cpg_on_the_estimated_state(make_loop, tmp_pa
     fed = loop.ctrl.eval("drive", loop.ctx)
     np.testing.assert_allclose(fed[4:8], omega)  # running: the gate passes the policy's omega
     assert (omega > 0).all()
-    actions = [policy_action_t.decode(d) for _, c, d in read_lcm_log(path) if c == "DT_POLICY_ACTION"]
+    actions = [policy_action_t.decode(d) for _, c, d in read_lcm_log(path)
+               if c == "DT_POLICY_ACTION"]
     assert len(actions) == 61
     np.testing.assert_allclose(actions[-1].omega, omega)
     assert abs(loop.robot.robot_state(loop.ctx)[6] - 0.3) < 0.05  # still standing

@@ -201,7 +201,8 @@ def test_estimator_tracks_the_sim_robot_from_its_low_state_without_lcm():
         # (the LowState it sees was built at the previous 1 ms tick)
         np.testing.assert_allclose(e[robot_state.JOINT_Q], x[robot_state.JOINT_Q], atol=0.01)
         np.testing.assert_allclose(e[robot_state.ANG_VEL], x[robot_state.ANG_VEL], atol=0.05)
-    print(f"estimator vs truth: max |dz| {max(errs_z) * 1e3:.1f} mm, max |dv| {max(errs_v):.3f} m/s")
+    print(f"estimator vs truth: max |dz| {max(errs_z) * 1e3:.1f} mm, "
+          f"max |dv| {max(errs_v):.3f} m/s")
     assert max(errs_z) < 0.01 and max(errs_v) < 0.1
     assert robot.robot_state(ctx)[6] < 0.31  # it did move (sagged from 0.32 m)
     forces = estimator.GetOutputPort("contact_forces").Eval(ectx)

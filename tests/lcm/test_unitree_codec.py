@@ -146,7 +146,8 @@ def test_constants():
 # ----------------------------------------------------------------------------------------------
 def test_low_state_field_offsets():
     st = LowState()
-    st.level_flag, st.comm_version, st.robot_id, st.sn, st.bandwidth = 0xFF, 0x1122, 0x3344, 0x55667788, 0x99
+    st.level_flag, st.comm_version, st.robot_id, st.sn, st.bandwidth = (
+        0xFF, 0x1122, 0x3344, 0x55667788, 0x99)
     st.imu.quaternion = [0.25, -0.5, 0.75, -1.25]
     st.imu.temperature = -7
     st.mode[0], st.mode[19] = 0xA5, 0x5A

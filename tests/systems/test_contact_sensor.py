@@ -33,7 +33,8 @@ def test_feet_in_the_air_read_zero(standing_scenario):
     d.set_robot_state(context, x)
     simulator = Simulator(d.diagram, context)
     simulator.AdvanceTo(0.01)
-    np.testing.assert_array_equal(d.port("contact_forces").Eval(simulator.get_context()), np.zeros(4))
+    np.testing.assert_array_equal(d.port("contact_forces").Eval(simulator.get_context()),
+                                  np.zeros(4))
 
 
 def test_readings_by_hand():

@@ -14,7 +14,8 @@ from dt_drake.systems.oscillator_network import OscillatorNetwork
 def simulate(config, mu, omega, seconds):
     builder = DiagramBuilder()
     net = builder.AddSystem(OscillatorNetwork(config))
-    builder.Connect(builder.AddSystem(ConstantVectorSource(mu)).get_output_port(), net.GetInputPort("mu"))
+    builder.Connect(builder.AddSystem(ConstantVectorSource(mu)).get_output_port(),
+                    net.GetInputPort("mu"))
     builder.Connect(builder.AddSystem(ConstantVectorSource(omega)).get_output_port(),
                     net.GetInputPort("omega"))
     diagram = builder.Build()

@@ -15,7 +15,8 @@ def evaluate(system, cpg_state, x_offset):
 
 
 def test_foot_positions_and_joint_targets():
-    config = PatternConfig(step_length=0.06, height=0.28, ground_clearance=0.08, ground_penetration=0.02)
+    config = PatternConfig(step_length=0.06, height=0.28, ground_clearance=0.08,
+                           ground_penetration=0.02)
     system = PatternFormation(config)
     state = np.zeros(16)
     state[cpg.R] = [1.0, 1.0, 2.0, 0.5]
@@ -80,7 +81,8 @@ def test_held_drive_pattern_reads_as_the_per_tick_one_at_any_time():
     tick_pf = builder.AddSystem(PatternFormation(config))
     held_pf = builder.AddSystem(PatternFormation(config, held_osc, time_step=0.0025))
     builder.Connect(tick_osc.get_output_port(), tick_pf.GetInputPort("cpg_state"))
-    builder.Connect(held_osc.GetOutputPort("cpg_trajectory"), held_pf.GetInputPort("cpg_trajectory"))
+    builder.Connect(held_osc.GetOutputPort("cpg_trajectory"),
+                    held_pf.GetInputPort("cpg_trajectory"))
     for name, systems in (("mu", (tick_osc, held_osc)), ("omega", (tick_osc, held_osc)),
                           ("x_offset", (tick_pf, held_pf))):
         port = builder.ExportInput(systems[0].GetInputPort(name), name)

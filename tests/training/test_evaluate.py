@@ -88,7 +88,8 @@ def test_gait_report_of_a_trot_pronk_trot_episode():
     assert run_up == ["trot"] * len(run_up) and len(run_up) >= 3
     assert over == ["pronk"] * len(over) and len(over) >= 2
     assert (r["run_up_gait"], r["gaps_gait"]) == ("trot", "pronk")
-    # the same as numbers: FL, RR half a cycle off FR on the run-up, every foot with FR over the gaps
+    # the same as numbers: FL, RR half a cycle off FR on the run-up,
+    # every foot with FR over the gaps
     ph = r["touchdown_phases"]
     assert set(ph) == {"run_up", "gaps", "after"}
     np.testing.assert_allclose(ph["gaps"]["phases"], [0.0, 0.0, 0.0, 0.0], atol=0.03)
@@ -274,7 +275,8 @@ def test_evaluate_draws_fresh_courses_not_the_training_pool(tiny_run, tmp_path):
     out = tmp_path / "eval.json"
     assert main(["evaluate", str(tiny_run), "--episodes", "3", "--seed", "11", "--json",
                  str(out)]) == 0
-    courses = [tuple(np.round(e["gaps"], 9).ravel()) for e in json.loads(out.read_text())["episodes"]]
+    courses = [tuple(np.round(e["gaps"], 9).ravel())
+               for e in json.loads(out.read_text())["episodes"]]
     assert len(set(courses)) == 3 and not set(courses) & pool
     # an explicit override still wins: a pool of one is the training terrain of seed 0
     assert main(["evaluate", str(tiny_run), "--episodes", "1", "--json", str(out),

@@ -228,7 +228,8 @@ def test_start_x_range_is_checked_against_the_terrain_before_training(tmp_path, 
 
 def test_bad_run_up_restarts_are_refused_before_training(tmp_path, capsys):
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--no-progress",
-            "--set", "run_up_restarts.probability=0.5", "--set", "run_up_restarts.save_x=[0.5, 1.4]",
+            "--set", "run_up_restarts.probability=0.5",
+            "--set", "run_up_restarts.save_x=[0.5, 1.4]",
             "--set", "run_up_restarts.confirm_steps=-1"]
     assert main(args) != 0
     assert "run_up_restarts.confirm_steps: must be >= 0" in capsys.readouterr().err
@@ -244,7 +245,7 @@ def _curve(path):
         return list(csv.DictReader(f))
 
 
-def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path):
+def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path, capsys):
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "curriculum",
             "--no-progress"]
     sets = SMOKE + ["curriculum.gap_widths=[[0.02, 0.04], [0.06, 0.08]]"]
@@ -260,6 +261,13 @@ def test_a_resumed_run_restarts_its_curriculum_at_the_logged_level(tmp_path):
     more = [s.replace("total_timesteps=256", "total_timesteps=384") for s in sets]
     assert main(args + [a for s in more for a in ("--set", s)] + ["--resume"]) == 0
     assert _curve(curve)[-1]["curriculum_level"] == "1"
+    # Resumed with a one-level curriculum: refused by name, the curve left as it was.
+    rows = _curve(curve)
+    shorter = [s.replace("[[0.02, 0.04], [0.06, 0.08]]", "[[0.02, 0.04]]") for s in more]
+    assert main(args + [a for s in shorter for a in ("--set", s)] + ["--resume"]) == 2
+    assert "ends at curriculum level 1, but curriculum.gap_widths has 1 levels" \
+        in capsys.readouterr().err
+    assert _curve(curve) == rows
 
 
 def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_dir, tmp_path,

@@ -81,7 +81,8 @@ def _forward(net, obs):
         h = np.tanh(W @ h + b)
     for W, b in net["vf"]:
         v = np.tanh(W @ v + b)
-    return net["action"][0] @ h + net["action"][1], float((net["value"][0] @ v + net["value"][1])[0])
+    return (net["action"][0] @ h + net["action"][1],
+            float((net["value"][0] @ v + net["value"][1])[0]))
 
 
 def test_transplant_keeps_the_drive_and_the_value_of_the_flat_policy(envs, flat_arrays):

@@ -50,7 +50,8 @@ def cases():
 
 
 def yaml_float(x: float) -> str:
-    """repr(x), with a '.0' mantissa where needed: PyYAML reads 1e-05 as a string, 1.0e-05 as a float."""
+    """repr(x), with a '.0' mantissa where needed: PyYAML reads 1e-05 as a string,
+    1.0e-05 as a float."""
     text = repr(float(x))
     if "e" in text and "." not in text.split("e")[0]:
         mantissa, exponent = text.split("e")
