@@ -82,6 +82,19 @@ def cmd_evaluate(args) -> int:
         print(f"strides ({segment}): {total}: {shares}" + (
             "; touchdown phase in FR's stride FR FL RR RL " + " ".join(
                 "-" if p is None else f"{p:.2f}" for p in phases) if phases else ""))
+    holds = s.get("footholds")
+    if holds and holds["touchdowns"]:
+        from dt_drake.analysis.footholds import REGISTER_WITHIN_M
+
+        def share(key):
+            return f"{holds[key]['mean']:.0%}" if holds[key] else "-"
+
+        reg = holds["hind_registration_median_m"]
+        print(f"footholds on the gap series ({holds['touchdowns']} touchdowns): "
+              f"{share('over_gap')} with the foot's centre over a gap, {share('near_edge')} "
+              f"within a foot radius of an edge; hind feet within {REGISTER_WITHIN_M * 100:g} cm "
+              f"of the front foot's footprint {share('hind_registered')}"
+              + (f" (median {reg['mean'] * 100:.1f} cm)" if reg else ""))
     if s["drive"]:
         print("drive at its bounds (share of control steps, legs FR FL RR RL; "
               "mean change per step, share of the range): " + "; ".join(

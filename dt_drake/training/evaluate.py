@@ -18,12 +18,15 @@ Transitions in Gap Crossing Scenarios"):
   gait as numbers, also where no library label fits;
 * `table1`: CV of stride duration, CV of stride length and CoT before and after the transition
   (paper Table 1), split at the first transition into pronk or bound (else the first transition,
-  else where the feet reach the gaps); "before" from SETTLE_S, "after" up to the next transition.
+  else where the feet reach the gaps); "before" from SETTLE_S, "after" up to the next transition;
+* `footholds`: where the feet land on the gap series, their margins to the gap edges and how
+  close each hind foot lands to the front foot's footprint (dt_drake.analysis.footholds; the
+  paper's "direct registering"); None on a terrain without gaps.
 
 The summary adds the success rate over episodes (mean and std), the fraction of episodes that trot
 on the run-up and pronk or bound over the gaps, each segment's touchdown phases (circular means
-over the episodes) and the drive statistics (means over the episodes), and Table 1's means
-beside the paper's values.
+over the episodes), the drive statistics and the foothold figures (means over the episodes), and
+Table 1's means beside the paper's values.
 `evaluate(..., log=path)` writes the first episode's signals at 100 Hz with the keys of
 `dt-drake simulate --log` (t, robot_state, applied_torques, contact_forces, cpg_state, dcm_offset)
 plus the drive (mu, omega, x_offset: row k is the drive the policy chose at t[k], which acts until
@@ -38,7 +41,7 @@ import gymnasium as gym
 import numpy as np
 
 from dt_drake import a1
-from dt_drake.analysis import metrics
+from dt_drake.analysis import footholds, metrics
 from dt_drake.policy import LoadedPolicy, load_policy
 from dt_drake.rates import PHYSICS_DT
 
@@ -57,6 +60,9 @@ TABLE1_KEYS = ("cv_stride_duration", "cv_stride_length", "cot")
 # the run-up's dominant gait start here.
 SETTLE_S = 1.0
 GAP_GAITS = ("pronk", "bound")
+# Per-episode foothold figures averaged over episodes (footholds.foothold_report).
+FOOTHOLD_KEYS = ("over_gap", "near_edge", "edge_margin_median_m", "hind_registration_median_m",
+                 "hind_registered")
 # Ports recorded every control step (those the env's own metrics read, plus the CPG).
 LOG_PORTS = ("robot_state", "applied_torques", "contact_forces", "cpg_state", "dcm_offset")
 DRIVE_KEYS = ("mu", "omega", "x_offset")
@@ -146,7 +152,13 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
         "touchdown_phases": {seg: metrics.mean_touchdown_phases(p)
                              for seg, p in by_segment.items()},
         "table1": None,
+        "footholds": None,
     }
+    if gaps and len(t):
+        tds = metrics.touchdown_indices(t, contact, metrics.MIN_SWING_S, metrics.MIN_STANCE_S)
+        foot_x = np.asarray(signals.foot_pos, dtype=float)[:, :, 0]
+        report["footholds"] = footholds.foothold_report(
+            [t[k] for k in tds], [foot_x[k, leg] for leg, k in enumerate(tds)], gaps)
 
     # Table 1: before / after the transition.
     split, split_by, end = None, None, float(t[-1]) + 1e-9 if len(t) else 0.0
@@ -303,6 +315,10 @@ def summarize(episodes: list[dict]) -> dict:
     summary["drive"] = {k: {stat: np.mean([d[k][stat] for d in drives if k in d], axis=0).tolist()
                             for stat in ("at_bounds", "mean_step_change")}
                         for k in DRIVE_KEYS if any(k in d for d in drives)}
+    holds = [e["footholds"] for e in episodes if e.get("footholds")]
+    summary["footholds"] = {
+        "episodes": len(holds), "touchdowns": sum(h["touchdowns"] for h in holds),
+        **{k: _mean_std(h[k] for h in holds) for k in FOOTHOLD_KEYS}} if holds else None
     tables = [e["table1"] for e in episodes if e.get("table1")]
     summary["table1"] = {
         "episodes": len(tables),

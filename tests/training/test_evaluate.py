@@ -122,6 +122,15 @@ def test_gait_report_of_a_trot_pronk_trot_episode():
     assert 0.6 <= table["before"]["cot"] < 0.7 and table["after"]["cot"] == pytest.approx(0.9)
     assert table["before"]["strides"] >= 3 and table["after"]["strides"] >= 3
 
+    # Footholds: the debounced touchdowns whose foot x (here the base's) lies on the gap series.
+    holds = r["footholds"]
+    tds = np.concatenate(m.touchdown_indices(signals.t, signals.contact_force > 1.0, **deb))
+    x = signals.foot_pos[tds, 0, 0]
+    x = x[(x > GAPS[0][0] - 0.14) & (x < GAPS[-1][1] + 0.14)]
+    assert holds["touchdowns"] == len(x) >= 8
+    assert holds["over_gap"] == pytest.approx(np.mean([any(a < v < b for a, b in GAPS)
+                                                       for v in x]))
+
 
 def test_gait_report_without_transition_splits_where_the_gaps_begin():
     signals = trot_then_pronk()
@@ -131,6 +140,7 @@ def test_gait_report_without_transition_splits_where_the_gaps_begin():
     assert r["table1"]["split_by"] == "gaps"
     flat = ev.gait_report(sig, [])
     assert flat["table1"] is None and flat["gaps_gait"] is None and flat["run_up_gait"] == "trot"
+    assert flat["footholds"] is None
     assert {s["segment"] for s in flat["strides"]} == {"flat"}
 
 
@@ -164,9 +174,15 @@ def test_summary_success_rate_and_gait_fractions():
              "run_up": {"phases": [0.0, 0.5, None, 0.0], "concentration": [1.0] * 4,
                         "strides": 2}},
          "table1": {"before": {"cv_stride_duration": 0.4, "cv_stride_length": 0.5, "cot": 0.8},
-                    "after": {"cv_stride_duration": 0.3, "cv_stride_length": 0.3, "cot": 1.0}}},
+                    "after": {"cv_stride_duration": 0.3, "cv_stride_length": 0.3, "cot": 1.0}},
+         "footholds": {"touchdowns": 30, "over_gap": 0.1, "near_edge": 0.2,
+                       "edge_margin_median_m": 0.05, "hind_registration_median_m": 0.02,
+                       "hind_registered": 0.8}},
         {"gaps_total": 4, "gaps_crossed": 1, "success_rate": 0.25, "run_up_gait": "trot",
          "gaps_gait": "trot", "fell": True, "strides": [{"segment": "gaps", "gait": "ambiguous"}],
+         "footholds": {"touchdowns": 10, "over_gap": 0.3, "near_edge": 0.0,
+                       "edge_margin_median_m": 0.03, "hind_registration_median_m": None,
+                       "hind_registered": None},
          "touchdown_phases": {
              "gaps": {"phases": [0.0, 0.15, 0.0, 0.5], "concentration": [1.0] * 4, "strides": 1}},
          "table1": None},
@@ -188,6 +204,10 @@ def test_summary_success_rate_and_gait_fractions():
                                atol=1e-12)
     assert s["touchdown_phases"]["gaps"]["concentration"][3] == pytest.approx(1.0)
     assert s["touchdown_phases"]["run_up"]["phases"][2] is None  # RR never touched down there
+    holds = s["footholds"]
+    assert (holds["episodes"], holds["touchdowns"]) == (2, 40)
+    assert holds["over_gap"]["mean"] == pytest.approx(0.2)
+    assert holds["hind_registered"] == {"mean": 0.8, "std": 0.0, "n": 1}  # a None is left out
     t1 = s["table1"]
     assert t1["episodes"] == 2
     assert t1["before"]["cv_stride_duration"]["mean"] == pytest.approx(0.3)
