@@ -51,6 +51,7 @@ LAYERS = {
     "dt_drake.lcm.dt_lcm.*": 0,
     "dt_drake.analysis": 0,
     "dt_drake.analysis.metrics": 0,
+    "dt_drake.analysis.footholds": 0,
     "dt_drake.analysis.report": 0,
     "dt_drake.analysis.plots": 0,
     # 1 systems
