@@ -289,15 +289,17 @@ class GapCurriculum:
             print(f"curriculum: level {self.level}, gap widths U{self.widths} m", flush=True)
 
 
-def check_curriculum_level(curve: Path, config: TrainConfig) -> None:
-    """A resumed run restarts its curriculum at the learning curve's last level; refuse one that
+def check_curriculum_level(curve: Path, config: TrainConfig, resume_at: int) -> None:
+    """A resumed run restarts its curriculum at the level of the learning curve's last row up to
+    its checkpoint at `resume_at` samples (LearningCurve keeps those rows); refuse a level that
     the config's `curriculum.gap_widths` has no entry for (a run branched with a longer
     curriculum and resumed without it), before any worker starts."""
     levels = len(config.curriculum.gap_widths)
     if not levels or not curve.exists():
         return
     with curve.open() as f:
-        logged = [r["curriculum_level"] for r in csv.DictReader(f) if r.get("curriculum_level")]
+        logged = [r["curriculum_level"] for r in csv.DictReader(f)
+                  if r.get("curriculum_level") and int(r["timesteps"]) <= resume_at]
     if logged and int(logged[-1]) >= levels:
         raise ConfigError(
             f"--resume: {curve} ends at curriculum level {logged[-1]}, but curriculum.gap_widths "
@@ -350,7 +352,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
     if checkpoint:
         check_resumable(checkpoint[0], config)
-        check_curriculum_level(run_dir / rf.LEARNING_CURVE, config)
+        check_curriculum_level(run_dir / rf.LEARNING_CURVE, config, checkpoint[2])
     elif config.warm_start:
         rf.policy_files(config.warm_start)  # a missing folder fails before the run starts
     run_dir.mkdir(parents=True, exist_ok=True)
