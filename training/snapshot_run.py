@@ -1,5 +1,6 @@
 """Copy a run's resumable state (newest checkpoint, or the one `--steps` names, its VecNormalize, the learning curve up to it,
-train.yaml, env.yaml) into a small folder that can be committed and resumed elsewhere.
+train.yaml, env.yaml) into a small folder that can be committed and resumed elsewhere; train.yaml's
+paths are rebased onto the new folder.
 
     python training/snapshot_run.py runs/gap_crossing training/runs/gap_crossing
     # later, on any machine:
@@ -17,7 +18,10 @@ import shutil
 import sys
 from pathlib import Path
 
+from pydrake.common.yaml import yaml_dump_typed
+
 from dt_drake.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
+from dt_drake.training.config import load_train_config, relative_to
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
@@ -42,8 +46,9 @@ args.dest.mkdir(parents=True, exist_ok=True)
 shutil.copy(policy, args.dest / "policy.zip")
 if stats is not None:
     shutil.copy(stats, args.dest / "vecnormalize.pkl")
-for name in ("train.yaml", "env.yaml"):
-    shutil.copy(args.run / name, args.dest / name)
+shutil.copy(args.run / "env.yaml", args.dest / "env.yaml")
+train_config = load_train_config(args.run / "train.yaml")
+(args.dest / "train.yaml").write_text(yaml_dump_typed(relative_to(train_config, args.dest)))
 with open(args.run / "learning_curve.csv") as f:
     reader = csv.DictReader(f)
     rows = [r for r in reader if int(r["timesteps"]) <= steps]

@@ -1,6 +1,7 @@
 """Typed training configuration: PPO with the paper's PyBullet hyper-parameters (Table S.1)."""
 
 import dataclasses as dc
+import os
 from pathlib import Path
 
 from dt_drake import rates
@@ -183,3 +184,17 @@ def load_train_config(path, overrides=()) -> TrainConfig:
     if not config.run_name:
         config.run_name = Path(path).stem if path else "run"
     return config
+
+
+# TrainConfig's fields that name files, read relative to the config file's folder.
+PATH_FIELDS = ("env_config", "warm_start")
+
+
+def relative_to(config: TrainConfig, folder) -> TrainConfig:
+    """`config` with its PATH_FIELDS relative to `folder`, as load_train_config reads them from a
+    config file there: a run folder's train.yaml then names no machine's checkout, and resumes
+    wherever the repository is cloned (training/snapshot_run.py rebases it when it moves)."""
+    folder = Path(folder).resolve()
+    return dc.replace(config, **{name: os.path.relpath(Path(getattr(config, name)).resolve(), folder)
+                                 for name in PATH_FIELDS if getattr(config, name)})
+

@@ -15,7 +15,7 @@ import numpy as np
 from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError
 from dt_drake.run_folder import latest_checkpoint
-from dt_drake.training.config import TrainConfig
+from dt_drake.training.config import TrainConfig, relative_to
 from dt_drake.training.warm_start import NORM_CLIP, warm_start
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
@@ -388,7 +388,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             print(f"action std {before:.3f} -> "
                   f"{','.join(f'{v:g}' for v in np.atleast_1d(action_std))}", flush=True)
         # Written once the config and the std are known to fit the checkpoint.
-        (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(config))
+        (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(relative_to(config, run_dir)))
         (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
         curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
         stop = StopOnSignal()

@@ -1,5 +1,7 @@
 """The shipped training configs load, with the paper's PPO settings and their env configs."""
 
+from pathlib import Path
+
 import pytest
 
 from dt_drake.training.config import load_train_config
@@ -69,3 +71,43 @@ def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids
                       env_overrides=plain.env_overrides, run_name=plain.run_name,
                       n_envs=plain.n_envs) == plain
     assert smooth.curriculum.gap_widths == plain.curriculum.gap_widths
+
+
+def test_wider_gap_config_differs_from_the_warm_config_only_by_its_curriculum():
+    import dataclasses as dc
+
+    warm = load_train_config(CONFIGS / "gap_crossing_warm.yaml")
+    wider = load_train_config(CONFIGS / "gap_crossing_wider.yaml")
+    levels = wider.curriculum.gap_widths
+    assert levels[:4] == warm.curriculum.gap_widths and levels[3] == [0.14, 0.20]  # the paper's
+    assert levels[-1] == [0.14, 0.30]  # the hardware course's widest gap
+    assert dc.replace(wider, curriculum=warm.curriculum, run_name=warm.run_name) == warm
+
+
+def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
+    from pydrake.common.yaml import yaml_dump_typed
+    import yaml
+
+    from dt_drake.training.config import relative_to
+
+    config = load_train_config(CONFIGS / "gap_crossing_warm.yaml")
+    folder = tmp_path / "runs" / "x"
+    folder.mkdir(parents=True)
+    (folder / "train.yaml").write_text(yaml_dump_typed(relative_to(config, folder)))
+    written = yaml.safe_load((folder / "train.yaml").read_text())
+    assert not written["env_config"].startswith("/") and not written["warm_start"].startswith("/")
+    again = load_train_config(folder / "train.yaml")
+    assert (again.env_config, again.warm_start) == (config.env_config, config.warm_start)
+    assert again == config
+
+
+@pytest.mark.parametrize("record", sorted(
+    str(p.relative_to(REPO)) for folder in ("training/runs", "models/policies")
+    for p in (REPO / folder).rglob("train.yaml")))
+def test_each_committed_run_record_reads_on_any_checkout(record):
+    """A committed run's train.yaml names its files relative to its own folder, so it loads (and
+    resumes) wherever the repository is cloned."""
+    text = (REPO / record).read_text()
+    assert "env_config: /" not in text and "warm_start: /" not in text
+    config = load_train_config(REPO / record)  # its env config is found
+    assert not config.warm_start or (Path(config.warm_start) / "policy.zip").is_file()

@@ -49,6 +49,8 @@ def test_run_folder_has_everything(run_dir):
     assert rows[0]["ppo_epochs"] == "" and rows[1]["ppo_epochs"] == "1"
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
     assert "probability: 0.5" in (run_dir / "train.yaml").read_text()
+    # The record names its env config relative to the run folder, not this machine's checkout.
+    assert "env_config: ../../" in (run_dir / "train.yaml").read_text()
 
 
 def test_numpy_policy_matches_sb3(run_dir):
@@ -299,20 +301,18 @@ def test_a_resumed_run_takes_the_configs_ppo_settings_and_a_new_action_std(run_d
     assert (tmp_path / "std" / "train.yaml").read_text() == before  # the record is kept
 
 
-def test_a_shipped_policy_folder_resumes_from_its_policy(run_dir, tmp_path):
-    """models/policies/<name>/ holds no checkpoints: policy.zip, vecnormalize.pkl and the
-    learning curve are enough to continue the run."""
-    import shutil
-
+def test_a_snapshot_resumes_from_its_policy_with_its_own_train_yaml(run_dir, tmp_path):
+    """training/snapshot_run.py's folder (as models/policies/<name>/) holds no checkpoints:
+    policy.zip, vecnormalize.pkl and the learning curve are enough to continue the run, and its
+    train.yaml, rebased onto the new folder, is the config that continues it."""
     shipped = tmp_path / "shipped"
-    shipped.mkdir()
-    for name in ("policy.zip", "vecnormalize.pkl", "learning_curve.csv", "train.yaml", "env.yaml"):
-        shutil.copy(run_dir / name, shipped / name)
+    subprocess.run([sys.executable, str(REPO / "training" / "snapshot_run.py"), str(run_dir),
+                    str(shipped)], check=True, capture_output=True)
+    assert not (shipped / "train.yaml").read_text().count(str(run_dir))
     steps = int((shipped / "learning_curve.csv").read_text().splitlines()[-1].split(",")[0])
-    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "shipped",
-            "--no-progress", "--resume"]
-    more = [s.replace("total_timesteps=256", f"total_timesteps={steps + 128}") for s in SMOKE]
-    assert main(args + [a for s in more for a in ("--set", s)]) == 0
+    args = ["train", str(shipped / "train.yaml"), "--run-root", str(tmp_path), "--run-name",
+            "shipped", "--no-progress", "--resume", "--set", f"total_timesteps={steps + 128}"]
+    assert main(args) == 0
     assert (shipped / "checkpoints" / f"ppo_{steps + 128}_steps.zip").is_file()
 
 

@@ -1,5 +1,5 @@
 env_id: dt_drake/GapCrossing-v0
-env_config: /work/main/training/configs/observation_cases/01_all_feet_distances.yaml
+env_config: ../../configs/observation_cases/01_all_feet_distances.yaml
 env_overrides: [scenario.plant_config.time_step=0.0025, scenario.terrain.run_up=1.5,
   episode.terrain_pool=100, episode.terrain_cache_size=100, reward.weights.action_rate=-0.001]
 total_timesteps: 35000000
