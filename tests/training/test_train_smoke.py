@@ -365,3 +365,19 @@ def test_a_stopped_run_saves_a_checkpoint_it_resumes_from(tmp_path, stop):
     policy, stats, steps = latest_checkpoint(tmp_path / "stopped")
     assert steps == reached and policy.name == f"ppo_{reached}_steps.zip" and stats.is_file()
     assert "Traceback" not in out
+
+
+def test_select_checkpoints_judges_each_on_both_run_up_courses(run_dir, tmp_path):
+    done = subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"),
+                           str(run_dir), "128", "256", "--episodes", "1", "--out", str(tmp_path)],
+                          check=True, capture_output=True, text=True)
+    rows = [line for line in done.stdout.splitlines() if re.match(r"\s+(128|256) \|", line)]
+    assert len(rows) == 2 and all(line.count("/4") == 2 for line in rows)  # 4 gaps, both courses
+    for steps in (128, 256):
+        for course, run_up in (("1.5m", 1.5), ("3m", 3)):
+            result = json.loads((tmp_path / f"{steps}_{course}.json").read_text())
+            assert f"scenario.terrain.run_up={run_up}" in result["overrides"]
+            assert result["seeds"][0] == 1000 and result["physics_step_s"] == 0.001
+    missing = subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"),
+                              str(run_dir), "999"], capture_output=True, text=True)
+    assert missing.returncode != 0 and "no checkpoint" in missing.stderr

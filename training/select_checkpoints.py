@@ -1,0 +1,74 @@
+"""Compare a run's checkpoints on the gap courses that disagree: the 1.5 m run-up the gap configs
+train on and the 3 m one (the official terrain's), each with the paper's 4 gaps, at 1 ms, on the
+selection seeds (1000-1019; report on 3000-3049, which no checkpoint was chosen on).
+
+    python training/select_checkpoints.py runs/gap_omega_wider 7665456 8065456 --episodes 5
+    # -> runs/gap_omega_wider/select/<steps>_<course>.json and one table row per checkpoint
+
+Each evaluation is its own `dt-drake evaluate` process, `--jobs` at a time (default: one per core).
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from dt_drake.run_folder import checkpoint_zip
+
+# Course name -> evaluate overrides.  Both use the paper's 4 gaps (Methods, "Gap crossing").
+COURSES = {"1.5m": ["scenario.terrain.run_up=1.5", "scenario.terrain.num_gaps=4"],
+           "3m": ["scenario.terrain.run_up=3", "scenario.terrain.num_gaps=4"]}
+
+parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+parser.add_argument("run", type=Path, help="run folder with checkpoints/")
+parser.add_argument("steps", type=int, nargs="+", help="checkpoints' sample counts")
+parser.add_argument("--episodes", type=int, default=5)
+parser.add_argument("--seed", type=int, default=1000, help="first seed (default 1000)")
+parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+parser.add_argument("--out", type=Path, help="JSON folder (default RUN/select)")
+args = parser.parse_args()
+if args.episodes < 1 or args.jobs < 1:
+    sys.exit("error: --episodes and --jobs must be >= 1")
+missing = [str(checkpoint_zip(args.run, s)) for s in args.steps
+           if not checkpoint_zip(args.run, s).is_file()]
+if missing:
+    sys.exit(f"error: no checkpoint {', '.join(missing)}")
+out = args.out or args.run / "select"
+out.mkdir(parents=True, exist_ok=True)
+
+
+def evaluate(job):
+    steps, course = job
+    path = out / f"{steps}_{course}.json"
+    command = ["dt-drake", "evaluate", str(checkpoint_zip(args.run, steps)), "--episodes",
+               str(args.episodes), "--seed", str(args.seed), "--json", str(path)]
+    for override in COURSES[course]:
+        command += ["--set", override]
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-2000:]}")
+    return job, json.loads(path.read_text())["summary"]
+
+
+def phases(summary, segment):
+    found = (summary.get("touchdown_phases") or {}).get(segment)
+    return " ".join(f"{p:.2f}" for p in found["phases"][1:]) if found else "-"
+
+
+jobs = [(s, c) for s in args.steps for c in COURSES]
+with ThreadPoolExecutor(args.jobs) as pool:
+    results = dict(pool.map(evaluate, jobs))
+print(f"seeds {args.seed}-{args.seed + args.episodes - 1}, 4 gaps, 1 ms; touchdown phases of "
+      "FL RR RL in FR's stride (trot 0.50 0.50 0.00, pronk 0 0 0)")
+print(f"{'samples':>10} | " + " | ".join(f"{c} crossed  falls  trot->pronk  gap phases"
+                                          for c in COURSES))
+for s in args.steps:
+    cells = []
+    for c in COURSES:
+        r = results[(s, c)]
+        cells.append(f"{r['gaps_crossed']:>3}/{r['gaps_total']:<3} {r['falls']:>5}  "
+                     f"{r['trot_then_pronk_or_bound']:>11.2f}  {phases(r, 'gaps')}")
+    print(f"{s:>10,} | " + " | ".join(cells))
