@@ -1,11 +1,12 @@
-"""Copy a run's resumable state (newest checkpoint, or the one `--steps` names, its VecNormalize, the learning curve up to it,
-train.yaml, env.yaml) into a small folder that can be committed and resumed elsewhere; train.yaml's
-paths are rebased onto the new folder.
+"""Copy a run's resumable state into a small folder that can be committed and resumed elsewhere.
+
+The newest checkpoint (or the one `--steps` names), its VecNormalize, the learning curve up to it,
+train.yaml (its paths rebased onto the new folder) and env.yaml.
 
     python training/snapshot_run.py runs/gap_crossing training/runs/gap_crossing
     # later, on any machine:
     cp -r training/runs/gap_crossing runs/ && \\
-        dt-drake train training/configs/gap_crossing.yaml --run-name gap_crossing --resume
+        dt-drake train training/runs/gap_crossing/train.yaml --resume
 
 `--steps N` copies checkpoint N instead (e.g. the one chosen to ship under models/policies/).
 The folder holds no checkpoints/: `--resume` starts from its policy.zip at the learning curve's

@@ -197,4 +197,3 @@ def relative_to(config: TrainConfig, folder) -> TrainConfig:
     folder = Path(folder).resolve()
     return dc.replace(config, **{name: os.path.relpath(Path(getattr(config, name)).resolve(), folder)
                                  for name in PATH_FIELDS if getattr(config, name)})
-
