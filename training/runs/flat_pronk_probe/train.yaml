@@ -1,0 +1,38 @@
+env_id: dt_drake/FlatTerrain-v0
+env_config: ''
+env_overrides: [scenario.plant_config.time_step=0.0025, scenario.cpg.gait=pronk, 'episode.v_des_range=[0.8,
+    1.2]']
+total_timesteps: 2000000
+n_envs: 4
+vec_env: shared_memory
+processes: 0
+update_threads: 1
+seed: 0
+checkpoint_every: 100000
+normalize_observations: true
+run_root: runs
+run_name: flat_pronk_probe
+ppo:
+  batch_size: 4096
+  minibatch_size: 128
+  n_epochs: 10
+  learning_rate: 0.0001
+  clip_range: 0.2
+  ent_coef: 0.01
+  gamma: 0.99
+  gae_lambda: 0.95
+  target_kl: 0.01
+  hidden_layers: [256, 256]
+  activation: tanh
+curriculum:
+  gap_widths: []
+  promote_at: 0.75
+  window: 100
+start_x_range: []
+run_up_restarts:
+  probability: 0.0
+  save_x: []
+  capacity: 32
+  confirm_steps: 0
+worker_time_steps: []
+warm_start: ''
