@@ -32,8 +32,8 @@ parser.add_argument("--out", type=Path, help="JSON folder (default RUN/select)")
 args = parser.parse_args()
 if args.episodes < 1 or args.jobs < 1:
     sys.exit("error: --episodes and --jobs must be >= 1")
-missing = [str(checkpoint_zip(args.run, s)) for s in args.steps
-           if not checkpoint_zip(args.run, s).is_file()]
+missing = [str(path) for path in (checkpoint_zip(args.run, s) for s in args.steps)
+           if not path.is_file()]
 if missing:
     sys.exit(f"error: no checkpoint {', '.join(missing)}")
 out = args.out or args.run / "select"

@@ -308,7 +308,10 @@ def test_a_snapshot_resumes_from_its_policy_with_its_own_train_yaml(run_dir, tmp
     shipped = tmp_path / "shipped"
     subprocess.run([sys.executable, str(REPO / "training" / "snapshot_run.py"), str(run_dir),
                     str(shipped)], check=True, capture_output=True)
-    assert not (shipped / "train.yaml").read_text().count(str(run_dir))
+    from dt_drake.training.config import load_train_config
+
+    rebased, original = (load_train_config(d / "train.yaml") for d in (shipped, run_dir))
+    assert rebased.env_config == original.env_config  # the same file from the new folder
     steps = int((shipped / "learning_curve.csv").read_text().splitlines()[-1].split(",")[0])
     args = ["train", str(shipped / "train.yaml"), "--run-root", str(tmp_path), "--run-name",
             "shipped", "--no-progress", "--resume", "--set", f"total_timesteps={steps + 128}"]
