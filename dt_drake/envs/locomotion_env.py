@@ -33,7 +33,8 @@ draw in its own stream, so the same seed gives the same terrain, initial state a
 actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int);
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
 Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
-starts the robot further along the run-up; `set_run_up_restarts` starts episodes from snapshots
+starts the robot further along the run-up; `set_random_phase_share` starts some episodes at
+random oscillator phases; `set_run_up_restarts` starts episodes from snapshots
 of recent episodes taken before or among the gaps (dt_drake.envs.restarts; reset info
 "restart_time" is the snapshot's time, None for a standard episode).  A restarted episode's
 metrics count only the gaps still ahead of its start: gaps_total is the gaps it meets.
@@ -251,6 +252,7 @@ class LocomotionEnv(gym.Env):
         self._done = True
         self.v_des = float(cfg.episode.v_des_range[0])
         self._start_x_range = None  # set_start_x_range (training only)
+        self._random_phase_share = 0.0  # set_random_phase_share (training only)
         self._restarts = None  # set_run_up_restarts (training only)
         self._save_line = None  # base x at which this episode saves its snapshot
         self._pending = None  # (snapshot, step) kept once the episode is alive at that step
@@ -312,6 +314,16 @@ class LocomotionEnv(gym.Env):
                               f"run-up, within [{terrain.start_x + START_MARGIN:g}, "
                               f"{terrain.run_up - START_MARGIN:g}] m")
         self._start_x_range = (low, high)
+
+    def set_random_phase_share(self, share: float) -> None:
+        """Start that share of the next episodes with the oscillators at phases theta_i ~
+        U[0, 2 pi) each, not the gait's pattern (reset info "randomisation": "initial_phases").
+        A training aid, not in the paper: with no coupling the drive otherwise meets only the
+        phase relations it drifts into from the trot it starts in."""
+        share = float(share)
+        if not 0.0 <= share <= 1.0:
+            raise ConfigError(f"random phase share: must be in [0, 1], got {share}")
+        self._random_phase_share = share
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
                             capacity: int = 32, confirm_steps: int = 0) -> None:
@@ -469,14 +481,19 @@ class LocomotionEnv(gym.Env):
 
         ctx = sim.context
         ctx.SetTimeStateAndParametersFrom(sim.default_context)  # t = 0, default state and params
-        cpg0 = cpg.initial_state(self._phases, cfg.scenario.cpg.initial_amplitude_max,
-                                 self._rng["cpg"])
+        phases = self._phases
+        if snap is None and self._random_phase_share \
+                and self._rng["cpg"].uniform() < self._random_phase_share:  # (a restart keeps its own)
+            phases = self._rng["cpg"].uniform(0.0, 2 * np.pi, 4)
+        cpg0 = cpg.initial_state(phases, cfg.scenario.cpg.initial_amplitude_max, self._rng["cpg"])
         sim.locomotion.set_cpg_state(ctx, cpg0)
         x0 = sim.locomotion.initial_robot_state(cpg0)
         if self._start_x_range is not None:
             x0[robot_state.POS.start] += self._rng["start"].uniform(*self._start_x_range)
         sim.locomotion.set_robot_state(ctx, x0)
         drawn = self._randomise(sim)
+        if phases is not self._phases:
+            drawn["initial_phases"] = phases
         if r.pd_gain_scale:
             drawn["pd_gain_scale"] = gain_scale
 

@@ -54,7 +54,8 @@ def cmd_evaluate(args) -> int:
     with _episode_log(args.log, args.plot) as log:
         result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
                           time_step=args.time_step, overrides=args.set or [], progress=progress,
-                          log=log, stochastic=args.stochastic)
+                          log=log, stochastic=args.stochastic,
+                          random_phases=args.random_phases)
         if args.plot is not None:
             from dt_drake.plot_cli import load_log, write_plots
 
@@ -209,6 +210,11 @@ def register(sub) -> None:
     ev.add_argument("--stochastic", action="store_true",
                     help="sample the actions with the policy's training std (seeded per episode) "
                          "instead of taking the mean: the policy PPO optimised")
+    ev.add_argument("--random-phases", dest="random_phases", action="store_true",
+                    help="start each episode's oscillators at random phases (the training aid "
+                         "random_phase_share = 1; each episode records its initial_phases) "
+                         "instead of the gait's: which phase relations the policy crosses with, "
+                         "not a judgement of it")
     ev.add_argument("--json", help="write per-episode metrics and the summary")
     ev.add_argument("--log", metavar="FILE.npz",
                     help="write the first episode's signals at 100 Hz (the keys of simulate "

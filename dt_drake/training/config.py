@@ -122,6 +122,11 @@ class TrainConfig:
     # samples go to the run-up.  Evaluation always starts at x = 0.  Empty = off.
     start_x_range: list[float] = dc.field(default_factory=list)
     run_up_restarts: RunUpRestartsConfig = dc.field(default_factory=RunUpRestartsConfig)
+    # A training aid (not in the paper, whose episodes start at the trot's phases, as evaluation
+    # does): this share of the training episodes starts the oscillators at phases ~ U[0, 2 pi)
+    # each, so a drive with no coupling meets phase relations far from the trot (e.g. the pronk's)
+    # and what they are worth.  0 = off.
+    random_phase_share: float = 0.0
     # A training aid (not in the paper): physics steps cycled over the workers, worker i at
     # worker_time_steps[i % len], so one batch mixes steps (e.g. [0.001, 0.0025]) and the policy
     # meets the 1 ms contact it is judged at.  Empty = every worker at the env config's step.
@@ -160,6 +165,8 @@ class TrainConfig:
         require(not self.start_x_range or self.env_id == envs.GAP_CROSSING_ID,
                 "start_x_range", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
         self.run_up_restarts.validate("run_up_restarts")
+        require(0 <= self.random_phase_share <= 1, "random_phase_share",
+                f"must be in [0, 1], got {self.random_phase_share}")
         for h in self.worker_time_steps:
             require(isinstance(h, (int, float)) and h > 0 and rates.divides(h, rates.CONTROL_DT),
                     "worker_time_steps", f"each step must divide the 10 ms control period, "

@@ -252,6 +252,8 @@ def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False
     result.update(episode_return=total, steps=steps, terminated=bool(terminated),
                   termination_reason=info.get("termination_reason"), seed=seed,
                   v_des=reset_info.get("v_des"))
+    if "initial_phases" in reset_info["randomisation"]:
+        result["initial_phases"] = reset_info["randomisation"]["initial_phases"]
     logs = recorder.logs()
     u = env.unwrapped
     # Each row is the drive chosen at that step; the log's last row repeats, so leave it out.
@@ -330,7 +332,8 @@ def summarize(episodes: list[dict]) -> dict:
 
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
-             overrides=(), progress=None, log=None, stochastic: bool = False) -> dict:
+             overrides=(), progress=None, log=None, stochastic: bool = False,
+             random_phases: bool = False) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
     policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own
     env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
@@ -338,7 +341,8 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
     (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
     terrain.seed + k, k < pool per worker), unless an override says otherwise.
-    `progress(k, episode)` is called after each episode; `log`, a path, receives the first
+    `random_phases` starts every episode at random oscillator phases (recorded per episode as
+    `initial_phases`) instead of the gait's.  `progress(k, episode)` is called after each episode; `log`, a path, receives the first
     episode's signals (numpy .npz, see the module docstring)."""
     import dt_drake.envs  # noqa: F401
 
@@ -347,6 +351,8 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
                    overrides=[f"scenario.plant_config.time_step={time_step}",
                               "episode.metrics=true", "episode.metrics_dcm=true",
                               "episode.terrain_pool=0", *overrides])
+    if random_phases:
+        env.unwrapped.set_random_phase_share(1.0)
     results = []
     try:
         for k in range(episodes):
@@ -363,6 +369,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
             "trained_physics_step_s": policy.trained_step_record,
             "seeds": [seed, seed + episodes - 1],
             "actions": "sampled" if stochastic else "deterministic",
+            "initial_phases": "random" if random_phases else "the gait's",
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
 
 

@@ -49,12 +49,14 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
 
 
 def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
-    """The reset-distribution aids of `config` (start_x_range, run_up_restarts) on an env or on
-    every env of a VecEnv."""
+    """The reset-distribution aids of `config` (start_x_range, random_phase_share,
+    run_up_restarts) on an env or on every env of a VecEnv."""
     call = venv_or_env.env_method if hasattr(venv_or_env, "env_method") else \
         (lambda name, *args: getattr(venv_or_env.unwrapped, name)(*args))
     if config.start_x_range:
         call("set_start_x_range", *config.start_x_range)
+    if config.random_phase_share:
+        call("set_random_phase_share", config.random_phase_share)
     r = config.run_up_restarts
     if r.probability:
         call("set_run_up_restarts", r.probability, *r.save_x, r.capacity, r.confirm_steps)

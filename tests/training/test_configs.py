@@ -84,6 +84,24 @@ def test_wider_gap_config_differs_from_the_warm_config_only_by_its_curriculum():
     assert dc.replace(wider, curriculum=warm.curriculum, run_name=warm.run_name) == warm
 
 
+
+def test_phase_config_is_the_wider_task_from_a_gap_policy_within_the_sample_budget():
+    """gap_crossing_phases.yaml: the wider config's task, from judged_5.61M, half the training
+    episodes at random phases, and no more samples than 1e7 less the lineage's."""
+    import dataclasses as dc
+
+    wider = load_train_config(CONFIGS / "gap_crossing_wider.yaml")
+    phases = load_train_config(CONFIGS / "gap_crossing_phases.yaml")
+    source = REPO / "training" / "runs" / "gap_omega_wider" / "judged_5.61M"
+    assert phases.warm_start == str(source.resolve()) and phases.random_phase_share == 0.5
+    assert phases.curriculum.gap_widths == wider.curriculum.gap_widths[3:]  # from the paper's on
+    lineage = 802_816 + 5_614_312  # the flat trot, then gap_omega_wider to the judged checkpoint
+    assert lineage + phases.total_timesteps <= 10_000_000
+    assert phases.total_timesteps % phases.ppo.batch_size == 0
+    assert dc.replace(phases, curriculum=wider.curriculum, warm_start=wider.warm_start,
+                      random_phase_share=0.0, total_timesteps=wider.total_timesteps,
+                      run_name=wider.run_name) == wider
+
 def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
     from pydrake.common.yaml import yaml_dump_typed
     import yaml

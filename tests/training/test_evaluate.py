@@ -379,3 +379,22 @@ def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path, capsys
     # consecutive strides advance the base: stride length = base travel between starts
     xs = [s["base_x"] for s in e["strides"]]
     assert all(b > a for a, b in zip(xs, xs[1:]))
+
+
+def test_random_phases_start_each_episode_at_its_own_recorded_phases(tiny_run, tmp_path):
+    """--random-phases: each episode records the phases it started at, the log's first CPG state
+    holds them, and a plain evaluation starts at the trot's and records none."""
+    from dt_drake import cpg, gaits
+
+    out, log = tmp_path / "eval.json", tmp_path / "ep.npz"
+    assert main(["evaluate", str(tiny_run), "--episodes", "2", "--seed", "5", "--random-phases",
+                 "--json", str(out), "--log", str(log)]) == 0
+    result = json.loads(out.read_text())
+    assert result["initial_phases"] == "random"
+    first, second = (np.asarray(e["initial_phases"]) for e in result["episodes"])
+    assert np.ptp(first - second) > 0.1
+    np.testing.assert_allclose(np.load(log)["cpg_state"][0][cpg.THETA], first, atol=1e-9)
+    plain = ev.evaluate(tiny_run, episodes=1, seed=5, log=log)
+    assert plain["initial_phases"] == "the gait's" and "initial_phases" not in plain["episodes"][0]
+    np.testing.assert_allclose(np.load(log)["cpg_state"][0][cpg.THETA],
+                               np.mod(gaits.gait_phases("trot"), 2 * np.pi), atol=1e-9)

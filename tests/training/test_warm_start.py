@@ -133,6 +133,32 @@ def test_the_held_speed_input_cannot_drift_with_the_normalisation(envs, flat_arr
     assert (1.0 - running.mean[69]) / np.sqrt(running.var[69] + ws.NORM_EPS) == 0.0
 
 
+
+def test_a_gap_policy_transplants_onto_the_gap_task_unchanged():
+    """gap_crossing_phases.yaml starts from a gap policy: every input and action carries over
+    one to one and the network computes the source's drive and value (its held 1 m/s command,
+    whose statistics the source's training moved, folded in at the source's own view of it)."""
+    from stable_baselines3 import PPO
+
+    source_dir = REPO / "training" / "runs" / "gap_omega_wider" / "judged_5.61M"
+    target = resolved_env_config(load_train_config(CONFIG.with_name("gap_crossing_phases.yaml")))
+    source = load_env_config("dt_drake/GapCrossing-v0", source_dir / "env.yaml")
+    src = ws._arrays(PPO.load(str(source_dir / "policy.zip"), device="cpu").policy)
+    with open(source_dir / "vecnormalize.pkl", "rb") as f:
+        rms = pickle.load(f).obs_rms
+    src.update(obs_mean=np.asarray(rms.mean, float), obs_var=np.asarray(rms.var, float))
+    links = ws.action_links(source, target)
+    assert [(l.source, l.k, l.c) for l in links] == [(i, 1.0, 0.0) for i in range(12)]
+    new = ws.transplant(src, source, target)
+    np.testing.assert_array_equal(new["log_std"], src["log_std"])
+    rng = np.random.default_rng(2)
+    for _ in range(20):
+        x = src["obs_mean"] + np.sqrt(src["obs_var"]) * rng.standard_normal(78)
+        x[69] = 1.0  # the commanded speed
+        (u_s, v_s), (u_t, v_t) = _forward(src, x), _forward(new, x)
+        np.testing.assert_allclose(u_t, u_s, atol=1e-9)
+        assert v_t == pytest.approx(v_s, abs=1e-9)
+
 def test_train_warm_starts_a_new_run_from_the_flat_policy(tmp_path, capsys):
     # A learning rate of 1e-12: the one update leaves the transplanted network as it was.
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "w", "--no-progress"]
