@@ -34,7 +34,7 @@ actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_s
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
 Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
 starts the robot further along the run-up; `set_random_phase_share` starts some episodes at
-random oscillator phases; `set_run_up_restarts` starts episodes from snapshots
+random oscillator phases; `set_coupling_assist` couples an uncoupled env's oscillators; `set_run_up_restarts` starts episodes from snapshots
 of recent episodes taken before or among the gaps (dt_drake.envs.restarts; reset info
 "restart_time" is the snapshot's time, None for a standard episode).  A restarted episode's
 metrics count only the gaps still ahead of its start: gaps_total is the gaps it meets.
@@ -138,6 +138,7 @@ class _Sim:
         self.ports = {name: self.diagram.GetOutputPort(name) for name in ports}
         self.trunk = d.plant.GetBodyByName(a1.BASE_LINK)
         self.default_inertia = self.trunk.default_spatial_inertia()
+        self.coupling = ("none", 0.0)  # the coupling assist its oscillators have (set_coupling)
         self.gaps = d.terrain.gaps
         self.gap_ends = [float(x) for x in d.terrain.gap_ends]
         self.feature_sizes = {k: self.diagram.GetOutputPort(k).size()
@@ -253,6 +254,7 @@ class LocomotionEnv(gym.Env):
         self.v_des = float(cfg.episode.v_des_range[0])
         self._start_x_range = None  # set_start_x_range (training only)
         self._random_phase_share = 0.0  # set_random_phase_share (training only)
+        self._coupling_assist = ("none", 0.0)  # set_coupling_assist (training only)
         self._restarts = None  # set_run_up_restarts (training only)
         self._save_line = None  # base x at which this episode saves its snapshot
         self._pending = None  # (snapshot, step) kept once the episode is alive at that step
@@ -324,6 +326,24 @@ class LocomotionEnv(gym.Env):
         if not 0.0 <= share <= 1.0:
             raise ConfigError(f"random phase share: must be in [0, 1], got {share}")
         self._random_phase_share = share
+
+    def set_coupling_assist(self, gait: str, strength: float) -> None:
+        """From the next reset on, couple the oscillators of this env (whose config has no
+        coupling) with `gait`'s phase biases at w_ij = `strength`; 0 takes the assist away.  A
+        training aid, not in the paper: the training config's `coupling_assist` lowers it to 0 as
+        training goes on, so the drive first runs a gait with the coupling's help and ends up
+        holding it alone, as the paper's gap setting (no coupling) is judged."""
+        if self.config.scenario.cpg.gait != "none":
+            raise ConfigError(f"coupling assist: this env's oscillators are already coupled "
+                              f"(scenario.cpg.gait = {self.config.scenario.cpg.gait}); it assists "
+                              f"a drive with no coupling")
+        if gait not in gaits.COUPLED_GAITS:
+            raise ConfigError(f"coupling assist: unknown gait {gait!r}; expected one of "
+                              f"{', '.join(gaits.COUPLED_GAITS)}")
+        strength = float(strength)
+        if not (math.isfinite(strength) and strength >= 0):
+            raise ConfigError(f"coupling assist: strength must be finite and >= 0, got {strength}")
+        self._coupling_assist = (gait, strength) if strength > 0 else ("none", 0.0)
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
                             capacity: int = 32, confirm_steps: int = 0) -> None:
@@ -467,6 +487,9 @@ class LocomotionEnv(gym.Env):
         snap = self._restarts.choose(self._rng["restart"], self._built) \
             if self._restarts is not None and not options else None
         sim = self._sim = self._get_sim(snap.terrain_key if snap else terrain_seed)
+        if sim.coupling != self._coupling_assist:
+            sim.locomotion.oscillators.set_coupling(*self._coupling_assist)
+            sim.coupling = self._coupling_assist
 
         lo, hi = cfg.episode.v_des_range
         v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams

@@ -53,11 +53,7 @@ class OscillatorNetwork(LeafSystem):
         self.config = config = config or CpgConfig()
         config.validate()
         self.time_step = dt = rates.CPG_DT
-        self.weights = gaits.coupling_weights(config.gait, config.coupling_strength)
-        self.biases = gaits.phase_biases(config.gait)
-        self.oscillators = cpg.Oscillators(
-            self.weights, self.biases, alpha=config.alpha, dt=dt, law=config.amplitude_law,
-            target_mode=config.amplitude_target, integrator=config.integrator)
+        self.set_coupling(config.gait, config.coupling_strength)
         # `none` has no pattern of its own: start from the trot phases as the official code does.
         phases = gaits.gait_phases("trot" if config.gait == "none" else config.gait)
         self.default_state = cpg.initial_state(
@@ -82,6 +78,18 @@ class OscillatorNetwork(LeafSystem):
         self.DeclareVectorOutputPort("cpg_state", 16, self._calc_state,
                                      prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
         self.DeclareStateOutputPort("cpg_trajectory", state)
+
+    def set_coupling(self, gait: str, strength: float) -> None:
+        """Couple the oscillators with `gait`'s phase biases at w_ij = `strength` (`none`: not at
+        all), from the next update on; the config and every context stay as they are.  Outside
+        construction only the training aid `coupling_assist` calls it (dt_drake.envs), between
+        episodes."""
+        c = self.config
+        self.weights = gaits.coupling_weights(gait, strength)
+        self.biases = gaits.phase_biases(gait)
+        self.oscillators = cpg.Oscillators(
+            self.weights, self.biases, alpha=c.alpha, dt=rates.CPG_DT, law=c.amplitude_law,
+            target_mode=c.amplitude_target, integrator=c.integrator)
 
     @property
     def trajectory_size(self) -> int:

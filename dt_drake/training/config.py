@@ -4,8 +4,8 @@ import dataclasses as dc
 import os
 from pathlib import Path
 
-from dt_drake import rates
-from dt_drake.config import ConfigError, require
+from dt_drake import gaits, rates
+from dt_drake.config import ConfigError, require, require_finite
 
 
 @dc.dataclass
@@ -80,6 +80,36 @@ class RunUpRestartsConfig:
         require(self.confirm_steps >= 0, f"{prefix}.confirm_steps", "must be >= 0")
 
 
+@dc.dataclass
+class CouplingAssistConfig:
+    """A training aid for an env with no coupling (not in the paper): its oscillators are coupled
+    with `gait`'s phase biases at w_ij falling linearly from strength[0] at the run's first sample
+    to strength[1] at `until` samples (then held), set at each rollout, so the drive first runs
+    the gait with the coupling's help and then holds it alone.  Evaluation uses the env config's
+    oscillators (no coupling).  gait "" = off."""
+
+    gait: str = ""
+    strength: list[float] = dc.field(default_factory=lambda: [1.0, 0.0])
+    until: int = 0
+
+    def strength_at(self, samples: int) -> float:
+        start, end = self.strength
+        return float(end if samples >= self.until else
+                     start + (end - start) * samples / self.until)
+
+    def validate(self, prefix: str = "coupling_assist") -> None:
+        if not self.gait:
+            return
+        require(self.gait in gaits.COUPLED_GAITS, f"{prefix}.gait",
+                f"unknown gait {self.gait!r}; expected one of {', '.join(gaits.COUPLED_GAITS)}")
+        require(len(self.strength) == 2, f"{prefix}.strength",
+                f"needs [at the start, at `until`], got {self.strength!r}")
+        require_finite(list(self.strength), f"{prefix}.strength")
+        require(min(self.strength) >= 0, f"{prefix}.strength", f"must be >= 0, got "
+                f"{self.strength!r}")
+        require(self.until > 0, f"{prefix}.until", f"must be > 0 samples, got {self.until}")
+
+
 VEC_ENVS = ("shared_memory", "subprocess")
 
 
@@ -127,6 +157,7 @@ class TrainConfig:
     # each, so a drive with no coupling meets phase relations far from the trot (e.g. the pronk's)
     # and what they are worth.  0 = off.
     random_phase_share: float = 0.0
+    coupling_assist: CouplingAssistConfig = dc.field(default_factory=CouplingAssistConfig)
     # A training aid (not in the paper): physics steps cycled over the workers, worker i at
     # worker_time_steps[i % len], so one batch mixes steps (e.g. [0.001, 0.0025]) and the policy
     # meets the 1 ms contact it is judged at.  Empty = every worker at the env config's step.
@@ -167,6 +198,7 @@ class TrainConfig:
         self.run_up_restarts.validate("run_up_restarts")
         require(0 <= self.random_phase_share <= 1, "random_phase_share",
                 f"must be in [0, 1], got {self.random_phase_share}")
+        self.coupling_assist.validate("coupling_assist")
         for h in self.worker_time_steps:
             require(isinstance(h, (int, float)) and h > 0 and rates.divides(h, rates.CONTROL_DT),
                     "worker_time_steps", f"each step must divide the 10 ms control period, "

@@ -21,7 +21,7 @@ from dt_drake.training.warm_start import NORM_CLIP, warm_start
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
 COLUMNS = ["timesteps", "episodes", "mean_return", "mean_forward_speed_mps",
            "mean_episode_length", "samples_per_s", "wall_s", "gap_success", "curriculum_level",
-           "action_std", "ppo_epochs"]
+           "action_std", "ppo_epochs", "coupling_assist"]
 # The PPO settings a resumed run takes from its config (they replace the checkpoint's); the
 # network and the batch layout are the checkpoint's and must match.
 RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda", "target_kl",
@@ -50,13 +50,17 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
 
 def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
     """The reset-distribution aids of `config` (start_x_range, random_phase_share,
-    run_up_restarts) on an env or on every env of a VecEnv."""
+    run_up_restarts, and coupling_assist at its first strength) on an env or on every env of a
+    VecEnv."""
     call = venv_or_env.env_method if hasattr(venv_or_env, "env_method") else \
         (lambda name, *args: getattr(venv_or_env.unwrapped, name)(*args))
     if config.start_x_range:
         call("set_start_x_range", *config.start_x_range)
     if config.random_phase_share:
         call("set_random_phase_share", config.random_phase_share)
+    if config.coupling_assist.gait:
+        call("set_coupling_assist", config.coupling_assist.gait,
+             config.coupling_assist.strength_at(0))
     r = config.run_up_restarts
     if r.probability:
         call("set_run_up_restarts", r.probability, *r.save_x, r.capacity, r.confirm_steps)
@@ -117,7 +121,7 @@ class LearningCurve:
     default)."""
 
     def __new__(cls, path: Path, update_threads: int = 1, curriculum=None,
-                resume_at: int | None = None):
+                resume_at: int | None = None, assist=None):
         import torch
         from stable_baselines3.common.callbacks import BaseCallback
 
@@ -192,7 +196,8 @@ class LearningCurve:
                        float(np.mean(self.successes[-len(episodes):]))
                        if self.successes and episodes else "",
                        self.curriculum.level if self.curriculum is not None else "",
-                       round(mean_action_std(self.model), 4), epochs]
+                       round(mean_action_std(self.model), 4), epochs,
+                       assist.applied if assist is not None else ""]
                 self.writer.writerow(row)
                 self.file.flush()
                 for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level",
@@ -205,6 +210,35 @@ class LearningCurve:
                 self.file.close()
 
         return _Curve()
+
+
+class CouplingAssistSchedule:
+    """TrainConfig.coupling_assist over the run: at each rollout's start, the strength for the
+    samples trained so far goes to every worker (`set_coupling_assist`; a worker's next episode
+    takes it).  `applied` is the strength last sent, the learning curve's coupling_assist."""
+
+    def __init__(self, config):
+        self.config, self.applied = config, None
+
+    def apply(self, venv, samples: int) -> None:
+        w = round(self.config.strength_at(samples), 4)
+        if w != self.applied:
+            venv.env_method("set_coupling_assist", self.config.gait, w)
+            self.applied = w
+
+    def callback(self):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        schedule = self
+
+        class _Assist(BaseCallback):
+            def _on_rollout_start(self) -> None:
+                schedule.apply(self.training_env, self.num_timesteps)
+
+            def _on_step(self) -> bool:
+                return True
+
+        return _Assist()
 
 
 def mean_action_std(model) -> float:
@@ -394,18 +428,24 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
         curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
         stop = StopOnSignal()
+        assist = CouplingAssistSchedule(config.coupling_assist) \
+            if config.coupling_assist.gait else None
         callbacks = CallbackList([
             stop.callback(),
+            *([assist.callback()] if assist is not None else []),
             CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
                                save_path=str(run_dir / rf.CHECKPOINTS),
                                name_prefix=rf.CHECKPOINT_PREFIX,
                                save_vecnormalize=config.normalize_observations),
             LearningCurve(run_dir / rf.LEARNING_CURVE, update_threads=config.update_threads,
-                          curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else None),
+                          curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else None,
+                          assist=assist),
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)
         apply_training_aids(venv, config)
+        if assist is not None:  # a resumed run's first episodes take its strength at `done`
+            assist.apply(venv, done)
         remaining = config.total_timesteps - done
         steps = config.worker_time_steps or [env_config.scenario.plant_config.time_step]
         print(f"{run_dir}: {config.env_id} to {config.total_timesteps:,} samples "

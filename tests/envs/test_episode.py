@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dt_drake import robot_state
+from dt_drake import cpg, gaits, robot_state
 from dt_drake.config import ConfigError
 
 
@@ -100,6 +100,72 @@ def test_fixed_v_des_outside_the_range_keeps_the_trained_omega_schedule():
     with pytest.raises(ConfigError, match="episode.v_des: must be >= 0"):
         gym.make("dt_drake/FlatTerrain-v0", episode__v_des=-1.0)
 
+
+
+def _start_phases(env, seed):
+    _, info = env.reset(seed=seed)
+    u = env.unwrapped
+    state = u._sim.locomotion.port("cpg_state").Eval(u.context)
+    return info["randomisation"].get("initial_phases"), state[cpg.THETA]
+
+
+def test_random_phase_share_starts_episodes_at_their_own_recorded_phases():
+    """The training aid set_random_phase_share(1): every episode's oscillators start at its own
+    random phases (in the context, not just reported); off, as in evaluation: at the gait's
+    pattern, FlatTerrain's trot."""
+    env = gym.make("dt_drake/FlatTerrain-v0", episode__duration=0.1)
+    env.unwrapped.set_random_phase_share(1.0)
+    drawn_a, theta_a = _start_phases(env, 0)
+    drawn_b, theta_b = _start_phases(env, 1)
+    np.testing.assert_allclose(theta_a, drawn_a, atol=1e-12)
+    np.testing.assert_allclose(theta_b, drawn_b, atol=1e-12)
+    assert np.ptp(np.subtract(drawn_a, drawn_b)) > 0.1  # not one pattern shifted
+    assert _start_phases(env, 0)[0] == drawn_a  # seeded
+    with pytest.raises(ConfigError, match="random phase share"):
+        env.unwrapped.set_random_phase_share(1.5)
+    env.close()
+    plain = gym.make("dt_drake/FlatTerrain-v0", episode__duration=0.1)
+    drawn, theta = _start_phases(plain, 0)
+    assert drawn is None
+    np.testing.assert_allclose(theta, np.mod(gaits.gait_phases("trot"), 2 * np.pi), atol=1e-12)
+    plain.close()
+
+
+def test_coupling_assist_couples_the_next_episodes_and_goes_away_at_zero():
+    """set_coupling_assist("pronk", 1): from the next reset the uncoupled gap env's oscillators
+    pull a random start together (the same drive, the same seed: far apart without); 0 takes it
+    away again; a coupled env or an unknown gait is refused."""
+    env = gym.make("dt_drake/GapCrossing-v0", episode__duration=1.0)
+    u = env.unwrapped
+    u.set_random_phase_share(1.0)
+    action = np.zeros(12)
+    action[4:8] = -0.4  # omega 12 rad/s on every leg
+
+    def spread_after_1s():
+        start, _ = _start_phases(env, 3)
+        for _ in range(100):
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                break
+        theta = u._sim.locomotion.port("cpg_state").Eval(u.context)[cpg.THETA]
+        return np.abs(np.angle(np.exp(1j * (theta - theta[0])))).max(), start
+
+    free, start = spread_after_1s()
+    u.set_coupling_assist("pronk", 1.0)
+    assisted, same_start = spread_after_1s()
+    assert same_start == start and free > 0.5 and assisted < 0.1
+    assert u._sim.locomotion.oscillators.config.gait == "none"  # the env's config is untouched
+    u.set_coupling_assist("pronk", 0.0)
+    assert spread_after_1s()[0] == pytest.approx(free, abs=1e-9)
+    with pytest.raises(ConfigError, match="unknown gait 'gallop'"):
+        u.set_coupling_assist("gallop", 1.0)
+    with pytest.raises(ConfigError, match="strength"):
+        u.set_coupling_assist("pronk", -1.0)
+    env.close()
+    flat = gym.make("dt_drake/FlatTerrain-v0")
+    with pytest.raises(ConfigError, match="already coupled"):
+        flat.unwrapped.set_coupling_assist("pronk", 1.0)
+    flat.close()
 
 def test_start_x_range_moves_the_start_and_keeps_the_other_draws():
     env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.1)

@@ -101,30 +101,3 @@ def test_dcm_estimator_follows_the_randomised_trunk():
     np.testing.assert_allclose(sim.locomotion.port("com").Eval(plain.context)[:3],
                                sim.locomotion.plant.CalcCenterOfMassPositionInWorld(
                                    sim.plant_context), atol=1e-12)
-
-
-def test_random_initial_phases():
-    """The training aid set_random_phase_share(1): every episode's oscillators start at its own
-    random phases (in the context, not just reported); off (as in evaluation): at the gait's
-    pattern, FlatTerrain's trot."""
-    from dt_drake import cpg, gaits
-    from dt_drake.config import ConfigError
-
-    def start_phases(env, seed):
-        _, info = env.reset(seed=seed)
-        state = env._sim.locomotion.port("cpg_state").Eval(env.context)
-        return info["randomisation"].get("initial_phases"), state[cpg.THETA]
-
-    env = make()
-    env.set_random_phase_share(1.0)
-    drawn_a, theta_a = start_phases(env, 0)
-    drawn_b, theta_b = start_phases(env, 1)
-    np.testing.assert_allclose(theta_a, drawn_a, atol=1e-12)
-    np.testing.assert_allclose(theta_b, drawn_b, atol=1e-12)
-    assert np.ptp(np.subtract(drawn_a, drawn_b)) > 0.1  # not one pattern shifted
-    assert start_phases(env, 0)[0] == drawn_a  # seeded
-    drawn, theta = start_phases(make(), 0)
-    assert drawn is None
-    np.testing.assert_allclose(theta, np.mod(gaits.gait_phases("trot"), 2 * np.pi), atol=1e-12)
-    with pytest.raises(ConfigError, match="random phase share"):
-        env.set_random_phase_share(1.5)

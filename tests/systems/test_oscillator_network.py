@@ -54,6 +54,38 @@ def test_coupled_network_locks_in_simulation():
     assert np.abs(np.angle(np.exp(1j * (rel - gaits.gait_phases("bound"))))).max() < 0.05
 
 
+
+def test_set_coupling_couples_an_uncoupled_network_and_takes_it_away():
+    """The coupling assist's hook: `none` built, pronk-coupled from the next update on (phases
+    near the trot lock into the pronk), and back to none (it then keeps its phases)."""
+    net = OscillatorNetwork(CpgConfig(gait="none", seed=5))
+    builder = DiagramBuilder()
+    builder.AddSystem(net)
+    for name, value in (("mu", np.ones(4)), ("omega", np.full(4, 12.0))):
+        builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
+                        net.GetInputPort(name))
+    simulator = Simulator(builder.Build())
+    context = net.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+
+    def spread_at(t):  # largest phase distance from FR at time t
+        simulator.AdvanceTo(t)
+        theta = net.get_output_port().Eval(context)[cpg.THETA]
+        return np.abs(np.angle(np.exp(1j * (theta - theta[0])))).max()
+
+    assert spread_at(1.0) == pytest.approx(np.pi, abs=1e-9)  # uncoupled: still the trot
+    net.set_coupling("pronk", 1.0)
+    state = net.get_output_port().Eval(context).copy()
+    state[cpg.THETA] += [0.0, 0.4, -0.5, 0.3]  # off the trot, which the pronk coupling balances
+    net.set_state(context, state)
+    assert np.all(net.weights == 1 - np.eye(4)) and np.all(net.biases == 0)
+    assert spread_at(4.0) < 0.05 and net.config.gait == "none"
+    net.set_coupling("none", 0.0)
+    assert not any(net.oscillators.pairs) and net.oscillators.closed_form
+    state = net.get_output_port().Eval(context).copy()
+    state[cpg.THETA] = np.mod(gaits.gait_phases("bound"), 2 * np.pi)
+    net.set_state(context, state)
+    assert spread_at(5.0) == pytest.approx(np.pi, abs=1e-9)
+
 def test_output_has_no_direct_feedthrough():
     net = OscillatorNetwork()
     assert not net.HasAnyDirectFeedthrough()

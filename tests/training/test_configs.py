@@ -102,6 +102,30 @@ def test_phase_config_is_the_wider_task_from_a_gap_policy_within_the_sample_budg
                       random_phase_share=0.0, total_timesteps=wider.total_timesteps,
                       run_name=wider.run_name) == wider
 
+
+def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
+    from dt_drake.config import ConfigError
+    from dt_drake.training.config import CouplingAssistConfig
+
+    assist = CouplingAssistConfig(gait="pronk", strength=[1.0, 0.2], until=1000)
+    assert [assist.strength_at(n) for n in (0, 500, 1000, 5000)] == [1.0, 0.6, 0.2, 0.2]
+    gap = CONFIGS / "gap_crossing.yaml"
+    assert load_train_config(gap).coupling_assist.gait == ""  # off by default
+    for setting, message in (("coupling_assist.gait=gallop", "coupling_assist.gait"),
+                             ("coupling_assist.strength=[1.0]", "coupling_assist.strength"),
+                             ("coupling_assist.strength=[1.0, -0.5]", "must be >= 0"),
+                             ("random_phase_share=2", "random_phase_share")):
+        with pytest.raises(ConfigError, match=message):
+            load_train_config(gap, ["coupling_assist.gait=pronk", "coupling_assist.until=10",
+                                    setting])
+    with pytest.raises(ConfigError, match="coupling_assist.until"):
+        load_train_config(gap, ["coupling_assist.gait=pronk"])
+    with pytest.raises(ConfigError, match="already coupled"):  # refused before training
+        from dt_drake.training.train import resolved_env_config
+
+        resolved_env_config(load_train_config(CONFIGS / "flat_trot.yaml", [
+            "coupling_assist.gait=pronk", "coupling_assist.until=10"]))
+
 def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
     from pydrake.common.yaml import yaml_dump_typed
     import yaml

@@ -23,7 +23,9 @@ SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch
          "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]",
          # Run-up restarts on (a save line the first step passes), so the workers restart too.
          "run_up_restarts.probability=0.5", "run_up_restarts.save_x=[-0.1, -0.1]",
-         "random_phase_share=0.5"]
+         "random_phase_share=0.5",
+         # The coupling assist falls from 1 to 0 over the run: 1 for the first rollout, 0.5 next.
+         "coupling_assist.gait=pronk", "coupling_assist.until=256"]
 
 
 @pytest.fixture(scope="module")
@@ -51,6 +53,7 @@ def test_run_folder_has_everything(run_dir):
     assert "time_step: 0.005" in (run_dir / "env.yaml").read_text()  # trained at 5 ms
     assert "probability: 0.5" in (run_dir / "train.yaml").read_text()
     assert "random_phase_share: 0.5" in (run_dir / "train.yaml").read_text()
+    assert [float(r["coupling_assist"]) for r in rows] == [1.0, 0.5]
     # The record names its env config relative to the run folder, not this machine's checkout.
     assert "env_config: ../../" in (run_dir / "train.yaml").read_text()
 
