@@ -126,6 +126,43 @@ def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
         resolved_env_config(load_train_config(CONFIGS / "flat_trot.yaml", [
             "coupling_assist.gait=pronk", "coupling_assist.until=10"]))
 
+
+
+def test_pronk_config_is_the_wider_config_held_to_the_pronk_from_the_flat_pronk():
+    import dataclasses as dc
+
+    wider = load_train_config(CONFIGS / "gap_crossing_wider.yaml")
+    pronk = load_train_config(CONFIGS / "gap_crossing_pronk.yaml")
+    assert pronk.env_overrides == [*wider.env_overrides, "scenario.cpg.gait=pronk"]
+    assert pronk.warm_start == str((REPO / "training" / "runs" / "flat_pronk_probe").resolve())
+    assert dc.replace(pronk, env_overrides=wider.env_overrides, warm_start=wider.warm_start,
+                      run_name=wider.run_name) == wider
+
+def _samples(run: str) -> int:
+    """The samples a committed run reached: its learning curve's last row."""
+    import csv
+
+    with open(REPO / "training" / "runs" / run / "learning_curve.csv") as f:
+        return int(list(csv.DictReader(f))[-1]["timesteps"])
+
+
+def test_assist_config_is_the_paper_setting_with_a_fading_pronk_within_the_sample_budget():
+    """gap_crossing_assist.yaml judges as the paper's gap setting (no coupling); its start, the
+    pronk-coupled gap_pronk, is what the assist reproduces at strength 1; and with the lineage
+    before it (flat_pronk_probe, gap_pronk) it stays within issue 10's 1e7 samples."""
+    from dt_drake.policy import load_env_config
+    from dt_drake.training.train import resolved_env_config
+
+    assist = load_train_config(CONFIGS / "gap_crossing_assist.yaml")
+    source = REPO / "training" / "runs" / "gap_pronk"
+    assert assist.warm_start == str(source.resolve())
+    assert resolved_env_config(assist).scenario.cpg.gait == "none"
+    pronk = load_env_config("dt_drake/GapCrossing-v0", source / "env.yaml").scenario.cpg
+    c = assist.coupling_assist
+    assert (pronk.gait, pronk.coupling_strength) == (c.gait, c.strength[0]) == ("pronk", 1.0)
+    assert c.strength_at(c.until) == 0.0
+    assert _samples("flat_pronk_probe") + _samples("gap_pronk") + assist.total_timesteps <= 1e7
+
 def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
     from pydrake.common.yaml import yaml_dump_typed
     import yaml
