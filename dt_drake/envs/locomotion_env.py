@@ -32,12 +32,13 @@ initial CPG amplitudes, randomisation) comes from child generators of one draw o
 draw in its own stream, so the same seed gives the same terrain, initial state and -- for the same
 actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int);
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
-Training aids (gap terrains, set by `dt-drake train`, never in evaluation): `set_start_x_range`
-starts the robot further along the run-up; `set_random_phase_share` starts some episodes at
-random oscillator phases; `set_coupling_assist` couples an uncoupled env's oscillators; `set_run_up_restarts` starts episodes from snapshots
-of recent episodes taken before or among the gaps (dt_drake.envs.restarts; reset info
-"restart_time" is the snapshot's time, None for a standard episode).  A restarted episode's
-metrics count only the gaps still ahead of its start: gaps_total is the gaps it meets.
+Training aids (set by `dt-drake train`, never in evaluation): `set_start_x_range` starts the
+robot further along the run-up; `set_random_phase_share` starts some episodes at random
+oscillator phases; `set_coupling_assist` couples an uncoupled env's oscillators;
+`set_run_up_restarts` starts episodes from snapshots of recent episodes taken before or among
+the gaps (dt_drake.envs.restarts; reset info "restart_time" is the snapshot's time, None for a
+standard episode).  A restarted episode's metrics count only the gaps still ahead of its start:
+gaps_total is the gaps it meets.
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
 terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the
@@ -504,9 +505,9 @@ class LocomotionEnv(gym.Env):
 
         ctx = sim.context
         ctx.SetTimeStateAndParametersFrom(sim.default_context)  # t = 0, default state and params
-        phases = self._phases
+        phases = self._phases  # a restart below keeps the phases of its snapshot
         if snap is None and self._random_phase_share \
-                and self._rng["cpg"].uniform() < self._random_phase_share:  # (a restart keeps its own)
+                and self._rng["cpg"].uniform() < self._random_phase_share:
             phases = self._rng["cpg"].uniform(0.0, 2 * np.pi, 4)
         cpg0 = cpg.initial_state(phases, cfg.scenario.cpg.initial_amplitude_max, self._rng["cpg"])
         sim.locomotion.set_cpg_state(ctx, cpg0)

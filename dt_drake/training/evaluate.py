@@ -342,8 +342,9 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
     terrain.seed + k, k < pool per worker), unless an override says otherwise.
     `random_phases` starts every episode at random oscillator phases (recorded per episode as
-    `initial_phases`) instead of the gait's.  `progress(k, episode)` is called after each episode; `log`, a path, receives the first
-    episode's signals (numpy .npz, see the module docstring)."""
+    `initial_phases`) instead of the gait's.  `progress(k, episode)` is called after each
+    episode; `log`, a path, receives the first episode's signals (numpy .npz, see the module
+    docstring)."""
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
