@@ -1,5 +1,5 @@
 env_id: dt_drake/GapCrossing-v0
-env_config: ../../training/configs/observation_cases/01_all_feet_distances.yaml
+env_config: ../../../configs/observation_cases/01_all_feet_distances.yaml
 env_overrides: [scenario.plant_config.time_step=0.0025, scenario.terrain.run_up=1.5,
   scenario.terrain.num_gaps=8, scenario.terrain.lateral_width=10, episode.terrain_pool=100,
   episode.terrain_cache_size=100]
@@ -45,4 +45,4 @@ coupling_assist:
   strength: [1.0, 0.0]
   until: 2000000
 worker_time_steps: [0.001, 0.0025]
-warm_start: ../../training/runs/gap_pronk
+warm_start: ../../gap_pronk
