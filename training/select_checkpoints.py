@@ -53,6 +53,13 @@ def evaluate(job):
     return job, json.loads(path.read_text())["summary"]
 
 
+def share(summary, segment, gait):
+    """The share of a segment's strides labelled `gait`, or "-" with no strides there."""
+    counts = (summary.get("stride_labels") or {}).get(segment) or {}
+    total = sum(counts.values())
+    return f"{counts.get(gait, 0) / total:.2f}" if total else "-"
+
+
 def phases(summary, segment):
     found = (summary.get("touchdown_phases") or {}).get(segment)
     return " ".join(f"{p:.2f}" for p in found["phases"][1:]) if found else "-"
@@ -63,12 +70,13 @@ with ThreadPoolExecutor(args.jobs) as pool:
     results = dict(pool.map(evaluate, jobs))
 print(f"seeds {args.seed}-{args.seed + args.episodes - 1}, 4 gaps, 1 ms; touchdown phases of "
       "FL RR RL in FR's stride (trot 0.50 0.50 0.00, pronk 0 0 0)")
-print(f"{'samples':>10} | " + " | ".join(f"{c} crossed  falls  trot->pronk  gap phases"
-                                          for c in COURSES))
+print(f"{'samples':>10} | " + " | ".join(
+    f"{c} crossed  falls  trot->pronk  run-up trot  run-up phases  gap phases" for c in COURSES))
 for s in args.steps:
     cells = []
     for c in COURSES:
         r = results[(s, c)]
         cells.append(f"{r['gaps_crossed']:>3}/{r['gaps_total']:<3} {r['falls']:>5}  "
-                     f"{r['trot_then_pronk_or_bound']:>11.2f}  {phases(r, 'gaps')}")
+                     f"{r['trot_then_pronk_or_bound']:>11.2f}  {share(r, 'run_up', 'trot'):>11}  "
+                     f"{phases(r, 'run_up'):>13}  {phases(r, 'gaps')}")
     print(f"{s:>10,} | " + " | ".join(cells))

@@ -163,6 +163,32 @@ def test_assist_config_is_the_paper_setting_with_a_fading_pronk_within_the_sampl
     assert c.strength_at(c.until) == 0.0
     assert _samples("flat_pronk_probe") + _samples("gap_pronk") + assist.total_timesteps <= 1e7
 
+def test_energy_config_is_the_assist_after_its_fade_with_reward_case_22_within_the_budget():
+    """gap_crossing_energy.yaml goes on from gap_assist with no coupling and no assist, its
+    reward the paper's case 22 (power alpha_3 = -1e-4, the rest as case 19), and with the whole
+    lineage (flat_pronk_probe, gap_pronk, gap_assist) within issue 10's 1e7 samples."""
+    import dataclasses as dc
+
+    import yaml
+
+    from dt_drake.training.train import resolved_env_config
+
+    energy = load_train_config(CONFIGS / "gap_crossing_energy.yaml")
+    assist = load_train_config(CONFIGS / "gap_crossing_assist.yaml")
+    assert energy.warm_start == str((REPO / "training" / "runs" / "gap_assist").resolve())
+    assert not energy.coupling_assist.gait
+    env = resolved_env_config(energy)
+    assert env.scenario.cpg.gait == "none"
+    case22 = yaml.safe_load(next((CONFIGS / "reward_cases").glob("22_*.yaml")).read_text())
+    assert env.reward.weights == case22["reward"]["weights"]
+    assert env.reward.weights["power"] == 10 * resolved_env_config(assist).reward.weights["power"]
+    assert dc.replace(energy, env_overrides=assist.env_overrides, warm_start=assist.warm_start,
+                      total_timesteps=assist.total_timesteps,
+                      coupling_assist=assist.coupling_assist, run_name=assist.run_name) == assist
+    lineage = sum(_samples(r) for r in ("flat_pronk_probe", "gap_pronk", "gap_assist"))
+    assert lineage + energy.total_timesteps <= 1e7
+
+
 def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
     from pydrake.common.yaml import yaml_dump_typed
     import yaml
