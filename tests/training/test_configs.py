@@ -163,6 +163,7 @@ def test_assist_config_is_the_paper_setting_with_a_fading_pronk_within_the_sampl
     assert c.strength_at(c.until) == 0.0
     assert _samples("flat_pronk_probe") + _samples("gap_pronk") + assist.total_timesteps <= 1e7
 
+
 def test_energy_config_is_the_assist_after_its_fade_with_reward_case_22_within_the_budget():
     """gap_crossing_energy.yaml goes on from gap_assist with no coupling and no assist, its
     reward the paper's case 22 (power alpha_3 = -1e-4, the rest as case 19), and with the whole
