@@ -256,6 +256,8 @@ class LocomotionEnv(gym.Env):
         self._start_x_range = None  # set_start_x_range (training only)
         self._random_phase_share = 0.0  # set_random_phase_share (training only)
         self._coupling_assist = ("none", 0.0)  # set_coupling_assist (training only)
+        self._assist_release = None  # m before the first gap where the assist comes off
+        self._release_x = None  # this episode's base x where it does (None: never, or done)
         self._restarts = None  # set_run_up_restarts (training only)
         self._save_line = None  # base x at which this episode saves its snapshot
         self._pending = None  # (snapshot, step) kept once the episode is alive at that step
@@ -328,12 +330,15 @@ class LocomotionEnv(gym.Env):
             raise ConfigError(f"random phase share: must be in [0, 1], got {share}")
         self._random_phase_share = share
 
-    def set_coupling_assist(self, gait: str, strength: float) -> None:
+    def set_coupling_assist(self, gait: str, strength: float,
+                            release_before_gap: float | None = None) -> None:
         """From the next reset on, couple the oscillators of this env (whose config has no
         coupling) with `gait`'s phase biases at w_ij = `strength`; 0 takes the assist away.  A
         training aid, not in the paper: the training config's `coupling_assist` lowers it to 0 as
         training goes on, so the drive first runs a gait with the coupling's help and ends up
-        holding it alone, as the paper's gap setting (no coupling) is judged."""
+        holding it alone, as the paper's gap setting (no coupling) is judged.  With
+        `release_before_gap` (m) the coupling comes off for the rest of an episode once the base
+        is that close to the first gap's near edge: an assist on the run-up only."""
         if self.config.scenario.cpg.gait != "none":
             raise ConfigError(f"coupling assist: this env's oscillators are already coupled "
                               f"(scenario.cpg.gait = {self.config.scenario.cpg.gait}); it assists "
@@ -344,7 +349,15 @@ class LocomotionEnv(gym.Env):
         strength = float(strength)
         if not (math.isfinite(strength) and strength >= 0):
             raise ConfigError(f"coupling assist: strength must be finite and >= 0, got {strength}")
+        if release_before_gap is not None:
+            if self._flat:
+                raise ConfigError("coupling assist: release_before_gap needs a gap terrain")
+            release_before_gap = float(release_before_gap)
+            if not (math.isfinite(release_before_gap) and release_before_gap >= 0):
+                raise ConfigError(f"coupling assist: release_before_gap must be finite and "
+                                  f">= 0 m, got {release_before_gap}")
         self._coupling_assist = (gait, strength) if strength > 0 else ("none", 0.0)
+        self._assist_release = release_before_gap
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
                             capacity: int = 32, confirm_steps: int = 0) -> None:
@@ -547,6 +560,9 @@ class LocomotionEnv(gym.Env):
         self._done = False
         self._x_prev = signals["robot_state"].copy()
         self._x_start = self._max_x = float(self._x_prev[robot_state.POS][0])
+        self._release_x = sim.gaps[0][0] - self._assist_release \
+            if self._assist_release is not None and sim.coupling[1] > 0 and len(sim.gaps) else None
+        self._release_assist(sim, self._x_start)
         self._buffers = collections.defaultdict(list)
         self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)
@@ -621,6 +637,7 @@ class LocomotionEnv(gym.Env):
         obs = self._observe(signals)
         self._last_obs = obs
         base_x = float(base[0])
+        self._release_assist(sim, base_x)
         gap_index = self._sim.locomotion.terrain.gap_index(base_x) if not self._flat else -1
         info.update({
             "reward_terms": terms,
@@ -645,6 +662,14 @@ class LocomotionEnv(gym.Env):
         elif truncated:
             self._end_info(info, "time_limit", fell=False)
         return obs, float(reward), terminated, bool(truncated), info
+
+    def _release_assist(self, sim: _Sim, base_x: float) -> None:
+        """Take a run-up-only coupling assist off once the base reaches its release line; the
+        next reset puts it back."""
+        if self._release_x is not None and base_x >= self._release_x:
+            sim.locomotion.oscillators.set_coupling("none", 0.0)
+            sim.coupling = ("none", 0.0)
+            self._release_x = None
 
     def _update_push(self, sim: _Sim) -> None:
         r = self.config.randomisation

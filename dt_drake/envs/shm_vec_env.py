@@ -23,6 +23,7 @@ import multiprocessing as mp
 import os
 import pickle
 import signal
+import threading
 import time
 import traceback
 from typing import Any, Callable
@@ -94,8 +95,9 @@ def _wait_for_command(shared: _Shared, worker: int, wake, spin_s: float, learner
             os.sched_yield()
         # Clear, check, then wait: a command raised after the check also sets the event.
         wake.clear()
-        if flags[worker] > IDLE:
-            continue
+        command = flags[worker]
+        if command > IDLE:
+            return int(command)
         wake.wait(timeout=1.0)
         try:
             os.kill(learner, 0)
@@ -160,6 +162,24 @@ def _call(vec: DummyVecEnv, name: str, args, kwargs, shared: _Shared | None, row
     return getattr(vec, name)(*args, **kwargs)
 
 
+def _start_forkserver_ignoring_term() -> None:
+    """Start multiprocessing's forkserver (if it is not running) with TERM ignored.  It runs in
+    the learner's process group, so the TERM that stops a run (sent to the group) would kill it,
+    and the workers' exit codes come through it: the learner then reads every live worker as
+    dead (exit code 255) and fails instead of saving.  An ignored signal stays ignored across the
+    forkserver's exec, and its own handlers leave TERM alone."""
+    from multiprocessing import forkserver
+
+    if threading.current_thread() is not threading.main_thread():
+        forkserver.ensure_running()
+        return
+    before = signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGTERM, before)
+
+
 class SharedMemoryVecEnv(VecEnv):
     """`SharedMemoryVecEnv(env_fns, processes=2)`: the envs of `env_fns` in `processes` processes
     (this one included), stepped in lockstep through shared memory; see the module docstring.
@@ -184,6 +204,8 @@ class SharedMemoryVecEnv(VecEnv):
                 raise TypeError(f"SharedMemoryVecEnv: the {what} space must be an array space "
                                 f"(Box, Discrete), got {space}")
         n_workers = processes - 1
+        if n_workers and ctx.get_start_method() == "forkserver":
+            _start_forkserver_ignoring_term()
         self._shared = _Shared.allocate(ctx, max(n_workers, 1), n_envs, obs_space, act_space)
         self._wakes = [ctx.Event() for _ in range(n_workers)]
         self._workers = []

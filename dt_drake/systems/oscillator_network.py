@@ -83,7 +83,7 @@ class OscillatorNetwork(LeafSystem):
         """Couple the oscillators with `gait`'s phase biases at w_ij = `strength` (`none`: not at
         all), from the next update on; the config and every context stay as they are.  Outside
         construction only the training aid `coupling_assist` calls it (dt_drake.envs), between
-        episodes."""
+        episodes or, for an assist on the run-up only, when the base reaches its release line."""
         c = self.config
         self.weights = gaits.coupling_weights(gait, strength)
         self.biases = gaits.phase_biases(gait)

@@ -2,6 +2,7 @@
 
 import dataclasses as dc
 import os
+import typing
 from pathlib import Path
 
 from dt_drake import gaits, rates
@@ -86,11 +87,14 @@ class CouplingAssistConfig:
     with `gait`'s phase biases at w_ij falling linearly from strength[0] at the run's first sample
     to strength[1] at `until` samples (then held), set at each rollout, so the drive first runs
     the gait with the coupling's help and then holds it alone.  Evaluation uses the env config's
-    oscillators (no coupling).  gait "" = off."""
+    oscillators (no coupling).  gait "" = off.  With `release_before_gap` (m) the coupling holds
+    only on the run-up: it is taken off, for the rest of the episode, once the base comes within
+    that distance of the first gap's near edge, so the drive meets the gaps uncoupled."""
 
     gait: str = ""
     strength: list[float] = dc.field(default_factory=lambda: [1.0, 0.0])
     until: int = 0
+    release_before_gap: typing.Optional[float] = None
 
     def strength_at(self, samples: int) -> float:
         start, end = self.strength
@@ -108,6 +112,10 @@ class CouplingAssistConfig:
         require(min(self.strength) >= 0, f"{prefix}.strength", f"must be >= 0, got "
                 f"{self.strength!r}")
         require(self.until > 0, f"{prefix}.until", f"must be > 0 samples, got {self.until}")
+        if self.release_before_gap is not None:
+            require_finite([self.release_before_gap], f"{prefix}.release_before_gap")
+            require(self.release_before_gap >= 0, f"{prefix}.release_before_gap",
+                    f"must be >= 0 m, got {self.release_before_gap}")
 
 
 VEC_ENVS = ("shared_memory", "subprocess")

@@ -167,6 +167,35 @@ def test_coupling_assist_couples_the_next_episodes_and_goes_away_at_zero():
         flat.unwrapped.set_coupling_assist("pronk", 1.0)
     flat.close()
 
+
+def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
+    """release_before_gap: coupled from the reset until the base is that close to the first
+    gap, then uncoupled for the rest of the episode and coupled again at the next reset; a
+    release line behind the start releases at once, so the episode runs as with no assist."""
+    env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.5)
+    u = env.unwrapped
+    u.set_coupling_assist("pronk", 1.0, release_before_gap=0.5)
+    env.reset(seed=0)
+    first_gap = u._sim.gaps[0][0]
+    assert u._sim.coupling == ("pronk", 1.0) and u._release_x == pytest.approx(first_gap - 0.5)
+    env.step(np.zeros(12))
+    assert u._sim.coupling == ("pronk", 1.0)  # the base is still short of the line
+    x = u.locomotion.initial_robot_state()
+    x[robot_state.POS.start] = first_gap - 0.4
+    u.set_robot_state(x)
+    env.step(np.zeros(12))
+    assert u._sim.coupling == ("none", 0.0)
+    assert u._sim.locomotion.oscillators.weights.max() == 0
+    env.reset(seed=1)
+    assert u._sim.coupling == ("pronk", 1.0)  # back for the next episode
+    u.set_coupling_assist("pronk", 1.0, release_before_gap=first_gap + 1.0)
+    env.reset(seed=2)
+    assert u._sim.coupling == ("none", 0.0) and u._release_x is None
+    with pytest.raises(ConfigError, match="release_before_gap"):
+        u.set_coupling_assist("pronk", 1.0, release_before_gap=-0.1)
+    env.close()
+
+
 def test_start_x_range_moves_the_start_and_keeps_the_other_draws():
     env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.1)
     u = env.unwrapped

@@ -112,3 +112,40 @@ def test_dict_spaces_are_refused_by_name():
 
     with pytest.raises(TypeError, match="observation space must be an array space"):
         SharedMemoryVecEnv([dict_env, dict_env], processes=1)
+
+
+TERM_SCRIPT = """
+import os, signal, sys, time
+from multiprocessing import forkserver
+import gymnasium as gym
+import numpy as np
+from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
+
+def cartpole():
+    return gym.make("CartPole-v1")
+
+if __name__ == "__main__":
+    vec = SharedMemoryVecEnv([cartpole] * 2, processes=2, spin_s=0.0)  # every wait checks
+    vec.reset()
+    os.kill(forkserver._forkserver._forkserver_pid, signal.SIGTERM)  # as a TERM to the group
+    time.sleep(0.5)
+    for _ in range(20):
+        vec.step(np.array([0, 1]))
+    vec.close()
+    print("stepped")
+"""
+
+
+def test_a_term_to_the_process_group_leaves_the_workers_readable(tmp_path):
+    """The forkserver shares the learner's process group, and the workers' exit codes come
+    through it: a TERM that reaches it (as `kill -TERM -<pgid>` does, to stop a run) must not
+    make the learner read its live workers as dead (exit code 255)."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "term.py"
+    script.write_text(TERM_SCRIPT)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "stepped"

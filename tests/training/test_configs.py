@@ -114,6 +114,7 @@ def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
     for setting, message in (("coupling_assist.gait=gallop", "coupling_assist.gait"),
                              ("coupling_assist.strength=[1.0]", "coupling_assist.strength"),
                              ("coupling_assist.strength=[1.0, -0.5]", "must be >= 0"),
+                             ("coupling_assist.release_before_gap=-1", "release_before_gap"),
                              ("random_phase_share=2", "random_phase_share")):
         with pytest.raises(ConfigError, match=message):
             load_train_config(gap, ["coupling_assist.gait=pronk", "coupling_assist.until=10",
@@ -188,6 +189,34 @@ def test_energy_config_is_the_assist_after_its_fade_with_reward_case_22_within_t
                       coupling_assist=assist.coupling_assist, run_name=assist.run_name) == assist
     lineage = sum(_samples(r) for r in ("flat_pronk_probe", "gap_pronk", "gap_assist"))
     assert lineage + energy.total_timesteps <= 1e7
+
+
+def test_trot_assist_config_is_gap_energy_with_a_run_up_trot_within_the_budget():
+    """gap_crossing_trot_assist.yaml goes on from gap_energy's judged_1.3M with its reward
+    (case 22) and no coupling over the gaps: the trot's coupling, on the run-up only, fades to 0;
+    the run-up is 2.5 m and its restart lines move with it; and the whole lineage
+    (flat_pronk_probe, gap_pronk, gap_assist, gap_energy's first 1.3M) stays within 1e7."""
+    import dataclasses as dc
+
+    from dt_drake.training.config import CouplingAssistConfig
+    from dt_drake.training.train import resolved_env_config
+
+    trot = load_train_config(CONFIGS / "gap_crossing_trot_assist.yaml")
+    energy = load_train_config(CONFIGS / "gap_crossing_energy.yaml")
+    source = REPO / "training" / "runs" / "gap_energy" / "judged_1.3M"
+    assert trot.warm_start == str(source.resolve())
+    env = resolved_env_config(trot)
+    assert env.scenario.cpg.gait == "none" and env.scenario.terrain.run_up == 2.5
+    assert env.reward == resolved_env_config(energy).reward
+    c = trot.coupling_assist
+    assert (c.gait, c.release_before_gap) == ("trot", 0.5)
+    assert c.strength_at(0) > 1 and c.strength_at(c.until) == 0.0
+    assert trot.run_up_restarts.save_x == [1.5, 4.4]  # energy's [1.0, 3.4], the run-up 1 m longer
+    assert dc.replace(trot, env_overrides=energy.env_overrides, warm_start=energy.warm_start,
+                      total_timesteps=energy.total_timesteps, coupling_assist=CouplingAssistConfig(),
+                      run_up_restarts=energy.run_up_restarts, run_name=energy.run_name) == energy
+    lineage = sum(_samples(r) for r in ("flat_pronk_probe", "gap_pronk", "gap_assist"))
+    assert lineage + 1_300_000 + trot.total_timesteps <= 1e7
 
 
 def test_train_yaml_paths_are_relative_to_its_folder_and_read_back_the_same_files(tmp_path):
