@@ -1,9 +1,10 @@
-"""Compare a run's checkpoints on the gap courses that disagree: the 1.5 m run-up the gap configs
-train on and the 3 m one (the official terrain's), each with the paper's 4 gaps, at 1 ms, on the
-selection seeds (1000-1019; report on 3000-3049, which no checkpoint was chosen on).
+"""Compare a run's checkpoints on the gap courses that disagree: by default the 1.5 m run-up the
+gap configs train on and the 3 m one (the official terrain's; `--run-ups` names others), each with
+the paper's 4 gaps, at 1 ms, on the selection seeds (1000-1019; report on 3000-3049, which no
+checkpoint was chosen on).
 
     python training/select_checkpoints.py runs/gap_omega_wider 7665456 8065456 --episodes 5
-    # -> runs/gap_omega_wider/select/<steps>_<course>.json and one table row per checkpoint
+    # -> runs/gap_omega_wider/select/<steps>_<run-up>m.json and one table row per checkpoint
 
 Each evaluation is its own `dt-drake evaluate` process, `--jobs` at a time (default: one per core).
 """
@@ -18,10 +19,6 @@ from pathlib import Path
 
 from dt_drake.run_folder import checkpoint_zip
 
-# Course name -> evaluate overrides.  Both use the paper's 4 gaps (Methods, "Gap crossing").
-COURSES = {"1.5m": ["scenario.terrain.run_up=1.5", "scenario.terrain.num_gaps=4"],
-           "3m": ["scenario.terrain.run_up=3", "scenario.terrain.num_gaps=4"]}
-
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("run", type=Path, help="run folder with checkpoints/")
 parser.add_argument("steps", type=int, nargs="+", help="checkpoints' sample counts")
@@ -29,9 +26,16 @@ parser.add_argument("--episodes", type=int, default=5)
 parser.add_argument("--seed", type=int, default=1000, help="first seed (default 1000)")
 parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
 parser.add_argument("--out", type=Path, help="JSON folder (default RUN/select)")
+parser.add_argument("--run-ups", type=float, nargs="+", default=[1.5, 3.0],
+                    help="run-up lengths in m, one course each (default 1.5 3)")
 args = parser.parse_args()
 if args.episodes < 1 or args.jobs < 1:
     sys.exit("error: --episodes and --jobs must be >= 1")
+if min(args.run_ups) <= 0:
+    sys.exit(f"error: --run-ups must be > 0 m, got {args.run_ups}")
+# Course name -> evaluate overrides, each with the paper's 4 gaps (Methods, "Gap crossing").
+COURSES = {f"{r:g}m": [f"scenario.terrain.run_up={r:g}", "scenario.terrain.num_gaps=4"]
+           for r in args.run_ups}
 missing = [str(path) for path in (checkpoint_zip(args.run, s) for s in args.steps)
            if not path.is_file()]
 if missing:

@@ -389,3 +389,11 @@ def test_select_checkpoints_judges_each_on_both_run_up_courses(run_dir, tmp_path
     missing = subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"),
                               str(run_dir), "999"], capture_output=True, text=True)
     assert missing.returncode != 0 and "no checkpoint" in missing.stderr
+    subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"), str(run_dir),
+                    "128", "--episodes", "1", "--run-ups", "2.5", "--out", str(tmp_path / "2.5")],
+                   check=True, capture_output=True, text=True)
+    result = json.loads((tmp_path / "2.5" / "128_2.5m.json").read_text())
+    assert "scenario.terrain.run_up=2.5" in result["overrides"]
+    bad = subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"),
+                          str(run_dir), "128", "--run-ups", "0"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "--run-ups must be > 0" in bad.stderr
