@@ -171,8 +171,7 @@ def _start_forkserver_ignoring_term() -> None:
     from multiprocessing import forkserver
 
     if threading.current_thread() is not threading.main_thread():
-        forkserver.ensure_running()
-        return
+        return  # signal.signal works only there; the first Process.start starts the server
     before = signal.signal(signal.SIGTERM, signal.SIG_IGN)
     try:
         forkserver.ensure_running()
