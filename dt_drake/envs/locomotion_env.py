@@ -256,8 +256,9 @@ class LocomotionEnv(gym.Env):
         self._start_x_range = None  # set_start_x_range (training only)
         self._random_phase_share = 0.0  # set_random_phase_share (training only)
         self._coupling_assist = ("none", 0.0)  # set_coupling_assist (training only)
-        self._assist_release = None  # m before the first gap where the assist comes off
-        self._release_x = None  # this episode's base x where it does (None: never, or done)
+        # (release_before_gap or engage_before_gap, m before the first gap) or None: always on
+        self._assist_switch_rule = None
+        self._assist_switch = None  # this episode's (base x, coupling from there), None: done
         self._restarts = None  # set_run_up_restarts (training only)
         self._save_line = None  # base x at which this episode saves its snapshot
         self._pending = None  # (snapshot, step) kept once the episode is alive at that step
@@ -331,14 +332,16 @@ class LocomotionEnv(gym.Env):
         self._random_phase_share = share
 
     def set_coupling_assist(self, gait: str, strength: float,
-                            release_before_gap: float | None = None) -> None:
+                            release_before_gap: float | None = None,
+                            engage_before_gap: float | None = None) -> None:
         """From the next reset on, couple the oscillators of this env (whose config has no
         coupling) with `gait`'s phase biases at w_ij = `strength`; 0 takes the assist away.  A
         training aid, not in the paper: the training config's `coupling_assist` lowers it to 0 as
         training goes on, so the drive first runs a gait with the coupling's help and ends up
         holding it alone, as the paper's gap setting (no coupling) is judged.  With
         `release_before_gap` (m) the coupling comes off for the rest of an episode once the base
-        is that close to the first gap's near edge: an assist on the run-up only."""
+        is that close to the first gap's near edge (an assist on the run-up only); with
+        `engage_before_gap` (m) it comes on there instead (an assist over the gaps only)."""
         if self.config.scenario.cpg.gait != "none":
             raise ConfigError(f"coupling assist: this env's oscillators are already coupled "
                               f"(scenario.cpg.gait = {self.config.scenario.cpg.gait}); it assists "
@@ -349,15 +352,22 @@ class LocomotionEnv(gym.Env):
         strength = float(strength)
         if not (math.isfinite(strength) and strength >= 0):
             raise ConfigError(f"coupling assist: strength must be finite and >= 0, got {strength}")
-        if release_before_gap is not None:
+        if release_before_gap is not None and engage_before_gap is not None:
+            raise ConfigError("coupling assist: give release_before_gap or engage_before_gap, "
+                              "not both")
+        switch = ("release_before_gap", release_before_gap) if release_before_gap is not None \
+            else ("engage_before_gap", engage_before_gap) if engage_before_gap is not None \
+            else None
+        if switch is not None:
+            name, distance = switch[0], float(switch[1])
             if self._flat:
-                raise ConfigError("coupling assist: release_before_gap needs a gap terrain")
-            release_before_gap = float(release_before_gap)
-            if not (math.isfinite(release_before_gap) and release_before_gap >= 0):
-                raise ConfigError(f"coupling assist: release_before_gap must be finite and "
-                                  f">= 0 m, got {release_before_gap}")
+                raise ConfigError(f"coupling assist: {name} needs a gap terrain")
+            if not (math.isfinite(distance) and distance >= 0):
+                raise ConfigError(f"coupling assist: {name} must be finite and >= 0 m, "
+                                  f"got {distance}")
+            switch = (name, distance)
         self._coupling_assist = (gait, strength) if strength > 0 else ("none", 0.0)
-        self._assist_release = release_before_gap
+        self._assist_switch_rule = switch
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
                             capacity: int = 32, confirm_steps: int = 0) -> None:
@@ -501,9 +511,9 @@ class LocomotionEnv(gym.Env):
         snap = self._restarts.choose(self._rng["restart"], self._built) \
             if self._restarts is not None and not options else None
         sim = self._sim = self._get_sim(snap.terrain_key if snap else terrain_seed)
-        if sim.coupling != self._coupling_assist:
-            sim.locomotion.oscillators.set_coupling(*self._coupling_assist)
-            sim.coupling = self._coupling_assist
+        rule = self._assist_switch_rule
+        engage = rule is not None and rule[0] == "engage_before_gap"
+        self._set_coupling(sim, ("none", 0.0) if engage else self._coupling_assist)
 
         lo, hi = cfg.episode.v_des_range
         v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams
@@ -560,9 +570,11 @@ class LocomotionEnv(gym.Env):
         self._done = False
         self._x_prev = signals["robot_state"].copy()
         self._x_start = self._max_x = float(self._x_prev[robot_state.POS][0])
-        self._release_x = sim.gaps[0][0] - self._assist_release \
-            if self._assist_release is not None and sim.coupling[1] > 0 and len(sim.gaps) else None
-        self._release_assist(sim, self._x_start)
+        self._assist_switch = None
+        if rule is not None and self._coupling_assist[1] > 0 and len(sim.gaps):
+            self._assist_switch = (sim.gaps[0][0] - rule[1],
+                                   self._coupling_assist if engage else ("none", 0.0))
+        self._switch_assist(sim, self._x_start)
         self._buffers = collections.defaultdict(list)
         self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)
@@ -637,7 +649,7 @@ class LocomotionEnv(gym.Env):
         obs = self._observe(signals)
         self._last_obs = obs
         base_x = float(base[0])
-        self._release_assist(sim, base_x)
+        self._switch_assist(sim, base_x)
         gap_index = self._sim.locomotion.terrain.gap_index(base_x) if not self._flat else -1
         info.update({
             "reward_terms": terms,
@@ -663,13 +675,18 @@ class LocomotionEnv(gym.Env):
             self._end_info(info, "time_limit", fell=False)
         return obs, float(reward), terminated, bool(truncated), info
 
-    def _release_assist(self, sim: _Sim, base_x: float) -> None:
-        """Take a run-up-only coupling assist off once the base reaches its release line; the
-        next reset puts it back."""
-        if self._release_x is not None and base_x >= self._release_x:
-            sim.locomotion.oscillators.set_coupling("none", 0.0)
-            sim.coupling = ("none", 0.0)
-            self._release_x = None
+    def _switch_assist(self, sim: _Sim, base_x: float) -> None:
+        """Once the base reaches a run-up-only or gaps-only assist's line, take the coupling off
+        or put it on for the rest of the episode; the next reset starts it over."""
+        if self._assist_switch is not None and base_x >= self._assist_switch[0]:
+            self._set_coupling(sim, self._assist_switch[1])
+            self._assist_switch = None
+
+    @staticmethod
+    def _set_coupling(sim: _Sim, coupling: tuple[str, float]) -> None:
+        if sim.coupling != coupling:
+            sim.locomotion.oscillators.set_coupling(*coupling)
+            sim.coupling = coupling
 
     def _update_push(self, sim: _Sim) -> None:
         r = self.config.randomisation

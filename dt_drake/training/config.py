@@ -89,12 +89,15 @@ class CouplingAssistConfig:
     the gait with the coupling's help and then holds it alone.  Evaluation uses the env config's
     oscillators (no coupling).  gait "" = off.  With `release_before_gap` (m) the coupling holds
     only on the run-up: it is taken off, for the rest of the episode, once the base comes within
-    that distance of the first gap's near edge, so the drive meets the gaps uncoupled."""
+    that distance of the first gap's near edge, so the drive meets the gaps uncoupled; with
+    `engage_before_gap` (m) it is the other way round: the coupling comes on there and holds
+    over the gaps only, so the drive runs the run-up uncoupled."""
 
     gait: str = ""
     strength: list[float] = dc.field(default_factory=lambda: [1.0, 0.0])
     until: int = 0
     release_before_gap: typing.Optional[float] = None
+    engage_before_gap: typing.Optional[float] = None
 
     def strength_at(self, samples: int) -> float:
         start, end = self.strength
@@ -112,10 +115,13 @@ class CouplingAssistConfig:
         require(min(self.strength) >= 0, f"{prefix}.strength", f"must be >= 0, got "
                 f"{self.strength!r}")
         require(self.until > 0, f"{prefix}.until", f"must be > 0 samples, got {self.until}")
-        if self.release_before_gap is not None:
-            require_finite([self.release_before_gap], f"{prefix}.release_before_gap")
-            require(self.release_before_gap >= 0, f"{prefix}.release_before_gap",
-                    f"must be >= 0 m, got {self.release_before_gap}")
+        require(self.release_before_gap is None or self.engage_before_gap is None,
+                f"{prefix}.engage_before_gap", "give it or release_before_gap, not both")
+        for name in ("release_before_gap", "engage_before_gap"):
+            distance = getattr(self, name)
+            if distance is not None:
+                require_finite([distance], f"{prefix}.{name}")
+                require(distance >= 0, f"{prefix}.{name}", f"must be >= 0 m, got {distance}")
 
 
 VEC_ENVS = ("shared_memory", "subprocess")

@@ -60,7 +60,8 @@ def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
         call("set_random_phase_share", config.random_phase_share)
     if config.coupling_assist.gait:
         a = config.coupling_assist
-        call("set_coupling_assist", a.gait, a.strength_at(0), a.release_before_gap)
+        call("set_coupling_assist", a.gait, a.strength_at(0), a.release_before_gap,
+             a.engage_before_gap)
     r = config.run_up_restarts
     if r.probability:
         call("set_run_up_restarts", r.probability, *r.save_x, r.capacity, r.confirm_steps)
@@ -224,7 +225,7 @@ class CouplingAssistSchedule:
         w = round(self.config.strength_at(samples), 4)
         if w != self.applied:
             venv.env_method("set_coupling_assist", self.config.gait, w,
-                            self.config.release_before_gap)
+                            self.config.release_before_gap, self.config.engage_before_gap)
             self.applied = w
 
     def callback(self):

@@ -177,7 +177,8 @@ def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     u.set_coupling_assist("pronk", 1.0, release_before_gap=0.5)
     env.reset(seed=0)
     first_gap = u._sim.gaps[0][0]
-    assert u._sim.coupling == ("pronk", 1.0) and u._release_x == pytest.approx(first_gap - 0.5)
+    assert u._sim.coupling == ("pronk", 1.0)
+    assert u._assist_switch == (pytest.approx(first_gap - 0.5), ("none", 0.0))
     env.step(np.zeros(12))
     assert u._sim.coupling == ("pronk", 1.0)  # the base is still short of the line
     x = u.locomotion.initial_robot_state()
@@ -190,9 +191,40 @@ def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     assert u._sim.coupling == ("pronk", 1.0)  # back for the next episode
     u.set_coupling_assist("pronk", 1.0, release_before_gap=first_gap + 1.0)
     env.reset(seed=2)
-    assert u._sim.coupling == ("none", 0.0) and u._release_x is None
+    assert u._sim.coupling == ("none", 0.0) and u._assist_switch is None
     with pytest.raises(ConfigError, match="release_before_gap"):
         u.set_coupling_assist("pronk", 1.0, release_before_gap=-0.1)
+    env.close()
+
+
+def test_coupling_assist_over_the_gaps_only_comes_on_at_its_engage_line():
+    """engage_before_gap: uncoupled from the reset until the base is that close to the first
+    gap, then coupled for the rest of the episode and uncoupled again at the next reset."""
+    env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.5)
+    u = env.unwrapped
+    u.set_coupling_assist("pronk", 2.0, engage_before_gap=0.6)
+    env.reset(seed=0)
+    first_gap = u._sim.gaps[0][0]
+    assert u._sim.coupling == ("none", 0.0)
+    assert u._assist_switch == (pytest.approx(first_gap - 0.6), ("pronk", 2.0))
+    env.step(np.zeros(12))
+    assert u._sim.coupling == ("none", 0.0)  # the base is still short of the line
+    assert u._sim.locomotion.oscillators.weights.max() == 0
+    x = u.locomotion.initial_robot_state()
+    x[robot_state.POS.start] = first_gap - 0.5
+    u.set_robot_state(x)
+    env.step(np.zeros(12))
+    assert u._sim.coupling == ("pronk", 2.0)
+    assert u._sim.locomotion.oscillators.weights.max() == pytest.approx(2.0)
+    env.reset(seed=1)
+    assert u._sim.coupling == ("none", 0.0)  # off again for the next episode
+    u.set_coupling_assist("pronk", 0.0, engage_before_gap=0.6)
+    env.reset(seed=2)
+    assert u._assist_switch is None  # nothing to engage at strength 0
+    with pytest.raises(ConfigError, match="not both"):
+        u.set_coupling_assist("pronk", 1.0, release_before_gap=0.5, engage_before_gap=0.5)
+    with pytest.raises(ConfigError, match="engage_before_gap"):
+        u.set_coupling_assist("pronk", 1.0, engage_before_gap=float("nan"))
     env.close()
 
 

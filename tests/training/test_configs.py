@@ -115,6 +115,7 @@ def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
                              ("coupling_assist.strength=[1.0]", "coupling_assist.strength"),
                              ("coupling_assist.strength=[1.0, -0.5]", "must be >= 0"),
                              ("coupling_assist.release_before_gap=-1", "release_before_gap"),
+                             ("coupling_assist.engage_before_gap=-1", "engage_before_gap"),
                              ("random_phase_share=2", "random_phase_share")):
         with pytest.raises(ConfigError, match=message):
             load_train_config(gap, ["coupling_assist.gait=pronk", "coupling_assist.until=10",
@@ -246,3 +247,26 @@ def test_each_committed_run_record_reads_on_any_checkout(record):
     assert "env_config: /" not in text and "warm_start: /" not in text
     config = load_train_config(REPO / record)  # its env config is found
     assert not config.warm_start or (Path(config.warm_start) / "policy.zip").is_file()
+
+
+def test_pronk_assist_over_the_gaps_starts_from_the_trot_lineage_within_the_sample_budget():
+    """gap_crossing_pronk_assist_gaps.yaml: judged_5.61M's own setting (reward, observation,
+    uncoupled oscillators) on a 2.5 m run-up, with the pronk's coupling over the gaps only,
+    fading to 0; the flat trot, judged_5.61M and this run stay within issue 10's 1e7 samples."""
+    from dt_drake.training.train import resolved_env_config
+
+    gaps = load_train_config(CONFIGS / "gap_crossing_pronk_assist_gaps.yaml")
+    wider = load_train_config(CONFIGS / "gap_crossing_wider.yaml")
+    source = REPO / "training" / "runs" / "gap_omega_wider" / "judged_5.61M"
+    assert gaps.warm_start == str(source.resolve())
+    env = resolved_env_config(gaps)
+    assert env.scenario.cpg.gait == "none" and env.scenario.terrain.run_up == 2.5
+    assert env.reward == resolved_env_config(wider).reward
+    c = gaps.coupling_assist
+    assert (c.gait, c.engage_before_gap, c.release_before_gap) == ("pronk", 0.6, None)
+    assert c.strength_at(0) > 1 and c.strength_at(c.until) == 0.0
+    assert gaps.curriculum.gap_widths[0] == [0.14, 0.20]  # the paper's widths, where it left off
+    flat_trot = REPO / "models" / "policies" / "flat_trot" / "learning_curve.csv"
+    with open(flat_trot) as f:
+        flat = int(f.read().splitlines()[-1].split(",")[0])
+    assert flat + 5_614_312 + gaps.total_timesteps <= 1e7
