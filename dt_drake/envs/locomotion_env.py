@@ -352,22 +352,23 @@ class LocomotionEnv(gym.Env):
         strength = float(strength)
         if not (math.isfinite(strength) and strength >= 0):
             raise ConfigError(f"coupling assist: strength must be finite and >= 0, got {strength}")
-        if release_before_gap is not None and engage_before_gap is not None:
+        lines = [(name, d) for name, d in (("release_before_gap", release_before_gap),
+                                           ("engage_before_gap", engage_before_gap))
+                 if d is not None]
+        if len(lines) > 1:
             raise ConfigError("coupling assist: give release_before_gap or engage_before_gap, "
                               "not both")
-        switch = ("release_before_gap", release_before_gap) if release_before_gap is not None \
-            else ("engage_before_gap", engage_before_gap) if engage_before_gap is not None \
-            else None
-        if switch is not None:
-            name, distance = switch[0], float(switch[1])
+        rule = None
+        if lines:
+            name, distance = lines[0][0], float(lines[0][1])
             if self._flat:
                 raise ConfigError(f"coupling assist: {name} needs a gap terrain")
             if not (math.isfinite(distance) and distance >= 0):
                 raise ConfigError(f"coupling assist: {name} must be finite and >= 0 m, "
                                   f"got {distance}")
-            switch = (name, distance)
+            rule = (name, distance)
         self._coupling_assist = (gait, strength) if strength > 0 else ("none", 0.0)
-        self._assist_switch_rule = switch
+        self._assist_switch_rule = rule
 
     def set_run_up_restarts(self, probability: float, low: float, high: float,
                             capacity: int = 32, confirm_steps: int = 0) -> None:
