@@ -168,6 +168,15 @@ def test_coupling_assist_couples_the_next_episodes_and_goes_away_at_zero():
     flat.close()
 
 
+def _step_with_the_base_at(env, x: float) -> None:
+    """One zero-action control step from the initial robot state moved to base x."""
+    u = env.unwrapped
+    state = u.locomotion.initial_robot_state()
+    state[robot_state.POS.start] = x
+    u.set_robot_state(state)
+    env.step(np.zeros(12))
+
+
 def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     """release_before_gap: coupled from the reset until the base is that close to the first
     gap, then uncoupled for the rest of the episode and coupled again at the next reset; a
@@ -181,10 +190,7 @@ def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     assert u._assist_switch == (pytest.approx(first_gap - 0.5), ("none", 0.0))
     env.step(np.zeros(12))
     assert u._sim.coupling == ("pronk", 1.0)  # the base is still short of the line
-    x = u.locomotion.initial_robot_state()
-    x[robot_state.POS.start] = first_gap - 0.4
-    u.set_robot_state(x)
-    env.step(np.zeros(12))
+    _step_with_the_base_at(env, first_gap - 0.4)
     assert u._sim.coupling == ("none", 0.0)
     assert u._sim.locomotion.oscillators.weights.max() == 0
     env.reset(seed=1)
@@ -210,10 +216,7 @@ def test_coupling_assist_over_the_gaps_only_comes_on_at_its_engage_line():
     env.step(np.zeros(12))
     assert u._sim.coupling == ("none", 0.0)  # the base is still short of the line
     assert u._sim.locomotion.oscillators.weights.max() == 0
-    x = u.locomotion.initial_robot_state()
-    x[robot_state.POS.start] = first_gap - 0.5
-    u.set_robot_state(x)
-    env.step(np.zeros(12))
+    _step_with_the_base_at(env, first_gap - 0.5)
     assert u._sim.coupling == ("pronk", 2.0)
     assert u._sim.locomotion.oscillators.weights.max() == pytest.approx(2.0)
     env.reset(seed=1)

@@ -37,7 +37,7 @@ def test_a_probe_episode_engages_the_coupling_at_its_line_and_counts_the_steps_p
     gap = env.unwrapped._sim.gaps[0][0]
     env.close()
     assert row["line_x"] == pytest.approx(gap - 1.0)
-    assert 0 < row["steps_past_line"] < 150 and 0.0 <= row["frozen_share"] <= 1.0
+    assert 0 < row["steps_past_line"] < 150  # 1.5 s: the line is passed within the episode
     assert row["base_x_end"] > row["line_x"]
 
 

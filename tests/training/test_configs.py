@@ -140,11 +140,12 @@ def test_pronk_config_is_the_wider_config_held_to_the_pronk_from_the_flat_pronk(
     assert dc.replace(pronk, env_overrides=wider.env_overrides, warm_start=wider.warm_start,
                       run_name=wider.run_name) == wider
 
-def _samples(run: str) -> int:
-    """The samples a committed run reached: its learning curve's last row."""
+def _samples(run: str, root: Path = REPO / "training" / "runs") -> int:
+    """The samples a committed run (or shipped policy, root models/policies) reached: its
+    learning curve's last row."""
     import csv
 
-    with open(REPO / "training" / "runs" / run / "learning_curve.csv") as f:
+    with open(root / run / "learning_curve.csv") as f:
         return int(list(csv.DictReader(f))[-1]["timesteps"])
 
 
@@ -266,7 +267,5 @@ def test_pronk_assist_over_the_gaps_starts_from_the_trot_lineage_within_the_samp
     assert (c.gait, c.engage_before_gap, c.release_before_gap) == ("pronk", 0.6, None)
     assert c.strength_at(0) > 1 and c.strength_at(c.until) == 0.0
     assert gaps.curriculum.gap_widths[0] == [0.14, 0.20]  # the paper's widths, where it left off
-    flat_trot = REPO / "models" / "policies" / "flat_trot" / "learning_curve.csv"
-    with open(flat_trot) as f:
-        flat = int(f.read().splitlines()[-1].split(",")[0])
+    flat = _samples("flat_trot", REPO / "models" / "policies")
     assert flat + 5_614_312 + gaps.total_timesteps <= 1e7
