@@ -269,3 +269,28 @@ def test_pronk_assist_over_the_gaps_starts_from_the_trot_lineage_within_the_samp
     assert gaps.curriculum.gap_widths[0] == [0.14, 0.20]  # the paper's widths, where it left off
     flat = _samples("flat_trot", REPO / "models" / "policies")
     assert flat + 5_614_312 + gaps.total_timesteps <= 1e7
+
+
+def test_mixed_run_up_config_trains_the_trot_lineage_on_every_run_up_within_the_sample_budget():
+    """gap_crossing_mixed_run_up.yaml: gap_trot_pronk's setting with no coupling, the paper's gap
+    widths only, and episodes starting anywhere on the first half of a 3 m run-up (run-ups of
+    1.5 to 3 m, the courses it is judged on); the flat trot, judged_5.61M, gap_trot_pronk and this
+    run stay within issue 10's 1e7 samples."""
+    from dt_drake.training.train import resolved_env_config
+
+    mixed = load_train_config(CONFIGS / "gap_crossing_mixed_run_up.yaml")
+    source = load_train_config(CONFIGS / "gap_crossing_pronk_assist_gaps.yaml")
+    assert mixed.warm_start == str((REPO / "training" / "runs" / "gap_trot_pronk").resolve())
+    env = resolved_env_config(mixed)
+    terrain = env.scenario.terrain
+    assert env.scenario.cpg.gait == "none" and not mixed.coupling_assist.gait
+    assert env.reward == resolved_env_config(source).reward
+    assert (terrain.gap_width_min, terrain.gap_width_max) == (0.14, 0.20)
+    assert not mixed.curriculum.gap_widths
+    run_ups = [terrain.run_up - x for x in mixed.start_x_range]
+    assert run_ups == [3.0, 1.5]
+    # the restart lines keep their place relative to the first gap
+    assert [terrain.run_up - x for x in mixed.run_up_restarts.save_x] == pytest.approx(
+        [2.5 - x for x in source.run_up_restarts.save_x])
+    lineage = _samples("flat_trot", REPO / "models" / "policies") + 5_614_312
+    assert lineage + _samples("gap_trot_pronk") + mixed.total_timesteps <= 1e7
