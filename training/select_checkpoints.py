@@ -35,9 +35,8 @@ def phases(summary, segment):
     return " ".join("-" if p is None else f"{p:.2f}" for p in found["phases"][1:])
 
 
-def row(summary):
-    """One course's cell of the table."""
-    r = summary
+def cell(r):
+    """One course's cell of the table, from its evaluation summary `r`."""
     return (f"{r['gaps_crossed']:>3}/{r['gaps_total']:<3} {r['falls']:>5}  "
             f"{r['trot_then_pronk_or_bound']:>11.2f}  {share(r, 'run_up', 'trot'):>11}  "
             f"{phases(r, 'run_up'):>13}  {phases(r, 'gaps')}")
@@ -88,7 +87,7 @@ def main():
     print(f"{'samples':>10} | " + " | ".join(
         f"{c} crossed  falls  trot->pronk  run-up trot  run-up phases  gap phases" for c in courses))
     for s in args.steps:
-        print(f"{s:>10,} | " + " | ".join(row(results[(s, c)]) for c in courses))
+        print(f"{s:>10,} | " + " | ".join(cell(results[(s, c)]) for c in courses))
 
 
 if __name__ == "__main__":

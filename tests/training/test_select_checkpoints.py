@@ -18,6 +18,10 @@ def test_a_foot_with_no_touchdowns_reads_as_a_dash_not_an_error():
     assert select.phases(summary, "run_up") == "0.63 0.49 0.00"
     assert select.phases(summary, "after") == "-"
     assert select.phases({"touchdown_phases": None}, "gaps") == "-"
+    summary.update(gaps_crossed=2, gaps_total=40, falls=10, trot_then_pronk_or_bound=0.0,
+                   stride_labels={"run_up": {"trot": 5, "other": 1}})
+    assert select.cell(summary).split() == ["2/40", "10", "0.00", "0.83", "0.63", "0.49",
+                                            "0.00", "-", "-", "0.71"]
 
 
 def test_share_of_a_segment_with_no_strides_is_a_dash():
