@@ -1,6 +1,7 @@
 """Shared fixtures: scenarios built in code (tests never depend on the shell's working directory).
 """
 
+import importlib.util
 from pathlib import Path
 
 import pytest
@@ -23,3 +24,13 @@ def standing_scenario():
 
 def scenario_file(name: str) -> Path:
     return DIAGRAMS / name
+
+
+def training_script(relative: str):
+    """A script under training/ (e.g. "assist_probe.py"), imported as a module so its functions
+    can be tested; scripts keep their command line under `if __name__ == "__main__"`."""
+    path = REPO / "training" / relative
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

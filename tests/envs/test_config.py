@@ -1,6 +1,5 @@
 """EnvConfig loading: files, overrides, make kwargs, errors; the 27 reward cases."""
 
-import importlib.util
 import re
 from pathlib import Path
 
@@ -10,6 +9,7 @@ import pytest
 from dt_drake.config import ConfigError
 from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig
 from dt_drake.envs.locomotion_env import load_env_config
+from tests.conftest import training_script
 
 ROOT = Path(__file__).resolve().parents[2]
 REWARD_CASES = ROOT / "training" / "configs" / "reward_cases"
@@ -62,11 +62,7 @@ def test_config_errors(bad, match):
 
 
 def _generator():
-    spec = importlib.util.spec_from_file_location(
-        "make_reward_cases", ROOT / "training" / "configs" / "make_reward_cases.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return training_script("configs/make_reward_cases.py")
 
 
 def test_reward_cases_are_generated_and_load():

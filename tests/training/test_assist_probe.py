@@ -1,17 +1,13 @@
 """training/assist_probe.py: a gap policy with a coupling assist on part of the course."""
 
-import importlib.util
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
-from tests.conftest import REPO
+from tests.conftest import REPO, training_script
 
-spec = importlib.util.spec_from_file_location("assist_probe",
-                                              REPO / "training" / "assist_probe.py")
-ap = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(ap)
+ap = training_script("assist_probe.py")
 
 GAP_POLICY = REPO / "models" / "policies" / "gap_crossing"
 

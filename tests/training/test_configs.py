@@ -95,8 +95,7 @@ def test_phase_config_is_the_wider_task_from_a_gap_policy_within_the_sample_budg
     source = REPO / "training" / "runs" / "gap_omega_wider" / "judged_5.61M"
     assert phases.warm_start == str(source.resolve()) and phases.random_phase_share == 0.5
     assert phases.curriculum.gap_widths == wider.curriculum.gap_widths[3:]  # from the paper's on
-    lineage = 802_816 + 5_614_312  # the flat trot, then gap_omega_wider to the judged checkpoint
-    assert lineage + phases.total_timesteps <= 10_000_000
+    assert _to_judged_5_61m() + phases.total_timesteps <= 10_000_000
     assert phases.total_timesteps % phases.ppo.batch_size == 0
     assert dc.replace(phases, curriculum=wider.curriculum, warm_start=wider.warm_start,
                       random_phase_share=0.0, total_timesteps=wider.total_timesteps,
@@ -147,6 +146,12 @@ def _samples(run: str, root: Path = REPO / "training" / "runs") -> int:
 
     with open(root / run / "learning_curve.csv") as f:
         return int(list(csv.DictReader(f))[-1]["timesteps"])
+
+
+def _to_judged_5_61m() -> int:
+    """The trot lineage's samples up to gap_omega_wider/judged_5.61M: the shipped flat trot's,
+    then gap_omega_wider's to that checkpoint (its folder name; its curve runs on past it)."""
+    return _samples("flat_trot", REPO / "models" / "policies") + 5_614_312
 
 
 def test_assist_config_is_the_paper_setting_with_a_fading_pronk_within_the_sample_budget():
@@ -267,8 +272,7 @@ def test_pronk_assist_over_the_gaps_starts_from_the_trot_lineage_within_the_samp
     assert (c.gait, c.engage_before_gap, c.release_before_gap) == ("pronk", 0.6, None)
     assert c.strength_at(0) > 1 and c.strength_at(c.until) == 0.0
     assert gaps.curriculum.gap_widths[0] == [0.14, 0.20]  # the paper's widths, where it left off
-    flat = _samples("flat_trot", REPO / "models" / "policies")
-    assert flat + 5_614_312 + gaps.total_timesteps <= 1e7
+    assert _to_judged_5_61m() + gaps.total_timesteps <= 1e7
 
 
 def test_mixed_run_up_config_trains_the_trot_lineage_on_every_run_up_within_the_sample_budget():
@@ -292,5 +296,4 @@ def test_mixed_run_up_config_trains_the_trot_lineage_on_every_run_up_within_the_
     # the restart lines keep their place relative to the first gap
     assert [terrain.run_up - x for x in mixed.run_up_restarts.save_x] == pytest.approx(
         [2.5 - x for x in source.run_up_restarts.save_x])
-    lineage = _samples("flat_trot", REPO / "models" / "policies") + 5_614_312
-    assert lineage + _samples("gap_trot_pronk") + mixed.total_timesteps <= 1e7
+    assert _to_judged_5_61m() + _samples("gap_trot_pronk") + mixed.total_timesteps <= 1e7

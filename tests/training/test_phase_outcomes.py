@@ -1,6 +1,5 @@
 """training/phase_outcomes.py: episodes grouped by the gait nearest their phases."""
 
-import importlib.util
 import json
 
 import numpy as np
@@ -8,12 +7,9 @@ import pytest
 
 from dt_drake import gaits
 from dt_drake.analysis import metrics
-from tests.conftest import REPO
+from tests.conftest import training_script
 
-spec = importlib.util.spec_from_file_location("phase_outcomes",
-                                              REPO / "training" / "phase_outcomes.py")
-po = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(po)
+po = training_script("phase_outcomes.py")
 
 
 @pytest.mark.parametrize("gait", sorted(gaits.GAIT_PHASES))

@@ -1,13 +1,8 @@
 """training/select_checkpoints.py's table cells (its CLI runs in test_train_smoke.py)."""
 
-import importlib.util
+from tests.conftest import training_script
 
-from tests.conftest import REPO
-
-spec = importlib.util.spec_from_file_location(
-    "select_checkpoints", REPO / "training" / "select_checkpoints.py")
-select = importlib.util.module_from_spec(spec)
-spec.loader.exec_module(select)
+select = training_script("select_checkpoints.py")
 
 
 def test_a_foot_with_no_touchdowns_reads_as_a_dash_not_an_error():
