@@ -8,6 +8,7 @@ and on the robot.
 
 import dataclasses as dc
 import pickle
+import zipfile
 
 import numpy as np
 
@@ -88,18 +89,29 @@ def load_env_config(env_id: str, path):
 
 
 def load_policy(path) -> LoadedPolicy:
+    """The policy of a run folder or policy .zip, checked against the env it was trained on:
+    a file that is not an SB3 zip, a missing or unreadable normaliser of a run that trained
+    with one, or a network whose observation or action size is not its env's is a ConfigError
+    naming the file (numbers from such a policy would mean nothing)."""
     from stable_baselines3 import PPO
 
     policy_zip, stats_path, run = run_folder.policy_files(path)
+    if not zipfile.is_zipfile(policy_zip):
+        raise ConfigError(f"policy: {policy_zip} is not a zip file (an SB3 policy .zip)")
     if not (run / run_folder.ENV_CONFIG).is_file() or not (run / run_folder.TRAIN_CONFIG).is_file():
         raise ConfigError(f"policy: {run} lacks {run_folder.ENV_CONFIG} / "
                           f"{run_folder.TRAIN_CONFIG} (not a dt-drake run)")
+    if stats_path is None and run_folder.read_normalize_observations(run):
+        raise ConfigError(
+            f"policy: {run_folder.expected_stats(policy_zip, run)} is missing: the policy was "
+            f"trained on normalised observations ({run / run_folder.TRAIN_CONFIG}: "
+            "normalize_observations) and acts meaninglessly without their statistics")
     env_id = run_folder.read_env_id(run)
     env_config = load_env_config(env_id, run / run_folder.ENV_CONFIG)
     try:
         model = PPO.load(str(policy_zip), device="cpu")
     except Exception as e:  # a truncated or foreign zip: say which file
-        raise ConfigError(f"policy: cannot load {policy_zip}: {e}") from None
+        raise ConfigError(f"policy: cannot load {policy_zip} as an SB3 policy: {e}") from None
     net = model.policy
     layers, activation = [], None
     for module in net.mlp_extractor.policy_net:
@@ -120,10 +132,39 @@ def load_policy(path) -> LoadedPolicy:
                           source=str(policy_zip), trained_time_steps=tuple(steps),
                           log_std=None if log_std is None
                           else log_std.detach().numpy().astype(np.float64).copy())
+    _check_sizes(loaded, run / run_folder.ENV_CONFIG)
     if stats_path is not None:
+        _load_stats(loaded, stats_path)
+    return loaded
+
+
+def _check_sizes(loaded: LoadedPolicy, env_yaml) -> None:
+    """The network's input and output against the observation and action of its env config."""
+    from dt_drake.task import observations
+
+    cfg = loaded.env_config
+    n_obs = observations.observation_size(observations.resolve_groups(cfg.observation.groups),
+                                          cfg.action.size)
+    for what, net_size, env_size in (("action", loaded.action_size, cfg.action.size),
+                                     ("observation", loaded.observation_size, n_obs)):
+        if net_size != env_size:
+            raise ConfigError(f"policy: {loaded.source} has {net_size} {what} values, but the env "
+                              f"of {env_yaml} has {env_size} (a checkpoint of another config?)")
+
+
+def _load_stats(loaded: LoadedPolicy, stats_path) -> None:
+    """The observation normalisation of SB3's VecNormalize file, checked for the policy's size."""
+    try:
         with open(stats_path, "rb") as f:
             stats = pickle.load(f)
-        loaded.obs_mean = np.asarray(stats.obs_rms.mean, dtype=np.float64)
-        loaded.obs_var = np.asarray(stats.obs_rms.var, dtype=np.float64)
-        loaded.clip_obs, loaded.epsilon = float(stats.clip_obs), float(stats.epsilon)
-    return loaded
+        mean = np.asarray(stats.obs_rms.mean, dtype=np.float64)
+        var = np.asarray(stats.obs_rms.var, dtype=np.float64)
+        clip_obs, epsilon = float(stats.clip_obs), float(stats.epsilon)
+    except Exception as e:  # truncated, not a pickle, not VecNormalize's: say which file
+        raise ConfigError(f"policy: cannot read the observation statistics {stats_path}: "
+                          f"{type(e).__name__}: {e}") from None
+    if mean.shape != (loaded.observation_size,) or var.shape != mean.shape:
+        raise ConfigError(f"policy: {stats_path} normalises {mean.size} observations, the "
+                          f"policy takes {loaded.observation_size}")
+    loaded.obs_mean, loaded.obs_var = mean, var
+    loaded.clip_obs, loaded.epsilon = clip_obs, epsilon

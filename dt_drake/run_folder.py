@@ -97,6 +97,15 @@ def policy_files(path) -> tuple[Path, Path | None, Path]:
     return path, stats if stats.exists() else None, run
 
 
+def expected_stats(policy_zip: Path, run_dir: Path) -> Path:
+    """Where the observation statistics of `policy_zip` belong: beside a checkpoint its
+    ppo_vecnormalize_<n>_steps.pkl, beside a run's policy.zip its vecnormalize.pkl."""
+    steps = checkpoint_steps(policy_zip)
+    if steps is not None and Path(policy_zip).parent.name == CHECKPOINTS:
+        return checkpoint_stats(run_dir, steps)
+    return Path(run_dir) / VECNORMALIZE
+
+
 def _train_record(run_dir: Path) -> dict:
     """A run's train.yaml read as plain YAML (no training schema: this module stays plain)."""
     import yaml
@@ -121,6 +130,16 @@ def read_env_id(run_dir: Path) -> str:
         raise ConfigError(f"policy: {Path(run_dir) / TRAIN_CONFIG}: env_id must be a string, "
                           f"got {env_id!r}")
     return env_id
+
+
+def read_normalize_observations(run_dir: Path) -> bool:
+    """Whether a run trained with observation normalisation (train.yaml's
+    `normalize_observations`, the training schema's default true when the file does not say)."""
+    value = _train_record(run_dir).get("normalize_observations", True)
+    if not isinstance(value, bool):
+        raise ConfigError(f"policy: {Path(run_dir) / TRAIN_CONFIG}: normalize_observations must "
+                          f"be true or false, got {value!r}")
+    return value
 
 
 def read_worker_time_steps(run_dir: Path) -> list[float]:

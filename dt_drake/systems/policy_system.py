@@ -3,6 +3,7 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
+from dt_drake.config import ConfigError
 from dt_drake.task import observations
 from dt_drake.task.actions import ActionMap
 from dt_drake.rates import CONTROL_DT
@@ -45,8 +46,8 @@ class PolicySystem(LeafSystem):
         n_a = self.actions.size
         size = observations.observation_size(self.groups, n_a, port_sizes)
         if size != policy.observation_size:
-            raise ValueError(f"policy expects {policy.observation_size} observations, the "
-                             f"diagram's ports give {size}")
+            raise ConfigError(f"policy: {policy.source} expects {policy.observation_size} "
+                              f"observations, the diagram's ports give {size}")
         self.port_names = observations.required_ports(self.groups)
         self._inputs = {name: self.DeclareVectorInputPort(name, port_sizes[name])
                         for name in self.port_names}
