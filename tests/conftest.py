@@ -34,3 +34,19 @@ def training_script(relative: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+def run_index() -> dict[str, dict[str, str]]:
+    """The rows of training/runs/INDEX.md's tables, {run: {column: cell}}: the record of every
+    training run, kept or removed from the tree (a removed run's figures live only there)."""
+    rows, header = {}, None
+    for line in (REPO / "training" / "runs" / "INDEX.md").read_text().splitlines():
+        if not line.startswith("|"):
+            header = None
+            continue
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if header is None:
+            header = cells
+        elif not set("".join(cells)) <= set("-: "):
+            rows[cells[0].strip("`")] = dict(zip(header, cells))
+    return rows

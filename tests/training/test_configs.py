@@ -1,12 +1,13 @@
 """The shipped training configs load, with the paper's PPO settings and their env configs."""
 
+import re
 from pathlib import Path
 
 import pytest
 
 from dt_drake.training.config import load_train_config
 from dt_drake.training.train import make_env
-from tests.conftest import REPO
+from tests.conftest import REPO, run_index
 
 CONFIGS = REPO / "training" / "configs"
 
@@ -139,33 +140,63 @@ def test_pronk_config_is_the_wider_config_held_to_the_pronk_from_the_flat_pronk(
     assert dc.replace(pronk, env_overrides=wider.env_overrides, warm_start=wider.warm_start,
                       run_name=wider.run_name) == wider
 
-def _samples(run: str, root: Path = REPO / "training" / "runs") -> int:
-    """The samples a committed run (or shipped policy, root models/policies) reached: its
-    learning curve's last row."""
+def _samples(run: str) -> int:
+    """The samples a training run reached, kept or removed from the tree: its row of
+    training/runs/INDEX.md (test_the_run_index_matches_the_kept_runs checks the kept ones)."""
+    return int(run_index()[run]["samples"].replace(",", ""))
+
+
+def _shipped_samples(policy: str) -> int:
+    """The samples a shipped policy (models/policies) reached: its learning curve's last row."""
     import csv
 
-    with open(root / run / "learning_curve.csv") as f:
+    with open(REPO / "models" / "policies" / policy / "learning_curve.csv") as f:
         return int(list(csv.DictReader(f))[-1]["timesteps"])
 
 
 def _to_judged_5_61m() -> int:
     """The trot lineage's samples up to gap_omega_wider/judged_5.61M: the shipped flat trot's,
-    then gap_omega_wider's to that checkpoint (its folder name; its curve runs on past it)."""
-    return _samples("flat_trot", REPO / "models" / "policies") + 5_614_312
+    then gap_omega_wider's to that checkpoint."""
+    return _shipped_samples("flat_trot") + _samples("gap_omega_wider/judged_5.61M")
+
+
+def _policy_samples(folder: Path) -> int:
+    """num_timesteps of a folder's policy.zip (SB3 stores it in the zip's `data` JSON)."""
+    import json
+    import zipfile
+
+    with zipfile.ZipFile(folder / "policy.zip") as z:
+        return json.loads(z.read("data"))["num_timesteps"]
+
+
+def test_the_run_index_matches_the_kept_runs():
+    """training/runs/INDEX.md lists every run folder kept here, with its policy's samples, and
+    names the commit that holds each removed run's files."""
+    index = run_index()
+    runs = REPO / "training" / "runs"
+    for folder in sorted(p for p in runs.iterdir() if p.is_dir()):
+        assert any(name.split("/")[0] == folder.name for name in index), folder.name
+    for policy in sorted(runs.rglob("policy.zip")):
+        name = str(policy.parent.relative_to(runs))
+        assert _samples(name) == _policy_samples(policy.parent), name
+    removed = [row["files"] for name, row in index.items()
+               if "files" in row and not (runs / name).is_dir()]
+    assert removed and all(re.fullmatch(r"[0-9a-f]{7}", commit) for commit in removed), removed
 
 
 def test_assist_config_is_the_paper_setting_with_a_fading_pronk_within_the_sample_budget():
     """gap_crossing_assist.yaml judges as the paper's gap setting (no coupling); its start, the
     pronk-coupled gap_pronk, is what the assist reproduces at strength 1; and with the lineage
     before it (flat_pronk_probe, gap_pronk) it stays within issue 10's 1e7 samples."""
-    from dt_drake.policy import load_env_config
     from dt_drake.training.train import resolved_env_config
 
     assist = load_train_config(CONFIGS / "gap_crossing_assist.yaml")
-    source = REPO / "training" / "runs" / "gap_pronk"
+    source = REPO / "training" / "runs" / "gap_pronk"  # removed: training/runs/INDEX.md
     assert assist.warm_start == str(source.resolve())
     assert resolved_env_config(assist).scenario.cpg.gait == "none"
-    pronk = load_env_config("dt_drake/GapCrossing-v0", source / "env.yaml").scenario.cpg
+    # gap_pronk's oscillators, as the config it was trained with resolves them
+    trained = load_train_config(CONFIGS / "gap_crossing_pronk.yaml")
+    pronk = resolved_env_config(trained).scenario.cpg
     c = assist.coupling_assist
     assert (pronk.gait, pronk.coupling_strength) == (c.gait, c.strength[0]) == ("pronk", 1.0)
     assert c.strength_at(c.until) == 0.0

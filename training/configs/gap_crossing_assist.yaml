@@ -1,11 +1,13 @@
-# gap_assist (docs/training.md, session 18): the paper's gap setting (no coupling, w_ij = 0,
-# judged so), started from the pronk-coupled gap drive training/runs/gap_pronk, with the
-# training aid coupling_assist: the pronk's coupling w_ij = 1 at the first sample, falling
-# linearly to 0 at 2M samples and held there.  Every episode starts at the trot's phases, as in
-# evaluation (with the pronk coupling the exact trot is an equilibrium, an unstable one, so the
-# drive's own omega decides when it leaves it).  The question: does a drive that pronks over the
-# gaps with the coupling's help keep the pronk, and where does it leave the trot, once it must
-# hold the pronk alone?  Everything else as gap_crossing_wider.yaml from the paper's widths on.
+# A dead end (training/runs/INDEX.md): gap_assist and its source gap_pronk left the tree: `git
+# checkout 04a85b8 -- training/runs/gap_pronk` before a new run.
+# gap_assist (docs/journal/training-sessions.md, session 18): the paper's gap setting (no coupling,
+# w_ij = 0, judged so), started from the pronk-coupled gap drive training/runs/gap_pronk, with the
+# training aid coupling_assist: the pronk's coupling w_ij = 1 at the first sample, falling linearly
+# to 0 at 2M samples and held there.  Every episode starts at the trot's phases, as in evaluation
+# (with the pronk coupling the exact trot is an equilibrium, an unstable one, so the drive's own
+# omega decides when it leaves it).  The question: does a drive that pronks over the gaps with the
+# coupling's help keep the pronk, and where does it leave the trot, once it must hold the pronk
+# alone?  Everything else as gap_crossing_wider.yaml from the paper's widths on.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

@@ -1,11 +1,13 @@
-# gap_energy (docs/training.md, session 20): gap_assist's uncoupled drive (w_ij = 0 in training
-# and judging) with reward case 22 instead of 19: the paper's medium power weight,
-# alpha_3 = -1e-4 (Supplementary Table S.2), ten times case 19's.  gap_assist pronks over the
-# gaps but half-bounds on the run-up at a CoT of 1.40, where the flat trot runs at 0.71; the
-# question is whether a power penalty that makes that difference worth about a tenth of the
-# forward-progress reward brings the trot back on the run-up while viability keeps the pronk
-# over the gaps.  Started from training/runs/gap_assist (2.78M samples, no coupling since 2M);
-# everything else as gap_crossing_assist.yaml after its assist ended.
+# A dead end (training/runs/INDEX.md): gap_energy and its source gap_assist left the tree: `git
+# checkout 876d478 -- training/runs/gap_assist` before a new run.
+# gap_energy (docs/journal/training-sessions.md, session 20): gap_assist's uncoupled drive (w_ij = 0
+# in training and judging) with reward case 22 instead of 19: the paper's medium power weight,
+# alpha_3 = -1e-4 (Supplementary Table S.2), ten times case 19's.  gap_assist pronks over the gaps
+# but half-bounds on the run-up at a CoT of 1.40, where the flat trot runs at 0.71; the question is
+# whether a power penalty that makes that difference worth about a tenth of the forward-progress
+# reward brings the trot back on the run-up while viability keeps the pronk over the gaps.  Started
+# from training/runs/gap_assist (2.78M samples, no coupling since 2M); everything else as
+# gap_crossing_assist.yaml after its assist ended.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

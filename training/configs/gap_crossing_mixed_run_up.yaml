@@ -1,14 +1,15 @@
-# gap_trot_mixed (docs/training.md, session 23): the trot lineage's gap_trot_pronk (trots on the
-# run-up in 50 of 50 episodes, crosses 0.99 of 4 paper gaps after its 2.5 m run-up, but 0.78
-# after 3 m and 0.01 after 1.5 m) trained on run-ups of every length from 1.5 to 3 m.  Every
-# episode of gap_trot_pronk started from one state at x = 0, so the first gap came at one point
-# of its pattern; start_x_range (a training aid, not in the paper; evaluation always starts at
+# A dead end (training/runs/INDEX.md): gap_trot_mixed and its source gap_trot_pronk left the tree:
+# `git checkout dc3175d -- training/runs/gap_trot_pronk` before a new run.
+# gap_trot_mixed (docs/journal/training-sessions.md, session 23): the trot lineage's gap_trot_pronk
+# (trots on the run-up in 50 of 50 episodes, crosses 0.99 of 4 paper gaps after its 2.5 m run-up,
+# but 0.78 after 3 m and 0.01 after 1.5 m) trained on run-ups of every length from 1.5 to 3 m.
+# Every episode of gap_trot_pronk started from one state at x = 0, so the first gap came at one
+# point of its pattern; start_x_range (a training aid, not in the paper; evaluation always starts at
 # x = 0) starts the robot at x ~ U[0, 1.5] m on a 3 m run-up, so it meets the first gap at any
-# point.  No coupling, and only the paper's gap widths U[0.14, 0.20] m (the terrain's default;
-# the curriculum's wider levels cost the paper's widths, session 17).  Everything else
-# (reward case 19, observation case 1, 8-gap 10 m wide courses, restarts among the gaps, half
-# the workers at 1 ms) as gap_crossing_pronk_assist_gaps.yaml; the restart lines move 0.5 m
-# with the run-up.
+# point.  No coupling, and only the paper's gap widths U[0.14, 0.20] m (the terrain's default; the
+# curriculum's wider levels cost the paper's widths, session 17).  Everything else (reward case 19,
+# observation case 1, 8-gap 10 m wide courses, restarts among the gaps, half the workers at 1 ms) as
+# gap_crossing_pronk_assist_gaps.yaml; the restart lines move 0.5 m with the run-up.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

@@ -1,11 +1,13 @@
-# gap_phases (docs/training.md, session 18): gap_crossing_wider.yaml's task, started from the
-# gap policy judged best on the paper's widths (gap_omega_wider at 5.61M, a trot on the run-up
-# that splits its diagonal pairs over the gaps), with half the training episodes starting at
-# random oscillator phases.  Every earlier run started each episode at the trot's phases
-# (official code) and kept the phase pattern it drifted into; with no coupling, a pronk is half
-# a cycle away for two of the legs, which the exploration noise on omega does not reach.  Started
-# at random phases, the drive meets the pronk's phase relations (and every other) and what they
-# are worth over gaps up to the hardware course's 0.30 m.  Evaluation starts at the trot's.
+# A dead end (training/runs/INDEX.md): gap_phases left the tree (files at 8a41406); its source
+# gap_omega_wider/judged_5.61M is kept.
+# gap_phases (docs/journal/training-sessions.md, session 18): gap_crossing_wider.yaml's task,
+# started from the gap policy judged best on the paper's widths (gap_omega_wider at 5.61M, a trot on
+# the run-up that splits its diagonal pairs over the gaps), with half the training episodes starting
+# at random oscillator phases.  Every earlier run started each episode at the trot's phases
+# (official code) and kept the phase pattern it drifted into; with no coupling, a pronk is half a
+# cycle away for two of the legs, which the exploration noise on omega does not reach.  Started at
+# random phases, the drive meets the pronk's phase relations (and every other) and what they are
+# worth over gaps up to the hardware course's 0.30 m.  Evaluation starts at the trot's.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

@@ -1,12 +1,14 @@
-# gap_pronk (docs/training.md, session 18): is a pronk viable over the gaps here?  The paper's
-# robot, held to a walk, trot or bound by the coupling, does not learn the gaps well (Discussion)
-# and, free, pronks over them; ours, free (w_ij = 0) from a trot, crosses them with a split trot
-# and never meets a pronk it can run.  This is gap_crossing_wider.yaml with the pronk coupling
-# (w_ij = 1, p = 0: Supplementary, "Phase biases") held on throughout, warm-started from the
-# flat-ground pronk drive training/runs/flat_pronk_probe instead of the flat trot, so its
-# learning curve (curriculum level against samples) and judged crossing compare with the
-# uncoupled trot-started lineage gap_warm -> gap_omega -> gap_omega_wider.  A coupling ablation
-# (Fig. 5's constrained gaits), not the paper's gap setting.
+# A dead end (training/runs/INDEX.md): gap_pronk and its source flat_pronk_probe left the tree: `git
+# checkout f138637 -- training/runs/flat_pronk_probe` before a new run.
+# gap_pronk (docs/journal/training-sessions.md, session 18): is a pronk viable over the gaps here?
+# The paper's robot, held to a walk, trot or bound by the coupling, does not learn the gaps well
+# (Discussion) and, free, pronks over them; ours, free (w_ij = 0) from a trot, crosses them with a
+# split trot and never meets a pronk it can run.  This is gap_crossing_wider.yaml with the pronk
+# coupling (w_ij = 1, p = 0: Supplementary, "Phase biases") held on throughout, warm-started from
+# the flat-ground pronk drive training/runs/flat_pronk_probe instead of the flat trot, so its
+# learning curve (curriculum level against samples) and judged crossing compare with the uncoupled
+# trot-started lineage gap_warm -> gap_omega -> gap_omega_wider.  A coupling ablation (Fig. 5's
+# constrained gaits), not the paper's gap setting.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

@@ -1,15 +1,17 @@
-# gap_trot_pronk (docs/training.md, session 22): the trot lineage's best gap policy,
-# gap_omega_wider/judged_5.61M (trots on a long run-up uncoupled, 47 of 50 episodes after 3 m,
-# and crosses the paper's gaps in a split trot), shown a pronk over the gaps only.  The training
-# aid coupling_assist puts the pronk's coupling on 0.6 m before the first gap's near edge and
-# holds it for the rest of the episode, so the run-up stays the drive's own, as judged.  Its
-# strength falls from 1.5 to 0 over 1.2M samples: 3-episode checks of judged_5.61M at 2.5 ms
-# (seeds 1000-1002) stall the base before the gaps at 3 and fall at the first gaps at 1 and 1.5.  The question: does a drive that trots by itself on the run-up
-# and is shown a pronk at the gaps take the pronk over alone, and where?  Session 19 found a
-# pronk shown by the coupling does outlast it over the gaps.  A 2.5 m run-up, so the judge sees
-# several run-up strides; restart lines move with it.  Everything else (reward case 19,
-# observation case 1, the seven-level width curriculum from the paper's widths on) as
-# gap_crossing_wider.yaml, the config judged_5.61M was trained with.
+# A dead end (training/runs/INDEX.md): gap_trot_pronk left the tree (files at dc3175d); its source
+# gap_omega_wider/judged_5.61M is kept.
+# gap_trot_pronk (docs/journal/training-sessions.md, session 22): the trot lineage's best gap
+# policy, gap_omega_wider/judged_5.61M (trots on a long run-up uncoupled, 47 of 50 episodes after 3
+# m, and crosses the paper's gaps in a split trot), shown a pronk over the gaps only.  The training
+# aid coupling_assist puts the pronk's coupling on 0.6 m before the first gap's near edge and holds
+# it for the rest of the episode, so the run-up stays the drive's own, as judged.  Its strength
+# falls from 1.5 to 0 over 1.2M samples: 3-episode checks of judged_5.61M at 2.5 ms (seeds
+# 1000-1002) stall the base before the gaps at 3 and fall at the first gaps at 1 and 1.5.  The
+# question: does a drive that trots by itself on the run-up and is shown a pronk at the gaps take
+# the pronk over alone, and where?  Session 19 found a pronk shown by the coupling does outlast it
+# over the gaps.  A 2.5 m run-up, so the judge sees several run-up strides; restart lines move with
+# it.  Everything else (reward case 19, observation case 1, the seven-level width curriculum from
+# the paper's widths on) as gap_crossing_wider.yaml, the config judged_5.61M was trained with.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

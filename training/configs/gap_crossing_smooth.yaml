@@ -20,7 +20,7 @@ env_overrides:
   - reward.weights.action_rate=-0.001
 total_timesteps: 35000000
 # Eight workers on two cores: while the learner computes one batch of actions the others step.
-# From scratch, 24,576 samples, quiet 2-vCPU machine (docs/performance.md, session 7): 117 and
+# From scratch, 24,576 samples, quiet 2-vCPU machine (docs/journal/performance-sessions.md, session 7): 117 and
 # 131 s with 8 against 140 and 158 s with 4, 1.2 x the samples/s.  The batch stays 4096 (512
 # steps per worker instead of 1024); a run resumed from a 4-worker checkpoint keeps its batch.
 # Each worker keeps its 100 terrains built: about 0.7 GB, 6 GB for the eight.

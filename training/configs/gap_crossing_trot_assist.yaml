@@ -1,14 +1,15 @@
-# gap_trot_assist (docs/training.md, session 21): the uncoupled drive of gap_energy (judged_1.3M:
-# pronks over the gaps, but also on the run-up, and never trots first) shown a trot on the
-# run-up.  The training aid coupling_assist holds the trot's coupling only on the run-up: it
+# A dead end (training/runs/INDEX.md): gap_trot_assist and its source gap_energy/judged_1.3M left
+# the tree: `git checkout 910b3b5 -- training/runs/gap_energy/judged_1.3M` before a new run.
+# gap_trot_assist (docs/journal/training-sessions.md, session 21): the uncoupled drive of gap_energy
+# (judged_1.3M: pronks over the gaps, but also on the run-up, and never trots first) shown a trot on
+# the run-up.  The training aid coupling_assist holds the trot's coupling only on the run-up: it
 # comes off 0.5 m before the first gap's near edge, so the drive meets the gaps uncoupled, as
 # judged.  Its strength falls from 3 (at 1 the trot coupling cannot hold the trot against this
-# drive's own omega: the base stalls) to 0 at 1.2M samples.  The question: does a drive that has
-# run the trot on the run-up keep it once the coupling is gone, with reward case 22's power
-# weight making the trot worth about a tenth more reward there (session 20), and leave it for
-# the pronk at the gaps?  A 2.5 m run-up (not 1.5 m) leaves the judge several run-up strides
-# after evaluate's first settling second; restart lines move with it.  Everything else as
-# gap_crossing_energy.yaml.
+# drive's own omega: the base stalls) to 0 at 1.2M samples.  The question: does a drive that has run
+# the trot on the run-up keep it once the coupling is gone, with reward case 22's power weight
+# making the trot worth about a tenth more reward there (session 20), and leave it for the pronk at
+# the gaps?  A 2.5 m run-up (not 1.5 m) leaves the judge several run-up strides after evaluate's
+# first settling second; restart lines move with it.  Everything else as gap_crossing_energy.yaml.
 env_id: dt_drake/GapCrossing-v0
 env_config: observation_cases/01_all_feet_distances.yaml
 env_overrides:

@@ -1,4 +1,4 @@
-# gap_omega_wider (training/runs/gap_omega_wider, docs/training.md sessions 15-16):
+# gap_omega_wider (training/runs/INDEX.md, docs/journal/training-sessions.md sessions 15-16):
 # gap_crossing_warm.yaml with its width curriculum carried past the paper's training widths
 # U[0.14, 0.20] m (Methods, "Gap crossing") towards the 0.30 m of its hardware course (Results,
 # "Hardware experiments"): a trot that crosses 20 cm gaps by direct registering is viable there,
