@@ -134,6 +134,69 @@ class Oscillators:
         out[1:, THETA_DOT] = omega
         return out
 
+    def trajectories(self, states, mu, omega, n: int) -> np.ndarray:
+        """`trajectory` for N robots at once: states (N, 16), mu and omega (N, 4) held ->
+        (N, n + 1, 16).  The batched engine's oscillators (one numpy pass for every robot of a
+        plant); each robot's rows equal `trajectory`'s for that robot to rounding (the same
+        operations, in arrays).  Not with a phase-dependent omega (the open-loop drive)."""
+        states = np.asarray(states, dtype=float)
+        mu, omega = np.asarray(mu, dtype=float), np.asarray(omega, dtype=float)
+        out = np.empty((states.shape[0], n + 1, 16))
+        out[:, 0] = states
+        target = np.sqrt(np.maximum(mu, 0.0)) if self.sqrt_target else mu
+        if self.closed_form:
+            powers, sums = self._power_tables(n)
+            r0, v0 = states[:, None, R], states[:, None, R_DOT]
+            out[:, 1:, R] = powers[None, 1:, 0, 0, None] * r0 + powers[None, 1:, 0, 1, None] * v0 \
+                + sums[None, 1:, 0, None] * target[:, None]
+            out[:, 1:, R_DOT] = powers[None, 1:, 1, 0, None] * r0 \
+                + powers[None, 1:, 1, 1, None] * v0 + sums[None, 1:, 1, None] * target[:, None]
+            out[:, 1:, THETA] = np.remainder(
+                states[:, None, THETA] + self._steps(n)[None] * (self.dt * omega[:, None]), TWO_PI)
+            out[:, 1:, THETA_DOT] = omega[:, None]
+            return out
+        for k in range(n):
+            out[:, k + 1] = self._step_batch(out[:, k], target, omega)
+        return out
+
+    def _coupling_arrays(self):
+        """(W, B): w_ij and phi_ij as (4, 4) arrays over the coupled pairs (zeros elsewhere)."""
+        W, B = np.zeros((4, 4)), np.zeros((4, 4))
+        for i, pairs in enumerate(self.pairs):
+            for j, w, b in pairs:
+                W[i, j], B[i, j] = w, b
+        return W, B
+
+    def _phase_rates_batch(self, theta, r, omega, W, B):
+        # sum_j w_ij r_j sin(theta_j - theta_i - phi_ij), for (N, 4) theta and r.
+        coupling = W * r[:, None, :] * np.sin(theta[:, None, :] - theta[:, :, None] - B)
+        return omega + coupling.sum(axis=2)
+
+    def _step_batch(self, state, target, omega) -> np.ndarray:
+        """`step` on (N, 16) states with (N, 4) amplitude targets (not mu) and omegas."""
+        dt = self.dt
+        r, r_dot, theta = state[:, R], state[:, R_DOT], state[:, THETA]
+        if self.law == "second_order":
+            (m00, m01), (m10, m11) = self.M
+            n0, n1 = self.N
+            new_r = m00 * r + m01 * r_dot + n0 * target
+            new_r_dot = m10 * r + m11 * r_dot + n1 * target
+            r_pred = r + dt * r_dot
+        else:
+            a = self.alpha
+            rate = a * (target * target - r * r) * r
+            r_pred = r + dt * rate
+            if self.heun:
+                rate = 0.5 * (rate + a * (target * target - r_pred * r_pred) * r_pred)
+            new_r, new_r_dot = r + dt * rate, rate
+        W, B = self._coupling_arrays()
+        d_theta = self._phase_rates_batch(theta, r, omega, W, B)
+        if self.heun:
+            d_theta = 0.5 * (d_theta + self._phase_rates_batch(theta + dt * d_theta, r_pred,
+                                                               omega, W, B))
+        new_theta = np.remainder(theta + dt * d_theta, TWO_PI)
+        return np.concatenate([new_r, new_r_dot, new_theta, d_theta], axis=1)
+
     @staticmethod
     def _steps(n: int) -> np.ndarray:
         return np.arange(1.0, n + 1.0)[:, None]
@@ -195,4 +258,16 @@ def foot_targets(cpg_state, x_offset, *, step_length, height, clearance, penetra
 
 
 _FOOT_Y = (a1.LEG_SIDE * a1.L_HIP).tolist()
+_FOOT_Y_ARRAY = np.asarray(_FOOT_Y)
+
+
+def foot_targets_batch(cpg_states, x_offset, *, step_length, height, clearance, penetration):
+    """`foot_targets` for any number of states at once: cpg_states (..., 16) and x_offset
+    (..., 4) -> (..., 4, 3) (the batched engine's pattern formation, one numpy pass)."""
+    cpg_states = np.asarray(cpg_states, dtype=float)
+    r, theta = cpg_states[..., R], cpg_states[..., THETA]
+    st = np.sin(theta)
+    x = np.asarray(x_offset, dtype=float) - step_length * r * np.cos(theta)
+    z = -height + np.where(st > 0.0, clearance, penetration) * st
+    return np.stack([x, np.broadcast_to(_FOOT_Y_ARRAY, x.shape), z], axis=-1)
 

@@ -53,46 +53,59 @@ def add_a1_plant(builder, scenario, *, pd_gains: bool = True, plant_name: str | 
     return A1Plant(plant, scene_graph, model, terrain, perm, layout.get_output_port())
 
 
-def robot_state_permutation(plant: MultibodyPlant) -> np.ndarray:
-    """perm[i] = plant state index of robot_state entry i."""
-    trunk = plant.GetBodyByName(a1.BASE_LINK)
+def robot_state_permutation(plant: MultibodyPlant, model=None) -> np.ndarray:
+    """perm[i] = plant state index of robot_state entry i (of the A1 `model` when the plant
+    holds several, the batched engine's)."""
+    def named(get, name):
+        return get(name) if model is None else get(name, model)
+
+    trunk = named(plant.GetBodyByName, a1.BASE_LINK)
     if not trunk.is_floating_base_body():
         raise ConfigError(f"model: body {a1.BASE_LINK!r} must be a free (floating) body")
     nq = plant.num_positions()
     q0, v0 = trunk.floating_positions_start(), nq + trunk.floating_velocities_start_in_v()
     perm = list(range(q0, q0 + 7)) + [0] * 12 + list(range(v0, v0 + 6)) + [0] * 12
     for i, name in enumerate(a1.JOINT_NAMES):
-        joint = plant.GetJointByName(name)
+        joint = named(plant.GetJointByName, name)
         perm[7 + i] = joint.position_start()
         perm[25 + i] = nq + joint.velocity_start()
     perm = np.array(perm)
+    if model is not None:
+        return perm
     if plant.num_multibody_states() != robot_state.SIZE or len(set(perm)) != robot_state.SIZE:
         raise ConfigError("model: expected a floating base plus the 12 A1 joints "
                           f"({robot_state.SIZE} states), got {plant.num_multibody_states()}")
     return perm
 
 
-def _actuator_order(plant: MultibodyPlant) -> list[str]:
-    return [plant.get_joint_actuator(i).joint().name() for i in plant.GetJointActuatorIndices()]
+def _actuators(plant: MultibodyPlant, model) -> list:
+    """The joint actuators of `model` (GetJointActuatorIndices(model) needs a finalised plant)."""
+    return [i for i in plant.GetJointActuatorIndices()
+            if plant.get_joint_actuator(i).model_instance() == model]
 
 
-def add_a1(plant: MultibodyPlant, scenario: Scenario, pd_gains: bool = True):
+def _actuator_order(plant: MultibodyPlant, model) -> list[str]:
+    return [plant.get_joint_actuator(i).joint().name() for i in _actuators(plant, model)]
+
+
+def add_a1(plant: MultibodyPlant, scenario: Scenario, pd_gains: bool = True, prefix: str = ""):
     """Parse the A1 and, with `pd_gains`, give every actuator the scenario's in-plant PD gains;
     returns the model instance.  Without gains the actuation input drives the joints (Drake
-    ignores it for PD-controlled actuators whose desired-state port is unconnected)."""
+    ignores it for PD-controlled actuators whose desired-state port is unconnected).  `prefix`
+    scopes the model's name (several A1s in one plant: the batched engine)."""
     path = scenario.model or str(a1.model_path())
     try:
-        (model,) = Parser(plant).AddModels(path)
+        (model,) = Parser(plant, model_name_prefix=prefix).AddModels(path)
     except (RuntimeError, ValueError) as e:
         raise ConfigError(f"model: cannot load {path}: {e}") from None
-    order = _actuator_order(plant)
+    order = _actuator_order(plant, model)
     if order != list(a1.JOINT_NAMES):
         raise ConfigError(f"model: actuators must drive {list(a1.JOINT_NAMES)} in this order, "
                           f"got {order}")
     if not pd_gains:
         return model
     gains = PdControllerGains(p=scenario.pd.kp, d=scenario.pd.kd)
-    for i in plant.GetJointActuatorIndices():
+    for i in _actuators(plant, model):
         plant.get_mutable_joint_actuator(i).set_controller_gains(gains)
     return model
 
@@ -121,13 +134,16 @@ def set_default_pose(plant: MultibodyPlant, x: np.ndarray) -> None:
         plant.GetJointByName(name).set_default_angle(q)
 
 
-def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
+def add_terrain_to_plant(plant, terrain_map: TerrainMap, *, lane: int | None = None,
+                         y: float = 0.0) -> dict:
     """Registers the terrain's collision and visual geometry on the plant's world body.
 
     Call before plant.Finalize().  Flat: a half-space at z = 0.  Gaps / stepping stones: one box per
     `terrain_map.platforms` entry (top at z = 0) and a floor half-space at z = -depth.  All surfaces
     get CoulombFriction(friction, friction).  Returns {"collision": [GeometryId], "visual": [...],
     "names": [str]} in registration order (platforms first, then the floor / ground).
+    A `lane` (the batched engine's lane pool) puts the platforms at y offset `y`, prefixes their
+    names with the lane, and registers the floor or ground only for lane 0 (one for all lanes).
     """
     from pydrake.geometry import Box as DrakeBox, HalfSpace
     from pydrake.math import RigidTransform
@@ -152,9 +168,12 @@ def add_terrain_to_plant(plant, terrain_map: TerrainMap) -> dict:
         register(RigidTransform([0.0, 0.0, z]), HalfSpace(), name, color, slab,
                  DrakeBox(*_SLAB_SIZE))
 
+    prefix = "" if lane is None else f"lane{lane}_"
     for i, box in enumerate(terrain_map.platforms):
-        register(RigidTransform(np.asarray(box.center)), DrakeBox(*box.size),
-                 f"terrain_platform_{i}", platform_color)
+        register(RigidTransform(np.asarray(box.center) + [0.0, y, 0.0]), DrakeBox(*box.size),
+                 f"{prefix}terrain_platform_{i}", platform_color)
+    if lane:
+        return out
     if terrain_map.kind == "flat":
         register_plane(0.0, "ground", platform_color)
     else:

@@ -27,32 +27,52 @@ class ContactSensor(PackedOutputs):
 
     All outputs are slices of one pass over the contact results (`normal_forces`, then
     `readings`), made only when a port is pulled (e.g. at the 100 Hz policy or log rate).
+
+    `models` (the batched engine: N A1 model instances in one plant) sizes every port by N, the
+    robots one after the other (contact_forces 4 N, foot_contact 4 N, trunk_contact_force N,
+    center_of_pressure 4 N), from the same single pass over the plant's contact results.
     """
 
-    def __init__(self, plant, threshold: float = a1.CONTACT_THRESHOLD):
-        slices = {"contact_forces": slice(0, 4), "foot_contact": slice(4, 8),
-                  "trunk_contact_force": slice(8, 9), "center_of_pressure": slice(9, 13)}
-        super().__init__(_ContactReadings(plant, threshold), "readings", slices, list(slices))
+    def __init__(self, plant, threshold: float = a1.CONTACT_THRESHOLD, models=None):
+        calc = _ContactReadings(plant, threshold, models)
+        n = calc.num_robots
+        slices = {"contact_forces": slice(0, 4 * n), "foot_contact": slice(4 * n, 8 * n),
+                  "trunk_contact_force": slice(8 * n, 9 * n),
+                  "center_of_pressure": slice(9 * n, 13 * n)}
+        super().__init__(calc, "readings", slices, list(slices))
 
 
 class _ContactReadings(LeafSystem):
     """The packed `readings` (13) of `ContactSensor`."""
 
-    def __init__(self, plant, threshold: float):
+    def __init__(self, plant, threshold: float, models=None):
         super().__init__()
         self.threshold = threshold
-        self._body_to_slot = {plant.GetBodyByName(name).index(): i
-                              for i, name in enumerate(a1.FOOT_NAMES)}
-        self._body_to_slot[plant.GetBodyByName(a1.BASE_LINK).index()] = 4
+        self.num_robots = 1 if models is None else len(models)
+        # Body -> slot: robot k's feet are 5 k .. 5 k + 3, its trunk 5 k + 4.
+        self._body_to_slot = {}
+        for k, model in enumerate([None] if models is None else models):
+            for i, name in enumerate((*a1.FOOT_NAMES, a1.BASE_LINK)):
+                body = plant.GetBodyByName(name) if model is None \
+                    else plant.GetBodyByName(name, model)
+                self._body_to_slot[body.index()] = 5 * k + i
         self._results = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
         self.DeclareVectorOutputPort(
-            "readings", 13, self._calc_readings,
+            "readings", 13 * self.num_robots, self._calc_readings,
             prerequisites_of_calc={self.input_port_ticket(self._results.get_index())})
 
     def _calc_readings(self, context, output):
-        forces, moments = normal_forces(self._results.Eval(context), self._body_to_slot)
-        output.SetFromVector(readings(forces, moments, self.threshold))
+        forces, moments = normal_forces(self._results.Eval(context), self._body_to_slot,
+                                        5 * self.num_robots)
+        if self.num_robots == 1:
+            output.SetFromVector(readings(forces, moments, self.threshold))
+            return
+        per_robot = [readings(forces[5 * k:5 * k + 5], moments[5 * k:5 * k + 4],
+                              self.threshold) for k in range(self.num_robots)]
+        # Port-major: every robot's foot forces, then every robot's flags, and so on.
+        output.SetFromVector([v for part in (slice(0, 4), slice(4, 8), slice(8, 9),
+                                             slice(9, 13)) for r in per_robot for v in r[part]])
 
 
 def readings(forces, moments, threshold: float = a1.CONTACT_THRESHOLD) -> list:
@@ -70,12 +90,12 @@ def readings(forces, moments, threshold: float = a1.CONTACT_THRESHOLD) -> list:
     return forces[:4] + flags + [forces[4]] + cop + [total]
 
 
-def normal_forces(results: ContactResults, body_to_slot: dict):
-    """(forces [5], moments [5][3]): per slot, the sum of |f . n| over the point contacts touching
-    a body in `body_to_slot`, and the sum of |f . n| times the contact point (world).
+def normal_forces(results: ContactResults, body_to_slot: dict, slots: int = 5):
+    """(forces [slots], moments [slots][3]): per slot, the sum of |f . n| over the point contacts
+    touching a body in `body_to_slot`, and the sum of |f . n| times the contact point (world).
 
-    Plain floats: a handful of contacts, read at the policy rate."""
-    forces, moments = [0.0] * 5, [[0.0, 0.0, 0.0] for _ in range(5)]
+    Plain floats: a handful of contacts per robot, read at the policy rate."""
+    forces, moments = [0.0] * slots, [[0.0, 0.0, 0.0] for _ in range(slots)]
     for k in range(results.num_point_pair_contacts()):
         info = results.point_pair_contact_info(k)
         slot = body_to_slot.get(info.bodyA_index())

@@ -25,6 +25,11 @@ class OscillatorNetwork(LeafSystem):
     - cpg_trajectory (1 + 16 (n + 1)): only with `drive_period`; see below
     @endsystem
 
+    `num_robots` = N > 1 (held drive only: the batched engine, `dt_drake.builders.fleet`): every
+    port holds N robots one after the other (mu, omega 4 N; cpg_state 16 N) and one update
+    computes all N trajectories in one numpy pass (`cpg.Oscillators.trajectories`); the
+    trajectory is [t_start, robot 0's s_0..s_n, robot 1's, ...].  N = 1 is the system above.
+
     Per tick (`drive_period=None`): the state is cpg_state, updated every 1 ms from the inputs of
     that instant (a drive that reads cpg_state at every tick, such as the hardware's DriveGate).
 
@@ -45,11 +50,15 @@ class OscillatorNetwork(LeafSystem):
     """
 
     def __init__(self, config: CpgConfig | None = None, drive_period: float | None = None,
-                 phase_omega: bool = False):
+                 phase_omega: bool = False, num_robots: int = 1):
         super().__init__()
         if phase_omega and drive_period is None:
             raise ValueError("phase_omega needs a drive_period (per tick, the drive computes omega "
                              "from cpg_state itself)")
+        if num_robots < 1 or (num_robots > 1 and (drive_period is None or phase_omega)):
+            raise ValueError(f"num_robots {num_robots}: more than one robot needs a held drive "
+                             "(drive_period) without phase_omega")
+        self.num_robots = N = num_robots
         self.config = config = config or CpgConfig()
         config.validate()
         self.time_step = dt = rates.CPG_DT
@@ -58,8 +67,8 @@ class OscillatorNetwork(LeafSystem):
         phases = gaits.gait_phases("trot" if config.gait == "none" else config.gait)
         self.default_state = cpg.initial_state(
             phases, config.initial_amplitude_max, np.random.default_rng(config.seed))
-        self._mu = self.DeclareVectorInputPort("mu", 4)
-        self._omega = self.DeclareVectorInputPort("omega", 4)
+        self._mu = self.DeclareVectorInputPort("mu", 4 * N)
+        self._omega = self.DeclareVectorInputPort("omega", 4 * N)
         self.drive_period = drive_period
         if drive_period is None:
             self.substeps = 0
@@ -73,9 +82,11 @@ class OscillatorNetwork(LeafSystem):
         self.substeps = round(drive_period / dt)
         self._omega_stance = self.DeclareVectorInputPort("omega_stance", 4) if phase_omega \
             else None
-        state = self.DeclareDiscreteState(BasicVector(self._packed(0.0, self.default_state)))
-        self.DeclarePeriodicDiscreteUpdateEvent(drive_period, 0.0, self._update_period)
-        self.DeclareVectorOutputPort("cpg_state", 16, self._calc_state,
+        state = self.DeclareDiscreteState(BasicVector(self._packed(
+            0.0, np.tile(self.default_state, (N, 1)))))
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            drive_period, 0.0, self._update_period if N == 1 else self._update_robots)
+        self.DeclareVectorOutputPort("cpg_state", 16 * N, self._calc_state,
                                      prerequisites_of_calc={self.time_ticket(), self.xd_ticket()})
         self.DeclareStateOutputPort("cpg_trajectory", state)
 
@@ -93,15 +104,23 @@ class OscillatorNetwork(LeafSystem):
 
     @property
     def trajectory_size(self) -> int:
-        return 1 + 16 * (self.substeps + 1)
+        return 1 + 16 * (self.substeps + 1) * self.num_robots
 
     def _packed(self, t_start: float, state) -> np.ndarray:
-        return np.concatenate([[t_start], np.tile(state, self.substeps + 1)])
+        """[t_start, s_0..s_n] with every s_k = `state` ((16,), or (N, 16) for N robots)."""
+        rows = np.repeat(np.reshape(state, (-1, 1, 16)), self.substeps + 1, axis=1)
+        return np.concatenate([[t_start], rows.ravel()])
+
+    def robot_trajectories(self, packed: np.ndarray) -> np.ndarray:
+        """The packed trajectory's states as (N, n + 1, 16) (a view)."""
+        return packed[1:].reshape(self.num_robots, self.substeps + 1, 16)
 
     def state_at(self, packed: np.ndarray, t: float) -> np.ndarray:
-        """The cpg_state holding at time t in a packed trajectory [t_start, s_0, ..., s_n]."""
+        """The cpg_state (16 N) holding at time t in a packed trajectory [t_start, s_0, ...]."""
         k = cpg.sample_index(t, packed[0], self.time_step, self.substeps)
-        return packed[1 + 16 * k:17 + 16 * k]
+        if self.num_robots == 1:
+            return packed[1 + 16 * k:17 + 16 * k]
+        return self.robot_trajectories(packed)[:, k].ravel()
 
     def _update(self, context, discrete_state):
         new = self.oscillators.step(context.get_discrete_state_vector().value(),
@@ -116,12 +135,30 @@ class OscillatorNetwork(LeafSystem):
                                            self.substeps, omega_stance=stance)
         discrete_state.get_mutable_vector().SetFromVector(np.concatenate([[t], traj.ravel()]))
 
+    def _update_robots(self, context, discrete_state):
+        t = context.get_time()
+        packed = context.get_discrete_state_vector().value()
+        N = self.num_robots
+        now = self.state_at(packed, t).reshape(N, 16)
+        traj = self.oscillators.trajectories(now, self._mu.Eval(context).reshape(N, 4),
+                                             self._omega.Eval(context).reshape(N, 4),
+                                             self.substeps)
+        discrete_state.get_mutable_vector().SetFromVector(np.concatenate([[t], traj.ravel()]))
+
     def _calc_state(self, context, output):
         output.SetFromVector(self.state_at(context.get_discrete_state_vector().value(),
                                            context.get_time()))
 
-    def set_state(self, context, cpg_state) -> None:
-        """Overwrite the oscillators' state in this system's `context` (from its time on)."""
+    def set_state(self, context, cpg_state, robot: int | None = None) -> None:
+        """Overwrite the oscillators' state in this system's `context` (from its time on): all
+        robots' (16 N), or with `robot` that robot's alone (16; the batched engine's reset of one
+        robot while the others run on)."""
         cpg_state = np.asarray(cpg_state, dtype=float)
-        context.SetDiscreteState(cpg_state if self.drive_period is None
-                                 else self._packed(context.get_time(), cpg_state))
+        if self.drive_period is None:
+            context.SetDiscreteState(cpg_state)
+            return
+        if robot is None:
+            context.SetDiscreteState(self._packed(context.get_time(), cpg_state))
+            return
+        packed = context.get_mutable_discrete_state_vector().get_mutable_value()
+        self.robot_trajectories(packed)[robot] = cpg_state  # every sub-step: holds at any time

@@ -40,6 +40,11 @@ class PatternFormation(LeafSystem):
     the context's time -- the one Python call per physics step.  The drive tick itself and any
     time off the physics grid are computed on their own, so every output reads at any time
     what the per-tick system would (to rounding).
+
+    With an `oscillators` of `num_robots` = N > 1 (held drive only: the batched engine), every
+    port holds N robots one after the other (x_offset 4 N, foot_positions 12 N, joint_targets
+    24 N, ik_reachable 4 N) and the period's targets of all N robots come from one batched IK
+    pass (`kinematics.leg_ik` on (N, steps, 4, 3)).
     """
 
     def __init__(self, config: PatternConfig | None = None, oscillators=None,
@@ -49,11 +54,12 @@ class PatternFormation(LeafSystem):
         config.validate()
         self._oscillators = oscillators
         held = oscillators is not None and oscillators.drive_period is not None
+        self.num_robots = N = oscillators.num_robots if held else 1
         if held:
             self._traj = self.DeclareVectorInputPort("cpg_trajectory", oscillators.trajectory_size)
         else:
             self._cpg = self.DeclareVectorInputPort("cpg_state", 16)
-        self._x_offset = self.DeclareVectorInputPort("x_offset", 4)
+        self._x_offset = self.DeclareVectorInputPort("x_offset", 4 * N)
         inputs = {self.all_input_ports_ticket()}
         if held:
             if not rates.divides(time_step, oscillators.drive_period):
@@ -69,7 +75,8 @@ class PatternFormation(LeafSystem):
             self._period_targets = self.DeclareCacheEntry(
                 "joint targets at the period's physics steps",
                 ValueProducer(allocate=AbstractValue.Make([]).Clone,
-                              calc=self._calc_period_targets),
+                              calc=self._calc_period_targets if N == 1
+                              else self._calc_robots_period_targets),
                 prerequisites_of_calc=inputs)
             self.cpg_state = self._held_cpg_state
             calc_targets = self._calc_held_targets
@@ -79,11 +86,11 @@ class PatternFormation(LeafSystem):
             calc_targets = self._calc_targets
             targets_prerequisites = inputs
         every = {self.time_ticket(), *inputs} if held else inputs
-        self.DeclareVectorOutputPort("foot_positions", 12, self._calc_feet,
+        self.DeclareVectorOutputPort("foot_positions", 12 * N, self._calc_feet,
                                      prerequisites_of_calc=every)
-        self.DeclareVectorOutputPort("joint_targets", 24, calc_targets,
+        self.DeclareVectorOutputPort("joint_targets", 24 * N, calc_targets,
                                      prerequisites_of_calc=targets_prerequisites)
-        self.DeclareVectorOutputPort("ik_reachable", 4, self._calc_reachable,
+        self.DeclareVectorOutputPort("ik_reachable", 4 * N, self._calc_reachable,
                                      prerequisites_of_calc=every)
 
     def _held_cpg_state(self, context) -> np.ndarray:
@@ -95,14 +102,24 @@ class PatternFormation(LeafSystem):
                                 clearance=c.ground_clearance, penetration=c.ground_penetration)
 
     def feet(self, context) -> np.ndarray:
-        return self._feet_of(self.cpg_state(context), self._x_offset.Eval(context))
+        """The foot targets (4, 3), or (N, 4, 3) for N robots."""
+        if self.num_robots == 1:
+            return self._feet_of(self.cpg_state(context), self._x_offset.Eval(context))
+        states = self.cpg_state(context).reshape(-1, 16)
+        x_offset = self._x_offset.Eval(context).reshape(-1, 4)
+        return np.stack([self._feet_of(c, x) for c, x in zip(states, x_offset)])
+
+    def _targets_of(self, feet) -> np.ndarray:
+        """Joint targets (24 N) for foot targets (4, 3) or (N, 4, 3)."""
+        q, _ = kinematics.leg_ik(feet)
+        q = q.reshape(-1, 12)
+        return np.concatenate([q, np.zeros_like(q)], axis=1).ravel()
 
     def _calc_feet(self, context, output):
         output.SetFromVector(self.feet(context).ravel())
 
     def _calc_targets(self, context, output):
-        q, _ = kinematics.leg_ik(self.feet(context))
-        output.SetFromVector(np.concatenate([q.ravel(), _ZERO_VELOCITY]))
+        output.SetFromVector(self._targets_of(self.feet(context)))
 
     def _calc_period_targets(self, context, value):
         traj = self._traj.Eval(context)
@@ -111,6 +128,19 @@ class PatternFormation(LeafSystem):
         value.set_value([np.concatenate([kinematics.leg_ik(
             self._feet_of(traj[1 + 16 * k:17 + 16 * k], x_offset))[0].ravel(), _ZERO_VELOCITY])
             for k in self._rows])
+
+    def _calc_robots_period_targets(self, context, value):
+        osc = self._oscillators
+        traj = osc.robot_trajectories(self._traj.Eval(context))[:, list(self._rows)]
+        x_offset = self._x_offset.Eval(context).reshape(-1, 4)
+        c = self.config
+        feet = cpg.foot_targets_batch(traj, x_offset[:, None], step_length=c.step_length,
+                                      height=c.height, clearance=c.ground_clearance,
+                                      penetration=c.ground_penetration)  # (N, rows, 4, 3)
+        q, _ = kinematics.leg_ik(feet)
+        q = q.reshape(q.shape[0], q.shape[1], 12)
+        rows = np.concatenate([q, np.zeros_like(q)], axis=2)  # (N, rows, 24)
+        value.set_value([rows[:, i].ravel() for i in range(rows.shape[1])])
 
     def _calc_held_targets(self, context, output):
         t = context.get_time()
@@ -122,8 +152,7 @@ class PatternFormation(LeafSystem):
             # A drive tick (k = 0: before the oscillators' update the last state of the old
             # trajectory, after it the first of the new one, the same state; the cache would be
             # recomputed on the old trajectory for the new x_offset) or off the physics grid.
-            q, _ = kinematics.leg_ik(self.feet(context))
-            output.SetFromVector(np.concatenate([q.ravel(), _ZERO_VELOCITY]))
+            output.SetFromVector(self._targets_of(self.feet(context)))
         else:
             output.SetFromVector(self._period_targets.Eval(context)[row])
 
