@@ -14,11 +14,16 @@ worker idle for longer than `spin_s` (e.g. during the PPO update) sleeps on an E
 
 Use one process per core: a spinning process holds its core (it yields it every few µs to
 whatever else is runnable).
+
+With `block_sizes`, each block is a VecEnv of its own built by one factory per process (the
+batched engine: one `BatchedVecEnv` of N robots per process) instead of a DummyVecEnv of one
+factory per env.
 """
 
 from __future__ import annotations
 
 import ctypes
+import functools
 import multiprocessing as mp
 import os
 import pickle
@@ -115,7 +120,7 @@ def _report(shared: _Shared, worker: int, error: BaseException) -> None:
     shared.flags[worker] = FAILED
 
 
-def _worker(worker: int, first: int, env_fns: CloudpickleWrapper, raw: dict, spec, wake,
+def _worker(worker: int, first: int, make_block: CloudpickleWrapper, raw: dict, spec, wake,
             spin_s: float, learner: int) -> None:
     # Ctrl-C and TERM (to the process group) are the learner's to handle: it closes the workers
     # once it has saved what it needs; a learner that dies without that is noticed (os.kill).
@@ -123,7 +128,7 @@ def _worker(worker: int, first: int, env_fns: CloudpickleWrapper, raw: dict, spe
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     shared = _Shared(raw, *spec)
     try:
-        vec = DummyVecEnv(env_fns.var)
+        vec = make_block.var()
     except BaseException as error:
         _report(shared, worker, error)
         return
@@ -150,7 +155,7 @@ def _worker(worker: int, first: int, env_fns: CloudpickleWrapper, raw: dict, spe
         shared.flags[worker] = IDLE
 
 
-def _call(vec: DummyVecEnv, name: str, args, kwargs, shared: _Shared | None, rows):
+def _call(vec: VecEnv, name: str, args, kwargs, shared: _Shared | None, rows):
     """One VecEnv call on a block (`reset` writes its observations into shared memory)."""
     if name == "reset":
         vec._seeds, vec._options = list(args[0]), list(args[1])
@@ -182,21 +187,36 @@ def _start_forkserver_ignoring_term() -> None:
 class SharedMemoryVecEnv(VecEnv):
     """`SharedMemoryVecEnv(env_fns, processes=2)`: the envs of `env_fns` in `processes` processes
     (this one included), stepped in lockstep through shared memory; see the module docstring.
-    Observation and action spaces must be array spaces (Box, Discrete; not Dict or Tuple)."""
+    `SharedMemoryVecEnv(block_fns, block_sizes=[16, 16])`: one process per factory, each
+    building a VecEnv of that many envs.  Observation and action spaces must be array spaces
+    (Box, Discrete; not Dict or Tuple)."""
 
     def __init__(self, env_fns: list[Callable], processes: int | None = None,
-                 start_method: str | None = None, spin_s: float = 0.05):
-        n_envs = len(env_fns)
-        processes = min(processes or os.cpu_count() or 1, n_envs)
-        if processes < 1:
-            raise ValueError(f"SharedMemoryVecEnv: processes must be >= 1, got {processes}")
-        bounds = np.linspace(0, n_envs, processes + 1).round().astype(int)
+                 start_method: str | None = None, spin_s: float = 0.05,
+                 block_sizes: list[int] | None = None):
+        if block_sizes is not None:
+            if len(block_sizes) != len(env_fns) or min(block_sizes, default=0) < 1:
+                raise ValueError(f"SharedMemoryVecEnv: {len(env_fns)} block factories need as "
+                                 f"many block sizes >= 1, got {block_sizes}")
+            bounds = np.concatenate([[0], np.cumsum(block_sizes)])
+            makers = list(env_fns)
+        else:
+            processes = min(processes or os.cpu_count() or 1, len(env_fns))
+            if processes < 1:
+                raise ValueError(f"SharedMemoryVecEnv: processes must be >= 1, got {processes}")
+            bounds = np.linspace(0, len(env_fns), processes + 1).round().astype(int)
+            makers = [functools.partial(DummyVecEnv, env_fns[a:b])
+                      for a, b in zip(bounds[:-1], bounds[1:])]
+        n_envs, processes = int(bounds[-1]), len(makers)
         self._blocks = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:])]
         self._spin_s = spin_s
         ctx = mp.get_context(start_method or ("forkserver" if "forkserver" in
                                                mp.get_all_start_methods() else "spawn"))
         # The local block first: it gives the spaces the shared buffers are shaped by.
-        self._local = DummyVecEnv(env_fns[:self._blocks[0][1]])
+        self._local = makers[0]()
+        if self._local.num_envs != self._blocks[0][1]:
+            raise ValueError(f"SharedMemoryVecEnv: block 0 built {self._local.num_envs} envs, "
+                             f"expected {self._blocks[0][1]}")
         obs_space, act_space = self._local.observation_space, self._local.action_space
         for what, space in (("observation", obs_space), ("action", act_space)):
             if not isinstance(getattr(space, "shape", None), tuple) or space.dtype is None:
@@ -212,7 +232,7 @@ class SharedMemoryVecEnv(VecEnv):
         for w, (a, b) in enumerate(self._blocks[1:]):
             process = ctx.Process(
                 target=_worker, daemon=True,
-                args=(w, a, CloudpickleWrapper(env_fns[a:b]), self._shared.raw,
+                args=(w, a, CloudpickleWrapper(makers[w + 1]), self._shared.raw,
                       self._shared.spec, self._wakes[w], spin_s, os.getpid()))
             process.start()
             self._workers.append(process)

@@ -125,6 +125,7 @@ class CouplingAssistConfig:
 
 
 VEC_ENVS = ("shared_memory", "subprocess")
+ENGINES = ("single", "batched")
 
 
 @dc.dataclass
@@ -146,6 +147,15 @@ class TrainConfig:
     vec_env: str = "shared_memory"
     # shared_memory only: processes the envs are split over; 0 = one per core.
     processes: int = 0
+    # "single": one Diagram per env (dt_drake.envs.locomotion_env), stepped as vec_env says;
+    # "batched": `robots_per_worker` robots in one plant per process
+    # (dt_drake.envs.batched_vec_env; n_envs / robots_per_worker processes, shared memory).
+    # Every n_envs index is one robot either way, so the PPO batch layout is the same.
+    engine: str = "single"
+    robots_per_worker: int = 16
+    # batched, gap terrain: lanes of each gap-width level per process; 0 = twice the robots,
+    # or episode.terrain_pool if that is more.
+    lanes_per_level: int = 0
     # Torch threads of the learner's PPO update (its rollouts always use one).  One by default:
     # on an idle 2-core machine two made the update 1.37 x faster, but with one busy process
     # beside it (an evaluation, a second run) 3.4 x slower, as OpenMP's threads spin on a shared
@@ -194,6 +204,21 @@ class TrainConfig:
                 f"unknown {self.vec_env!r}; expected one of {', '.join(VEC_ENVS)}")
         require(self.processes >= 0, "processes", f"must be >= 0 (0 = one per core), "
                 f"got {self.processes}")
+        require(self.engine in ENGINES, "engine",
+                f"unknown {self.engine!r}; expected one of {', '.join(ENGINES)}")
+        if self.engine == "batched":
+            require(self.robots_per_worker >= 1 and self.n_envs % self.robots_per_worker == 0,
+                    "robots_per_worker", f"must be >= 1 and divide n_envs ({self.n_envs}), got "
+                    f"{self.robots_per_worker}")
+            require(self.lanes_per_level >= 0, "lanes_per_level", "must be >= 0")
+            aids = [name for name, on in (
+                ("start_x_range", self.start_x_range),
+                ("run_up_restarts", self.run_up_restarts.probability),
+                ("random_phase_share", self.random_phase_share),
+                ("coupling_assist", self.coupling_assist.gait)) if on]
+            require(not aids, aids[0] if aids else "engine",
+                    "not on the batched engine, whose only training aid is the curriculum "
+                    "(engine: single runs it)")
         require(isinstance(self.update_threads, int) and self.update_threads >= 1,
                 "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")

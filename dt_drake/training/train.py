@@ -48,6 +48,45 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
     return build
 
 
+def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels):
+    """A factory of one process's BatchedVecEnv (robots_per_worker robots; worker `worker`'s own
+    lanes), built in whichever process calls it."""
+    env_id, env_config, robots, lanes = (config.env_id, config.env_config,
+                                         config.robots_per_worker, config.lanes_per_level)
+
+    def build():
+        import torch
+
+        from dt_drake.envs.batched_vec_env import BatchedVecEnv, env_schema
+        from dt_drake.envs.locomotion_env import load_env_config
+
+        torch.set_num_threads(1)
+        env = load_env_config(env_schema(env_id), env_config or None, list(overrides))
+        return BatchedVecEnv(env, robots, lanes, width_levels, seed=worker)
+
+    return build
+
+
+def batched_venv(config: TrainConfig, env_config):
+    """The batched engine: n_envs / robots_per_worker processes of one BatchedVecEnv each,
+    in lockstep through shared memory, with SB3's episode records (VecMonitor)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
+
+    workers = config.n_envs // config.robots_per_worker
+    levels = config.curriculum.gap_widths or None
+    blocks = [make_batched_block(config, [*config.env_overrides,
+                                          *worker_overrides(config, env_config, w, batched=True)],
+                                 w, levels)
+              for w in range(workers)]
+    if workers > 1:
+        pin_worker_threads()
+    venv = SharedMemoryVecEnv(blocks, block_sizes=[config.robots_per_worker] * workers)
+    return VecMonitor(venv), (f"batched: {workers} process(es) of {config.robots_per_worker} "
+                              "robots in one plant")
+
+
 def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
     """The reset-distribution aids of `config` (start_x_range, random_phase_share,
     run_up_restarts, and coupling_assist at its first strength) on an env or on every env of a
@@ -88,10 +127,10 @@ def worker_terrain_overrides(env_config, worker: int) -> list[str]:
     return [f"scenario.terrain.seed={env_config.scenario.terrain.seed + worker * pool}"]
 
 
-def worker_overrides(config, env_config, worker: int) -> list[str]:
-    """Worker `worker`'s env overrides on top of the config's: its terrain pool and, with
-    `worker_time_steps`, its physics step."""
-    own = worker_terrain_overrides(env_config, worker)
+def worker_overrides(config, env_config, worker: int, batched: bool = False) -> list[str]:
+    """Worker `worker`'s env overrides on top of the config's: its terrain pool (the batched
+    engine offsets its lanes itself) and, with `worker_time_steps`, its physics step."""
+    own = [] if batched else worker_terrain_overrides(env_config, worker)
     if config.worker_time_steps:
         h = config.worker_time_steps[worker % len(config.worker_time_steps)]
         own.append(f"scenario.plant_config.time_step={h}")
@@ -400,9 +439,11 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
                           [*config.env_overrides, *worker_overrides(config, env_config, i)],
                           config.seed + i)
                  for i in range(config.n_envs)]
-    if config.n_envs > 1:
+    if config.n_envs > 1 and config.engine == "single":
         pin_worker_threads()
-    if config.n_envs == 1:
+    if config.engine == "batched":
+        venv, stepped_in = batched_venv(config, env_config)
+    elif config.n_envs == 1:
         venv, stepped_in = DummyVecEnv(factories), "in-process"
     elif config.vec_env == "shared_memory":
         venv = SharedMemoryVecEnv(factories, processes=config.processes or None)
