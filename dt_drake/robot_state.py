@@ -59,6 +59,26 @@ def quat_to_rotation(quat_wxyz: np.ndarray) -> np.ndarray:
     return np.array(rotation_rows(quat_wxyz))
 
 
+def rotations(quats_wxyz: np.ndarray) -> np.ndarray:
+    """`quat_to_rotation` of N quaternions (N, 4) at once: (N, 3, 3) (the batched engine's
+    observations; the same normalisation and identity for a zero quaternion)."""
+    q = np.asarray(quats_wxyz, dtype=float)
+    n = np.sqrt((q * q).sum(axis=-1, keepdims=True))
+    q = np.where(n > 0, q / np.where(n > 0, n, 1.0), [1.0, 0.0, 0.0, 0.0])
+    w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                     2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                     2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+                    axis=-1).reshape(q.shape[:-1] + (3, 3))
+
+
+def rpy_from_rotations(R: np.ndarray) -> np.ndarray:
+    """`rpy_from_rotation` of (N, 3, 3) rotations: (N, 3)."""
+    return np.stack([np.arctan2(R[..., 2, 1], R[..., 2, 2]),
+                     np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0)),
+                     np.arctan2(R[..., 1, 0], R[..., 0, 0])], axis=-1)
+
+
 def _rpy(r00: float, r10: float, r20: float, r21: float, r22: float) -> tuple:
     return (math.atan2(r21, r22), math.asin(min(1.0, max(-1.0, -r20))), math.atan2(r10, r00))
 

@@ -54,8 +54,12 @@ GAP_LANE_MARGIN = 0.5
 
 
 def lane_spacing(scenario: Scenario) -> float:
-    t = scenario.terrain
-    return FLAT_LANE_SPACING if t.kind == "flat" else t.lateral_width + GAP_LANE_MARGIN
+    return lane_spacing_of(scenario.terrain)
+
+
+def lane_spacing_of(terrain) -> float:
+    """Centre-to-centre distance of two lanes of this terrain config."""
+    return FLAT_LANE_SPACING if terrain.kind == "flat" else terrain.lateral_width + GAP_LANE_MARGIN
 
 
 @dc.dataclass
@@ -117,18 +121,8 @@ def build_fleet(scenario: Scenario, num_robots: int, lanes: list[TerrainMap] | N
     elif not lanes or len(lanes) < num_robots:
         raise ValueError(f"a gap fleet of {num_robots} robots needs at least as many lanes, got "
                          f"{len(lanes or [])}")
-    spacing = lane_spacing(scenario)
-    lane_y = np.arange(len(lanes)) * spacing
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
-    models = [add_a1(plant, scenario, prefix=f"robot{k}") for k in range(num_robots)]
-    if flat:
-        add_terrain_to_plant(plant, lanes[0])
-    else:
-        for j, (lane, y) in enumerate(zip(lanes, lane_y)):
-            add_terrain_to_plant(plant, lane, lane=j, y=float(y))
-    plant.Finalize()
-    _filter_robot_robot_contact(plant, scene_graph, models)
+    plant, scene_graph, models, lane_y = add_fleet_plant(builder, scenario, num_robots, lanes)
     index = np.stack([robot_state_permutation(plant, m) for m in models])
 
     states = builder.AddNamedSystem("robot_states", RobotStates(
@@ -177,6 +171,45 @@ def build_fleet(scenario: Scenario, num_robots: int, lanes: list[TerrainMap] | N
         for name, q in zip(a1.JOINT_NAMES, x[robot_state.JOINT_Q]):
             plant.GetJointByName(name, model).set_default_angle(q)
     return fleet
+
+
+def add_fleet_plant(builder, scenario: Scenario, num_robots: int, lanes: list[TerrainMap]):
+    """(plant, scene_graph, models, lane_y): the scenario's plant with `num_robots` A1s (in-plant
+    PD) and the lanes side by side (flat: one ground), finalised, robot-robot contact filtered."""
+    plant, scene_graph = AddMultibodyPlant(scenario.plant_config, builder)
+    models = [add_a1(plant, scenario, prefix=f"robot{k}") for k in range(num_robots)]
+    lane_y = np.arange(len(lanes)) * lane_spacing(scenario)
+    if scenario.terrain.kind == "flat":
+        add_terrain_to_plant(plant, lanes[0])
+    else:
+        for j, (lane, y) in enumerate(zip(lanes, lane_y)):
+            add_terrain_to_plant(plant, lane, lane=j, y=float(y))
+        _add_floor_box(plant, lanes, lane_y)
+    plant.Finalize()
+    _filter_robot_robot_contact(plant, scene_graph, models)
+    return plant, scene_graph, models, lane_y
+
+
+def _add_floor_box(plant, lanes, lane_y) -> None:
+    """The gaps' floor under every lane, as one box whose top is the floor (z = -depth).  Not a
+    half-space as in the single-robot plant: a half-space's unbounded box among many anchored
+    boxes crashed Drake's proximity engine when it copied its broad phase (a segfault in
+    CreateDefaultContext with 32 lanes of 4 gaps; 16 lanes built); the top face is the same
+    contact."""
+    from pydrake.geometry import Box as DrakeBox
+    from pydrake.multibody.plant import CoulombFriction
+
+    mu = lanes[0].config.friction
+    x0 = min(lane.x_min for lane in lanes) - 5.0
+    x1 = max(lane.x_max for lane in lanes) + 5.0
+    width = float(lane_y[-1] - lane_y[0]) + 2 * lane_spacing_of(lanes[0].config)
+    size = (x1 - x0, width, 1.0)
+    X = RigidTransform([(x0 + x1) / 2, float(lane_y[-1] + lane_y[0]) / 2,
+                        lanes[0].floor_z - size[2] / 2])
+    plant.RegisterCollisionGeometry(plant.world_body(), X, DrakeBox(*size), "terrain_floor",
+                                    CoulombFriction(mu, mu))
+    plant.RegisterVisualGeometry(plant.world_body(), X, DrakeBox(*size), "terrain_floor_visual",
+                                 np.array([0.25, 0.25, 0.28, 1.0]))
 
 
 def _filter_robot_robot_contact(plant, scene_graph, models) -> None:

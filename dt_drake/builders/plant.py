@@ -143,7 +143,7 @@ def add_terrain_to_plant(plant, terrain_map: TerrainMap, *, lane: int | None = N
     get CoulombFriction(friction, friction).  Returns {"collision": [GeometryId], "visual": [...],
     "names": [str]} in registration order (platforms first, then the floor / ground).
     A `lane` (the batched engine's lane pool) puts the platforms at y offset `y`, prefixes their
-    names with the lane, and registers the floor or ground only for lane 0 (one for all lanes).
+    names with the lane and registers no floor (the pool's caller adds one for all lanes).
     """
     from pydrake.geometry import Box as DrakeBox, HalfSpace
     from pydrake.math import RigidTransform
@@ -172,7 +172,7 @@ def add_terrain_to_plant(plant, terrain_map: TerrainMap, *, lane: int | None = N
     for i, box in enumerate(terrain_map.platforms):
         register(RigidTransform(np.asarray(box.center) + [0.0, y, 0.0]), DrakeBox(*box.size),
                  f"{prefix}terrain_platform_{i}", platform_color)
-    if lane:
+    if lane is not None:
         return out
     if terrain_map.kind == "flat":
         register_plane(0.0, "ground", platform_color)

@@ -344,17 +344,15 @@ class BatchedVecEnv(VecEnv):
         pos = x[:, robot_state.POS]
         dx = pos[:, 0] - self._x_prev[:, robot_state.POS.start]
         v_cap = np.full(N, cfg.reward.v_max) if cfg.reward.v_max > 0 else self._v_des
-        torques, forces = signals["applied_torques"], signals["contact_forces"]
-        rewards = np.empty(N)
-        for k in range(N):
-            rs = RewardSignals(dx=float(dx[k]), dt=CONTROL_DT, v_des=float(self._v_des[k]),
-                               d_max=float(v_cap[k]) * CONTROL_DT, joint_torque=torques[k],
-                               joint_vel=x[k, robot_state.JOINT_V],
-                               prev_joint_vel=self._x_prev[k, robot_state.JOINT_V],
-                               contact_forces=forces[k],
-                               roll_pitch=robot_state.roll_pitch_yaw(x[k, robot_state.QUAT])[:2],
-                               action=a[k], prev_action=self._prev_action[k])
-            rewards[k] = compute_reward(cfg.reward.weights, rs, cfg.reward)[0]
+        rpy = robot_state.rpy_from_rotations(robot_state.rotations(x[:, robot_state.QUAT]))
+        batch = RewardSignals(dx=dx, dt=CONTROL_DT, v_des=self._v_des, d_max=v_cap * CONTROL_DT,
+                              joint_torque=signals["applied_torques"],
+                              joint_vel=x[:, robot_state.JOINT_V],
+                              prev_joint_vel=self._x_prev[:, robot_state.JOINT_V],
+                              contact_forces=signals["contact_forces"], roll_pitch=rpy[:, :2],
+                              action=a, prev_action=self._prev_action)
+        rewards = np.broadcast_to(compute_reward(cfg.reward.weights, batch, cfg.reward)[0],
+                                  (N,)).astype(float)
         self._x_prev = x.copy()
         self._prev_action = a
         self._max_x = np.maximum(self._max_x, pos[:, 0])
@@ -418,19 +416,20 @@ class BatchedVecEnv(VecEnv):
     def _observe_all(self, signals=None, reset=None, base=None) -> np.ndarray:
         """Observations of every robot (or, with `reset`, of the robots just reset, written
         into `base`): a reset robot's contact forces read zero, as a fresh single env's."""
-        signals = signals if reset is None else self._read()
-        obs = np.empty((self.num_envs, self.observation_space.shape[0]), np.float32) \
-            if base is None else base
-        for k in (range(self.num_envs) if reset is None else np.flatnonzero(reset)):
-            row = {name: value[k] for name, value in signals.items()}
-            if reset is not None:
-                row["contact_forces"] = np.zeros(4)
-            row["robot_state"] = self._lane_frame(row["robot_state"], self._lane[k])
-            o = obs_mod.assemble_observation(self.groups, row, self._prev_action[k],
-                                             float(self._v_des[k]))
-            if self._noise_std.any():
-                o = o + self._rng[k]["noise"].normal(0.0, 1.0, o.shape) * self._noise_std
-            obs[k] = o
+        rows = np.arange(self.num_envs) if reset is None else np.flatnonzero(reset)
+        signals = {name: value[rows] for name, value in
+                   (signals if reset is None else self._read()).items()}
+        if reset is not None:
+            signals["contact_forces"] = np.zeros((rows.size, 4))
+        x = signals["robot_state"] = signals["robot_state"].copy()
+        x[:, robot_state.POS.start + 1] -= self.fleet.lane_y[self._lane[rows]]
+        o = obs_mod.assemble_observations(self.groups, signals, self._prev_action[rows],
+                                          self._v_des[rows])
+        if self._noise_std.any():
+            o = o + np.stack([self._rng[k]["noise"].normal(0.0, 1.0, o.shape[1])
+                              for k in rows]) * self._noise_std
+        obs = np.empty((self.num_envs, o.shape[1]), np.float32) if base is None else base
+        obs[rows] = o
         self._last_obs = obs
         return obs
 

@@ -5,25 +5,66 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
+from dt_drake import a1, kinematics, robot_state
 from dt_drake import gap_features as gf
-from dt_drake import kinematics, robot_state
 from dt_drake.systems.packed_outputs import PackedOutputs
 from dt_drake.terrain import TerrainMap
 
 
-def lane_readings(x: list, terrain: TerrainMap, lane_y: float, clip, margin: float) -> list:
-    """One robot's 18 readings on its lane, as `GapSensor` computes them on a terrain centred at
-    y = 0: feet_gap_distances (8), feet_in_gap (4), base_gap_distances (2), then
-    front_feet_gap_distances (4).  `x` is its robot_state (37 floats, world), the lane's terrain
-    map is centred at y = `lane_y` in the world."""
-    base = list(x[robot_state.POS])
-    base[1] -= lane_y
-    feet = kinematics.feet_in_world_rows(base, x[robot_state.QUAT], x[robot_state.JOINT_Q])
-    distances = []
-    for foot in feet:
-        distances += gf.edge_distances(foot[0], terrain, clip)
-    flags = [float(gf.in_gap(foot, terrain, margin)) for foot in feet]
-    return distances + flags + list(gf.edge_distances(base[0], terrain, clip)) + distances[:4]
+class LaneArrays:
+    """The gap edges and platform rectangles of a lane pool as padded arrays, for the readings of
+    many robots in one numpy pass (`lane_readings`).  Each lane is a TerrainMap centred at
+    y = 0; missing gaps and platforms are padded with +inf edges and empty rectangles."""
+
+    def __init__(self, lanes: list[TerrainMap]):
+        g = max(len(lane.gaps) for lane in lanes)
+        p = max(len(lane.platforms) for lane in lanes)
+        self.starts = np.full((len(lanes), max(g, 1)), np.inf)
+        self.ends = np.full((len(lanes), max(g, 1)), np.inf)
+        self.box_lo = np.full((len(lanes), max(p, 1), 2), np.inf)
+        self.box_hi = np.full((len(lanes), max(p, 1), 2), -np.inf)
+        for j, lane in enumerate(lanes):
+            self.starts[j, :len(lane.gaps)] = lane.gap_starts
+            self.ends[j, :len(lane.gaps)] = lane.gap_ends
+            self.box_lo[j, :len(lane.platforms)] = lane._xy_lo
+            self.box_hi[j, :len(lane.platforms)] = lane._xy_hi
+        self.top = lanes[0].surface_top
+
+
+def _edge_distances(x: np.ndarray, starts: np.ndarray, ends: np.ndarray, clip) -> np.ndarray:
+    """(N, M, 2) `gap_features.gap_edge_distances` of points x (N, M), each robot's on its own
+    lane's edges (N, G): the next gap is the first whose far edge lies ahead (end > x)."""
+    lo, hi = clip
+    idx = (ends[:, None, :] <= x[..., None]).sum(axis=-1)  # gaps behind each point
+    valid = idx < np.isfinite(ends).sum(axis=1)[:, None]
+    safe = np.minimum(idx, ends.shape[1] - 1)
+    start = np.take_along_axis(starts, safe, axis=1)
+    end = np.take_along_axis(ends, safe, axis=1)
+    d = np.stack([start - x, end - x], axis=-1)
+    return np.clip(np.where(valid[..., None], d, hi), lo, hi)
+
+
+def lane_readings(x: np.ndarray, lanes: np.ndarray, lane_y: np.ndarray, pool: LaneArrays,
+                  clip, margin: float) -> np.ndarray:
+    """(N, 18) readings of N robots as `GapSensor` computes them, robot k on lane `lanes[k]`
+    (whose terrain is centred at y = `lane_y[k]` in the world): feet_gap_distances (8),
+    feet_in_gap (4), base_gap_distances (2), front_feet_gap_distances (4).  x: (N, 37)
+    robot_states (world)."""
+    R = robot_state.rotations(x[:, robot_state.QUAT])
+    feet_base = a1.HIP_ORIGINS + kinematics.leg_fk(x[:, robot_state.JOINT_Q].reshape(-1, 4, 3))
+    base = x[:, robot_state.POS] - np.stack([np.zeros_like(lane_y), lane_y,
+                                             np.zeros_like(lane_y)], axis=1)
+    feet = base[:, None, :] + np.einsum("nij,nkj->nki", R, feet_base)  # (N, 4, 3), lane frame
+    starts, ends = pool.starts[lanes], pool.ends[lanes]
+    distances = _edge_distances(np.concatenate([feet[..., 0], base[:, :1]], axis=1), starts,
+                                ends, clip)  # (N, 5, 2): the feet, then the base
+    xy = feet[..., None, :2]  # against each platform rectangle of the lane
+    on = ((xy >= pool.box_lo[lanes][:, None]) & (xy <= pool.box_hi[lanes][:, None])) \
+        .all(axis=-1).any(axis=-1)
+    in_gap = (feet[..., 2] - a1.FOOT_RADIUS < pool.top - margin) & ~on
+    feet_d = distances[:, :4].reshape(-1, 8)
+    return np.concatenate([feet_d, in_gap.astype(float), distances[:, 4], feet_d[:, :4]],
+                          axis=1)
 
 
 class LaneGapSensor(PackedOutputs):
@@ -46,8 +87,8 @@ class LaneGapSensor(PackedOutputs):
     context (`set_lane`): a reset moves a robot to another lane by setting its state and this
     parameter, and nothing is rebuilt.  Each robot's readings are `GapSensor`'s on its lane
     (`lane_readings`); the ports are port-major (every robot's feet_gap_distances, then every
-    robot's feet_in_gap, ...).  Computed only when pulled (the policy rate).  LiDAR and the
-    height scan are not served here.
+    robot's feet_in_gap, ...), computed for all robots in one numpy pass.  Computed only when
+    pulled (the policy rate).  LiDAR and the height scan are not served here.
     """
 
     def __init__(self, lanes: list[TerrainMap], lane_y, num_robots: int,
@@ -74,7 +115,8 @@ class _LaneFeatures(LeafSystem):
         config.validate()
         if len(lanes) != len(lane_y) or not lanes:
             raise ValueError(f"LaneGapSensor: {len(lanes)} lanes but {len(lane_y)} lane offsets")
-        self.lanes, self.lane_y = list(lanes), [float(y) for y in lane_y]
+        self.lanes, self.lane_y = list(lanes), np.asarray(lane_y, dtype=float)
+        self._pool = LaneArrays(self.lanes)
         self.num_robots = num_robots
         self._clip = (float(config.distance_clip[0]), float(config.distance_clip[1]))
         self._margin = config.in_gap_margin
@@ -92,10 +134,9 @@ class _LaneFeatures(LeafSystem):
         context.get_mutable_numeric_parameter(self._lane_param).SetAtIndex(robot, float(lane))
 
     def _calc(self, context, output: BasicVector) -> None:
-        x = self._state.Eval(context).tolist()
-        lanes = context.get_numeric_parameter(self._lane_param).value().tolist()
-        size = robot_state.SIZE
-        per_robot = [lane_readings(x[size * k:size * (k + 1)], self.lanes[int(j)],
-                                   self.lane_y[int(j)], self._clip, self._margin)
-                     for k, j in enumerate(lanes)]
-        output.SetFromVector([v for part in self._PARTS for r in per_robot for v in r[part]])
+        x = self._state.Eval(context).reshape(self.num_robots, robot_state.SIZE)
+        lanes = context.get_numeric_parameter(self._lane_param).value().astype(int)
+        readings = lane_readings(x, lanes, self.lane_y[lanes], self._pool, self._clip,
+                                 self._margin)
+        # Port-major: every robot's feet_gap_distances, then every robot's feet_in_gap, ...
+        output.SetFromVector(np.concatenate([readings[:, part].ravel() for part in self._PARTS]))

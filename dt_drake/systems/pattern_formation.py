@@ -105,9 +105,12 @@ class PatternFormation(LeafSystem):
         """The foot targets (4, 3), or (N, 4, 3) for N robots."""
         if self.num_robots == 1:
             return self._feet_of(self.cpg_state(context), self._x_offset.Eval(context))
-        states = self.cpg_state(context).reshape(-1, 16)
-        x_offset = self._x_offset.Eval(context).reshape(-1, 4)
-        return np.stack([self._feet_of(c, x) for c, x in zip(states, x_offset)])
+        c = self.config
+        return cpg.foot_targets_batch(self.cpg_state(context).reshape(-1, 16),
+                                      self._x_offset.Eval(context).reshape(-1, 4),
+                                      step_length=c.step_length, height=c.height,
+                                      clearance=c.ground_clearance,
+                                      penetration=c.ground_penetration)
 
     def _targets_of(self, feet) -> np.ndarray:
         """Joint targets (24 N) for foot targets (4, 3) or (N, 4, 3)."""

@@ -90,6 +90,36 @@ class _Frame:
         return self._R
 
 
+class _Batch:
+    """The signals of N robots at one control step ((N, size) arrays), for `Group.batch`."""
+
+    __slots__ = ("signals", "previous_action", "v_des", "_R")
+
+    def __init__(self, signals, previous_action, v_des):
+        self.signals = signals
+        self.previous_action = previous_action
+        self.v_des = v_des
+        self._R = None
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.signals["robot_state"]
+
+    @property
+    def R(self) -> np.ndarray:
+        """(N, 3, 3) base -> world rotations."""
+        if self._R is None:
+            self._R = robot_state.rotations(self.x[:, robot_state.QUAT])
+        return self._R
+
+    def in_base(self, rows: slice) -> np.ndarray:
+        """World vectors of robot_state `rows` in each robot's base frame, R^T v."""
+        return np.einsum("nji,nj->ni", self.R, self.x[:, rows])
+
+    def theta(self) -> np.ndarray:
+        return self.signals["cpg_state"][:, 8:12]
+
+
 def _rpy(f: _Frame) -> np.ndarray:
     return robot_state.rpy_from_rotation(f.R)
 
@@ -104,6 +134,12 @@ class Group:
     size: int | str  # an int, or a key of the feature sizes ("action", "lidar", "height_scan")
     ports: tuple[str, ...]
     fn: Callable[[_Frame], np.ndarray]
+    # The same for N robots at once (a _Batch -> (N, size)); None: not batched.
+    batch: Callable[[_Batch], np.ndarray] | None = None
+
+
+def _rows(name: str, part: slice | None = None) -> Callable[[_Batch], np.ndarray]:
+    return lambda b: b.signals[name] if part is None else b.signals[name][:, part]
 
 
 def _port(name: str, rows: slice | None = None) -> Callable[[_Frame], np.ndarray]:
@@ -113,29 +149,44 @@ def _port(name: str, rows: slice | None = None) -> Callable[[_Frame], np.ndarray
 
 
 _GROUP_LIST = [
-    Group("base_rpy", 3, ("robot_state",), _rpy),
-    Group("projected_gravity", 3, ("robot_state",), lambda f: -f.R[2, :]),
-    Group("base_quat", 4, ("robot_state",), lambda f: f.x[robot_state.QUAT]),
-    Group("base_lin_vel", 3, ("robot_state",), lambda f: f.R.T @ f.x[robot_state.LIN_VEL]),
-    Group("base_ang_vel", 3, ("robot_state",), lambda f: f.R.T @ f.x[robot_state.ANG_VEL]),
-    Group("joint_pos", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_Q] - a1.STANDING_Q),
-    Group("joint_vel", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_V]),
+    Group("base_rpy", 3, ("robot_state",), _rpy,
+          lambda b: robot_state.rpy_from_rotations(b.R)),
+    Group("projected_gravity", 3, ("robot_state",), lambda f: -f.R[2, :],
+          lambda b: -b.R[:, 2, :]),
+    Group("base_quat", 4, ("robot_state",), lambda f: f.x[robot_state.QUAT],
+          _rows("robot_state", robot_state.QUAT)),
+    Group("base_lin_vel", 3, ("robot_state",), lambda f: f.R.T @ f.x[robot_state.LIN_VEL],
+          lambda b: b.in_base(robot_state.LIN_VEL)),
+    Group("base_ang_vel", 3, ("robot_state",), lambda f: f.R.T @ f.x[robot_state.ANG_VEL],
+          lambda b: b.in_base(robot_state.ANG_VEL)),
+    Group("joint_pos", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_Q] - a1.STANDING_Q,
+          lambda b: b.x[:, robot_state.JOINT_Q] - a1.STANDING_Q),
+    Group("joint_vel", 12, ("robot_state",), lambda f: f.x[robot_state.JOINT_V],
+          _rows("robot_state", robot_state.JOINT_V)),
     Group("foot_contact", 4, ("contact_forces",),
-          lambda f: (np.asarray(f.signals["contact_forces"]) > a1.CONTACT_THRESHOLD).astype(float)),
-    Group("previous_action", "action", (), lambda f: f.previous_action),
-    Group("cpg_r", 4, ("cpg_state",), lambda f: _cpg(f)[0:4]),
-    Group("cpg_r_dot", 4, ("cpg_state",), lambda f: _cpg(f)[4:8]),
+          lambda f: (np.asarray(f.signals["contact_forces"]) > a1.CONTACT_THRESHOLD).astype(float),
+          lambda b: (b.signals["contact_forces"] > a1.CONTACT_THRESHOLD).astype(float)),
+    Group("previous_action", "action", (), lambda f: f.previous_action,
+          lambda b: b.previous_action),
+    Group("cpg_r", 4, ("cpg_state",), lambda f: _cpg(f)[0:4], _rows("cpg_state", slice(0, 4))),
+    Group("cpg_r_dot", 4, ("cpg_state",), lambda f: _cpg(f)[4:8],
+          _rows("cpg_state", slice(4, 8))),
     Group("cpg_theta", 8, ("cpg_state",),
-          lambda f: np.concatenate([np.cos(_cpg(f)[8:12]), np.sin(_cpg(f)[8:12])])),
-    Group("cpg_theta_dot", 4, ("cpg_state",), lambda f: _cpg(f)[12:16]),
-    Group("v_des", 1, (), lambda f: np.array([f.v_des], dtype=float)),
-    Group("feet_gap_distances", 8, ("feet_gap_distances",), _port("feet_gap_distances")),
+          lambda f: np.concatenate([np.cos(_cpg(f)[8:12]), np.sin(_cpg(f)[8:12])]),
+          lambda b: np.concatenate([np.cos(b.theta()), np.sin(b.theta())], axis=1)),
+    Group("cpg_theta_dot", 4, ("cpg_state",), lambda f: _cpg(f)[12:16],
+          _rows("cpg_state", slice(12, 16))),
+    Group("v_des", 1, (), lambda f: np.array([f.v_des], dtype=float),
+          lambda b: b.v_des[:, None]),
+    Group("feet_gap_distances", 8, ("feet_gap_distances",), _port("feet_gap_distances"),
+          _rows("feet_gap_distances")),
     Group("front_feet_gap_distances", 4, ("front_feet_gap_distances",),
-          _port("front_feet_gap_distances")),
+          _port("front_feet_gap_distances"), _rows("front_feet_gap_distances")),
     Group("rear_feet_gap_distances", 4, ("feet_gap_distances",),
-          _port("feet_gap_distances", slice(4, 8))),
-    Group("base_gap_distances", 2, ("base_gap_distances",), _port("base_gap_distances")),
-    Group("feet_in_gap", 4, ("feet_in_gap",), _port("feet_in_gap")),
+          _port("feet_gap_distances", slice(4, 8)), _rows("feet_gap_distances", slice(4, 8))),
+    Group("base_gap_distances", 2, ("base_gap_distances",), _port("base_gap_distances"),
+          _rows("base_gap_distances")),
+    Group("feet_in_gap", 4, ("feet_in_gap",), _port("feet_in_gap"), _rows("feet_in_gap")),
     Group("lidar", "lidar", ("lidar",), _port("lidar")),
     Group("height_scan", "height_scan", ("height_scan",), _port("height_scan")),
 ]
@@ -221,5 +272,22 @@ def assemble_observation(groups: Sequence[str], signals: Mapping[str, np.ndarray
     return np.concatenate(parts).astype(np.float32)
 
 
+def assemble_observations(groups: Sequence[str], signals: Mapping[str, np.ndarray],
+                          previous_actions: np.ndarray, v_des: np.ndarray) -> np.ndarray:
+    """`assemble_observation` for N robots at once: `signals` maps port names to (N, size)
+    arrays, previous_actions is (N, n_a), v_des (N,); returns (N, n_obs) float32, row k equal
+    to assemble_observation of robot k's values (to rounding).  The batched engine's."""
+    frame = _Batch(signals, np.asarray(previous_actions, dtype=float),
+                   np.asarray(v_des, dtype=float))
+    parts = []
+    for name in resolve_groups(groups):
+        group = GROUPS[name]
+        if group.batch is None:
+            raise ValueError(f"observation group {name!r} has no batched form")
+        parts.append(np.asarray(group.batch(frame), dtype=float))
+    return np.concatenate(parts, axis=1).astype(np.float32)
+
+
 __all__ = ["GROUPS", "MACROS", "EXTEROCEPTIVE", "Group", "DEFAULT_FEATURE_SIZES", "resolve_groups",
-           "group_slices", "observation_size", "required_ports", "assemble_observation"]
+           "group_slices", "observation_size", "required_ports", "assemble_observation",
+           "assemble_observations"]

@@ -21,7 +21,6 @@ Weights carry the sign (penalties are negative in Table S.2).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Callable, Mapping
 
@@ -45,36 +44,39 @@ class RewardSignals:
     prev_action: np.ndarray  # the previous step's (zeros at the first step)
 
 
+# Every term also takes a batch (the batched engine: each field with a leading robot axis,
+# scalars as (N,) arrays) and then returns (N,) values: the reductions run over the last axis.
+
 def forward_progress(s: RewardSignals, cfg) -> float:
-    return min(s.dx, s.d_max)
+    return np.minimum(s.dx, s.d_max)
 
 
 def velocity_tracking(s: RewardSignals, cfg) -> float:
     v = s.dx / s.dt
-    return math.exp(-((s.v_des - v) ** 2) / cfg.velocity_tracking_scale)
+    return np.exp(-((s.v_des - v) ** 2) / cfg.velocity_tracking_scale)
 
 
 def power(s: RewardSignals, cfg) -> float:
     tau = s.joint_torque
     mode = cfg.power_mode
     if mode == "power":
-        return abs(float(np.dot(tau, s.joint_vel)))
+        return np.abs((tau * s.joint_vel).sum(axis=-1))
     if mode == "abs_power":
-        return float(np.abs(tau * s.joint_vel).sum())
-    return abs(float(np.dot(tau, s.joint_vel - s.prev_joint_vel)))
+        return np.abs(tau * s.joint_vel).sum(axis=-1)
+    return np.abs((tau * (s.joint_vel - s.prev_joint_vel)).sum(axis=-1))
 
 
 def peak_contact_force(s: RewardSignals, cfg) -> float:
-    return float(np.maximum(0.0, s.contact_forces - cfg.contact_force_threshold).sum())
+    return np.maximum(0.0, s.contact_forces - cfg.contact_force_threshold).sum(axis=-1)
 
 
 def base_orientation(s: RewardSignals, cfg) -> float:
-    return float(math.hypot(s.roll_pitch[0], s.roll_pitch[1]))
+    return np.hypot(s.roll_pitch[..., 0], s.roll_pitch[..., 1])
 
 
 def action_rate(s: RewardSignals, cfg) -> float:
     d = s.action - s.prev_action
-    return float(np.dot(d, d))
+    return (d * d).sum(axis=-1)
 
 
 TERMS: dict[str, Callable[[RewardSignals, object], float]] = {
@@ -89,13 +91,16 @@ TERMS: dict[str, Callable[[RewardSignals, object], float]] = {
 
 def compute_reward(weights: Mapping[str, float], signals: RewardSignals, cfg
                    ) -> tuple[float, dict[str, float]]:
-    """(total, {term: weight * value}) over the terms with a non-zero weight."""
+    """(total, {term: weight * value}) over the terms with a non-zero weight: floats for one
+    robot's signals, (N,) arrays for a batch's."""
     terms = {}
     total = 0.0
     for name, w in weights.items():
         if w == 0.0:
             continue
         value = w * TERMS[name](signals, cfg)
+        if np.ndim(value) == 0:
+            value = float(value)
         terms[name] = value
         total += value
     return total, terms

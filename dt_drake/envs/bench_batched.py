@@ -1,0 +1,174 @@
+"""Batched engine throughput: `python -m dt_drake.envs.bench_batched [--robots 1,4,8,16,32]
+[--time-step H] [--steps N] [--runs R] [--train] [--json F]`.
+
+For each number of robots N, medians of R interleaved runs of N control steps:
+  env     us per robot per 10 ms control step of the batched GapCrossing-v0 env (BatchedVecEnv:
+          random actions, episodes that never end, so every step is a step)
+  plant   us per robot per 10 ms of the bare batched plant: the same plant (N A1s, the same lane
+          pool, the same physics step) with every robot's in-plant PD holding its standing pose,
+          Simulator.AdvanceTo only: what the physics alone costs
+  ratio   env / plant: what the batched engine's Python adds per robot (issue 37 asks <= 1.25 at
+          N = 16, 2.5 ms)
+With --train, end to end: `dt-drake train training/configs/gap_crossing.yaml --total-timesteps
+131072` in a temporary run root (start-up included, the config's engine), samples per second,
+beside the ceiling that the bare plant and the PPO update allow on 2 cores, measured in the
+same run: 4096 / (4096 x plant(robots_per_worker) / 2 + one Table S.1 update).
+Run on an otherwise idle machine; the numbers vary with load.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from dt_drake.task.config import CONTROL_DT
+
+# No termination: one episode covers every measured step.
+_ENDLESS = ["episode.fall_height=-10.0", "episode.trunk_contact_threshold=-1.0",
+            "episode.duration=1000.0"]
+
+
+def _env(robots: int, time_step: float):
+    from dt_drake.envs.batched_vec_env import BatchedVecEnv
+    from dt_drake.envs.locomotion_env import load_env_config
+    from dt_drake.task.config import EnvConfig
+
+    config = load_env_config(EnvConfig, None, [f"scenario.plant_config.time_step={time_step}",
+                                               *_ENDLESS])
+    venv = BatchedVecEnv(config, robots)
+    venv.seed(0)
+    venv.reset()
+    return venv
+
+
+def _bare_plant(venv):
+    """The env's own plant and lanes in a Diagram of their own, each robot holding its start."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+
+    from dt_drake import robot_state
+    from dt_drake.builders.fleet import add_fleet_plant
+
+    fleet = venv.fleet
+    builder = DiagramBuilder()
+    plant, _, models, _ = add_fleet_plant(builder, fleet.scenario, fleet.num_robots, fleet.lanes)
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    context = simulator.get_mutable_context()
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    x = venv._robot_state()
+    full = np.zeros(plant.num_multibody_states())
+    for k, model in enumerate(models):
+        full[fleet.state_index[k]] = x[k]
+        desired = np.concatenate([x[k, robot_state.JOINT_Q], np.zeros(12)])
+        plant.get_desired_state_input_port(model).FixValue(plant_context, desired)
+    plant.SetPositionsAndVelocities(plant_context, full)
+    simulator.Initialize()
+    return simulator
+
+
+def _time_env(venv, steps: int, rng) -> float:
+    actions = rng.uniform(-1, 1, (steps, venv.num_envs, venv.action_space.shape[0]))
+    start = time.perf_counter()
+    for a in actions:
+        venv.step_async(a.astype(np.float32))
+        venv.step_wait()
+    return time.perf_counter() - start
+
+
+def _time_plant(simulator, steps: int) -> float:
+    t0 = simulator.get_context().get_time()
+    start = time.perf_counter()
+    for i in range(steps):
+        simulator.AdvanceTo(t0 + (i + 1) * CONTROL_DT)
+    return time.perf_counter() - start
+
+
+def per_robot(robots: int, time_step: float, steps: int, runs: int) -> dict:
+    """Medians (us per robot per control step) of the env and the bare plant, interleaved."""
+    venv = _env(robots, time_step)
+    plant = _bare_plant(venv)
+    rng = np.random.default_rng(0)
+    env_t, plant_t = [], []
+    for _ in range(runs):
+        env_t.append(_time_env(venv, steps, rng))
+        plant_t.append(_time_plant(plant, steps))
+    scale = 1e6 / (steps * robots)
+    env_us, plant_us = statistics.median(env_t) * scale, statistics.median(plant_t) * scale
+    return {"robots": robots, "time_step": time_step, "env_us": round(env_us, 1),
+            "plant_us": round(plant_us, 1), "ratio": round(env_us / plant_us, 3)}
+
+
+def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
+    """`dt-drake train config --total-timesteps samples` wall clock (start-up included) and the
+    ceiling of the same machine: the bare batched plant at the config's robots per worker and
+    one PPO update of Table S.1's layout."""
+    from dt_drake.training.bench_update import time_updates
+    from dt_drake.training.config import load_train_config
+
+    train = load_train_config(config)
+    with tempfile.TemporaryDirectory() as root:
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "dt_drake.cli", "train", config,
+                        "--total-timesteps", str(samples), "--run-root", root, "--no-progress"],
+                       check=True, stdout=subprocess.DEVNULL)
+        wall = time.perf_counter() - start
+    robots = train.robots_per_worker if train.engine == "batched" else 1
+    plant_us = per_robot(robots, time_step, 100, 3)["plant_us"]
+    update_s = statistics.median(time_updates(3))
+    batch = train.ppo.batch_size
+    ceiling = batch / (batch * plant_us * 1e-6 / (os.cpu_count() or 1) + update_s)
+    rate = samples / wall
+    return {"config": config, "engine": train.engine, "samples": samples, "wall_s": round(wall, 1),
+            "samples_per_s": round(rate, 1), "plant_us_per_robot_step": plant_us,
+            "update_s": round(update_s, 3), "ceiling_samples_per_s": round(ceiling, 1),
+            "fraction_of_ceiling": round(rate / ceiling, 3)}
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m dt_drake.envs.bench_batched",
+                                description=__doc__.split("\n\n")[0])
+    p.add_argument("--robots", default="1,4,8,16,32", help="numbers of robots, comma-separated")
+    p.add_argument("--time-step", type=float, default=0.0025, help="physics step, s")
+    p.add_argument("--steps", type=int, default=200, help="control steps per run")
+    p.add_argument("--runs", type=int, default=3, help="interleaved runs (medians)")
+    p.add_argument("--train", action="store_true", help="also the end-to-end training rate")
+    p.add_argument("--config", default=str(Path("training/configs/gap_crossing.yaml")),
+                   help="the training config of --train")
+    p.add_argument("--json", help="write the results here")
+    args = p.parse_args(argv)
+    try:
+        counts = [int(v) for v in args.robots.split(",")]
+    except ValueError:
+        p.error(f"--robots: expected integers separated by commas, got {args.robots!r}")
+    if min(counts) < 1 or args.steps < 1 or args.runs < 1:
+        p.error("--robots, --steps and --runs must be >= 1")
+    results = {"per_robot": []}
+    print(f"{'robots':>6} {'env us':>9} {'plant us':>9} {'ratio':>6}   per robot per 10 ms, "
+          f"{args.time_step * 1e3:g} ms physics")
+    for n in counts:
+        row = per_robot(n, args.time_step, args.steps, args.runs)
+        results["per_robot"].append(row)
+        print(f"{n:>6} {row['env_us']:>9.1f} {row['plant_us']:>9.1f} {row['ratio']:>6.3f}",
+              flush=True)
+    if args.train:
+        t = results["train"] = train_end_to_end(args.config, 131072, args.time_step)
+        print(f"train ({t['engine']}): {t['samples_per_s']:.0f} samples/s end to end, ceiling "
+              f"{t['ceiling_samples_per_s']:.0f} (plant {t['plant_us_per_robot_step']:.0f} us per "
+              f"robot-step, update {t['update_s']:.2f} s): {t['fraction_of_ceiling']:.2f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
