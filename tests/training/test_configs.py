@@ -170,15 +170,17 @@ def _policy_samples(folder: Path) -> int:
 
 
 def test_the_run_index_matches_the_kept_runs():
-    """training/runs/INDEX.md lists every run folder kept here, with its policy's samples, and
-    names the commit that holds each removed run's files."""
+    """training/runs/INDEX.md lists every run folder here, with its policy's samples where it
+    states a number (a live run's row may say "in training"), and names the commit that holds
+    each removed run's files."""
     index = run_index()
     runs = REPO / "training" / "runs"
     for folder in sorted(p for p in runs.iterdir() if p.is_dir()):
         assert any(name.split("/")[0] == folder.name for name in index), folder.name
     for policy in sorted(runs.rglob("policy.zip")):
         name = str(policy.parent.relative_to(runs))
-        assert _samples(name) == _policy_samples(policy.parent), name
+        if index[name]["samples"].replace(",", "").isdigit():
+            assert _samples(name) == _policy_samples(policy.parent), name
     removed = [row["files"] for name, row in index.items()
                if "files" in row and not (runs / name).is_dir()]
     assert removed and all(re.fullmatch(r"[0-9a-f]{7}", commit) for commit in removed), removed
