@@ -200,3 +200,32 @@ def test_trajectory_with_phase_dependent_omega_is_the_per_tick_drive(gait):
 def test_sample_index_follows_drakes_discrete_semantics(t, t_start, expected):
     # The state s_(k+1) made by the update at t_k holds over (t_k, t_(k+1)]; n caps it.
     assert cpg.sample_index(t, t_start, 1e-3, 10) == expected
+
+
+@pytest.mark.parametrize("gait", ["none", "trot", "pronk"])
+@pytest.mark.parametrize("law,target", [("second_order", "mu"), ("hopf", "sqrt_mu")])
+def test_trajectories_of_n_robots_equal_each_robots_trajectory(gait, law, target):
+    """The batched engine's one numpy pass over N robots gives each robot's own trajectory."""
+    from dt_drake import gaits
+
+    osc = cpg.Oscillators(gaits.coupling_weights(gait, 1.0), gaits.phase_biases(gait),
+                          alpha=150.0, dt=1e-3, law=law, target_mode=target)
+    rng = np.random.default_rng(3)
+    states = np.concatenate([rng.uniform(0, 2, (5, 8)), rng.uniform(0, 6.3, (5, 4)),
+                             rng.uniform(0, 30, (5, 4))], axis=1)
+    mu, omega = rng.uniform(0.5, 4, (5, 4)), rng.uniform(-5, 40, (5, 4))
+    batch = osc.trajectories(states, mu, omega, 10)
+    for k in range(5):
+        assert np.allclose(batch[k], osc.trajectory(states[k], mu[k], omega[k], 10),
+                           rtol=0, atol=1e-12)
+
+
+def test_foot_targets_of_a_batch_equal_each_states_targets():
+    rng = np.random.default_rng(4)
+    states, x_off = rng.uniform(-3, 7, (3, 2, 16)), rng.uniform(-0.07, 0.07, (3, 2, 4))
+    kw = dict(step_length=0.025, height=0.3, clearance=0.07, penetration=0.01)
+    batch = cpg.foot_targets_batch(states, x_off, **kw)
+    for i in range(3):
+        for j in range(2):
+            assert np.allclose(batch[i, j], cpg.foot_targets(states[i, j], x_off[i, j], **kw),
+                               rtol=0, atol=1e-15)

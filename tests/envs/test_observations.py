@@ -121,3 +121,26 @@ def test_case_env_observation_shape(case):
     obs, *_ = env.step(np.zeros(12))
     assert np.isfinite(obs).all()
     env.close()
+
+
+def test_a_batch_of_observations_equals_each_robots_observation():
+    """assemble_observations (the batched engine's) row by row against assemble_observation, for
+    every group with a batched form."""
+    rng = np.random.default_rng(0)
+    n = 5
+    signals = {"robot_state": rng.normal(size=(n, 37)), "cpg_state": rng.normal(size=(n, 16)),
+               "contact_forces": rng.uniform(0, 3, (n, 4)),
+               "feet_gap_distances": rng.normal(size=(n, 8)),
+               "front_feet_gap_distances": rng.normal(size=(n, 4)),
+               "base_gap_distances": rng.normal(size=(n, 2)),
+               "feet_in_gap": rng.integers(0, 2, (n, 4)).astype(float)}
+    previous, v_des = rng.normal(size=(n, 12)), rng.uniform(0, 2, n)
+    groups = [g for g, group in om.GROUPS.items() if group.batch is not None]
+    assert len(groups) == len(om.GROUPS) - 2  # all but lidar and height_scan
+    batch = om.assemble_observations(groups, signals, previous, v_des)
+    for k in range(n):
+        one = om.assemble_observation(groups, {p: v[k] for p, v in signals.items()},
+                                       previous[k], v_des[k])
+        assert np.allclose(batch[k], one, rtol=0, atol=1e-6)
+    with pytest.raises(ValueError, match="lidar"):
+        om.assemble_observations(["lidar"], signals, previous, v_des)

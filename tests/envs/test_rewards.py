@@ -116,3 +116,34 @@ def test_env_action_rate_term_uses_the_clipped_actions():
         assert reward == pytest.approx(sum(info["reward_terms"].values()))
         prev = clipped
     env.close()
+
+
+def test_every_term_of_a_batch_equals_each_robots_term():
+    """compute_reward on (N, ...) signals (the batched engine) gives each robot's reward."""
+    import dataclasses
+
+    from dt_drake.task.config import RewardConfig
+    from dt_drake.task.rewards import TERMS, RewardSignals, compute_reward
+
+    rng = np.random.default_rng(1)
+    n = 4
+    batch = RewardSignals(dx=rng.normal(0.01, 0.01, n), dt=0.01, v_des=rng.uniform(0.5, 2, n),
+                          d_max=rng.uniform(0.005, 0.02, n), joint_torque=rng.normal(size=(n, 12)),
+                          joint_vel=rng.normal(size=(n, 12)), prev_joint_vel=rng.normal(size=(n, 12)),
+                          contact_forces=rng.uniform(0, 400, (n, 4)),
+                          roll_pitch=rng.normal(0, 0.2, (n, 2)), action=rng.uniform(-1, 1, (n, 12)),
+                          prev_action=rng.uniform(-1, 1, (n, 12)))
+    weights = {name: 1.0 + i for i, name in enumerate(TERMS)}
+    for mode in ("power", "abs_power", "paper_formula"):
+        cfg = dataclasses.replace(RewardConfig(), power_mode=mode)
+        total, terms = compute_reward(weights, batch, cfg)
+        assert np.shape(total) == (n,)
+        for k in range(n):
+            one = RewardSignals(**{f.name: (getattr(batch, f.name)[k]
+                                            if np.ndim(getattr(batch, f.name)) else
+                                            getattr(batch, f.name))
+                                   for f in dataclasses.fields(batch)})
+            t1, terms1 = compute_reward(weights, one, cfg)
+            assert isinstance(t1, float) and t1 == pytest.approx(total[k], rel=1e-12)
+            for name in terms1:
+                assert terms1[name] == pytest.approx(terms[name][k], rel=1e-12)

@@ -149,3 +149,22 @@ def test_a_term_to_the_process_group_leaves_the_workers_readable(tmp_path):
                           timeout=120)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip() == "stepped"
+
+
+def test_blocks_built_by_their_own_factories_step_as_one_vec_env():
+    """block_sizes (the batched engine's layout): one VecEnv factory per process; the result
+    steps as a DummyVecEnv of the same envs."""
+    import functools
+
+    blocks = [functools.partial(DummyVecEnv, [_cartpole] * 2),
+              functools.partial(DummyVecEnv, [_cartpole] * 3)]
+    rng = np.random.default_rng(0)
+    actions = [rng.integers(0, 2, 5) for _ in range(40)]
+    ours = SharedMemoryVecEnv(blocks, block_sizes=[2, 3])
+    try:
+        assert ours.num_envs == 5
+        _same(_rollout(ours, actions), _rollout(DummyVecEnv([_cartpole] * 5), actions))
+    finally:
+        ours.close()
+    with pytest.raises(ValueError, match="block sizes"):
+        SharedMemoryVecEnv(blocks, block_sizes=[2])

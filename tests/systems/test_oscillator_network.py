@@ -150,3 +150,33 @@ def test_phase_omega_network_takes_a_stance_omega_and_only_when_held():
         "omega_stance")
     with pytest.raises(ValueError, match="phase_omega needs a drive_period"):
         OscillatorNetwork(CpgConfig(gait="trot"), phase_omega=True)
+
+
+def test_a_network_of_n_robots_runs_each_robot_as_its_own_network():
+    """num_robots = 3 (the batched engine): robot k's cpg_state equals a one-robot network's fed
+    robot k's drive, and set_state with `robot` resets that robot alone."""
+    config = CpgConfig(gait="trot")
+    many = OscillatorNetwork(config, drive_period=0.01, num_robots=3)
+    ones = [OscillatorNetwork(config, drive_period=0.01) for _ in range(3)]
+    rng = np.random.default_rng(0)
+    mu, omega = rng.uniform(0.5, 4, (3, 4)), rng.uniform(5, 40, (3, 4))
+    sims = []
+    for system, m, w in [(many, mu.ravel(), omega.ravel())] + list(zip(ones, mu, omega)):
+        sim = Simulator(system)
+        ctx = sim.get_mutable_context()
+        system.GetInputPort("mu").FixValue(ctx, m)
+        system.GetInputPort("omega").FixValue(ctx, w)
+        sims.append(sim)
+    fresh = np.concatenate([np.full(4, 0.3), np.zeros(4), np.arange(4.0), np.zeros(4)])
+    for step in range(1, 31):
+        for sim in sims:
+            sim.AdvanceTo(step * 0.01)
+        if step == 15:
+            many.set_state(sims[0].get_mutable_context(), fresh, robot=1)
+            ones[1].set_state(sims[2].get_mutable_context(), fresh)
+        batch = many.GetOutputPort("cpg_state").Eval(sims[0].get_context())
+        for k, (system, sim) in enumerate(zip(ones, sims[1:])):
+            one = system.GetOutputPort("cpg_state").Eval(sim.get_context())
+            assert np.allclose(batch[16 * k:16 * k + 16], one, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="held drive"):
+        OscillatorNetwork(config, num_robots=2)
