@@ -56,6 +56,13 @@ def test_bad_training_config_names_the_key(tmp_path):
         load_train_config(CONFIGS / "flat_trot.yaml", ["processes=-1"])
     with pytest.raises(ConfigError, match="update_threads.*>= 1, got 0"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["update_threads=0"])
+    with pytest.raises(ConfigError, match="engine.*single, batched"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["engine=gpu"])
+    with pytest.raises(ConfigError, match="robots_per_worker.*divide n_envs \\(4\\)"):
+        load_train_config(CONFIGS / "flat_trot.yaml", ["engine=batched", "robots_per_worker=3"])
+    with pytest.raises(ConfigError, match="start_x_range: not on the batched engine"):
+        load_train_config(CONFIGS / "gap_crossing.yaml", ["engine=batched", "robots_per_worker=2",
+                                                          "start_x_range=[0.0, 1.0]"])
 
 
 def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids():
