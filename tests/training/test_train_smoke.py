@@ -397,3 +397,29 @@ def test_select_checkpoints_judges_each_on_both_run_up_courses(run_dir, tmp_path
     bad = subprocess.run([sys.executable, str(REPO / "training" / "select_checkpoints.py"),
                           str(run_dir), "128", "--run-ups", "0"], capture_output=True, text=True)
     assert bad.returncode != 0 and "--run-ups must be > 0" in bad.stderr
+
+
+def test_the_batched_engine_trains_a_policy_the_single_env_runs(tmp_path):
+    """engine: batched, 2 processes of 2 robots on the gap task with its curriculum: the run
+    folder has its checkpoints, one curve row per rollout with gap success and level, and the
+    policy evaluates in the single-robot env."""
+    args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "batched",
+            "--no-progress"]
+    for s in ["total_timesteps=256", "n_envs=4", "engine=batched", "robots_per_worker=2",
+              "lanes_per_level=4", "ppo.batch_size=128", "ppo.minibatch_size=64",
+              "ppo.n_epochs=1", "checkpoint_every=128",
+              "env_overrides=[episode.duration=0.2, scenario.plant_config.time_step=0.005]"]:
+        args += ["--set", s]
+    assert main(args) == 0
+    run = tmp_path / "batched"
+    assert sorted(p.name for p in (run / "checkpoints").glob("ppo_*_steps.zip")) == \
+        ["ppo_128_steps.zip", "ppo_256_steps.zip"]
+    rows = _curve(run / "learning_curve.csv")
+    assert [r["timesteps"] for r in rows] == ["128", "256"]
+    # 0.2 s episodes: each robot ends some within a 32-step rollout; SB3 saw their returns.
+    assert int(rows[-1]["episodes"]) >= 4 and rows[-1]["mean_return"] != ""
+    assert 0 <= float(rows[-1]["gap_success"]) <= 1 and rows[-1]["curriculum_level"] == "0"
+    report = tmp_path / "eval.json"
+    assert main(["evaluate", str(run), "--episodes", "1", "--set", "episode.duration=0.2",
+                 "--json", str(report)]) == 0
+    assert json.loads(report.read_text())["summary"]["gaps_total"] == 4
