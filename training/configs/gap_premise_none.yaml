@@ -15,6 +15,9 @@ env_overrides:
   - episode.terrain_pool=100
   - episode.terrain_cache_size=100
 total_timesteps: 5000000
-n_envs: 4
+# The batched engine (docs/training.md): 2 processes of 16 robots, each on its own lanes.
+engine: batched
+robots_per_worker: 16
+n_envs: 32
 seed: 0
 checkpoint_every: 100000
