@@ -337,3 +337,34 @@ def test_mixed_run_up_config_trains_the_trot_lineage_on_every_run_up_within_the_
     assert [terrain.run_up - x for x in mixed.run_up_restarts.save_x] == pytest.approx(
         [2.5 - x for x in source.run_up_restarts.save_x])
     assert _to_judged_5_61m() + _samples("gap_trot_pronk") + mixed.total_timesteps <= 1e7
+
+
+def test_premise_configs_are_the_papers_gap_task_and_differ_only_by_the_coupling():
+    """Issue 34 step 1 (a): from scratch, no training aid, the paper's PyBullet geometry at
+    friction 0.5, case 19 and observation case 1; trot-coupled against uncoupled, equal budgets
+    of at least 5e6 samples and the same seed."""
+    import dataclasses
+
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from dt_drake.training.train import resolved_env_config
+
+    none, trot = (load_train_config(CONFIGS / f"gap_premise_{g}.yaml") for g in ("none", "trot"))
+    envs = {}
+    for name, config in (("none", none), ("trot", trot)):
+        assert config.total_timesteps >= 5_000_000 and config.seed == 0
+        assert not (config.warm_start or config.curriculum.gap_widths or config.start_x_range
+                    or config.run_up_restarts.probability or config.random_phase_share
+                    or config.coupling_assist.gait)
+        env = envs[name] = resolved_env_config(config)
+        t = env.scenario.terrain
+        assert (t.num_gaps, t.gap_width_min, t.gap_width_max, t.platform_length, t.run_up) == \
+            (8, 0.14, 0.20, 0.14, 3.0)
+        assert env.randomisation.friction == [0.5, 0.5]
+        assert env.observation.groups == ["blind", "feet_gap_distances"]
+        assert env.reward.weights["forward_progress"] == 8.0  # case 19
+    assert (envs["none"].scenario.cpg.gait, envs["trot"].scenario.cpg.gait) == ("none", "trot")
+    envs["trot"].scenario.cpg.gait = "none"
+    assert yaml_dump_typed(envs["none"]) == yaml_dump_typed(envs["trot"])
+    assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
+        dataclasses.replace(none, run_name="")
