@@ -11,6 +11,7 @@ import json
 import sys
 from pathlib import Path
 
+from dt_drake import __version__
 from dt_drake.cli_args import load_scenario_args as _load, positive as _positive
 from dt_drake.cli_args import positive_int, writable as _writable
 from dt_drake.config import ConfigError
@@ -25,12 +26,15 @@ def cmd_simulate(args) -> int:
         prepare_out_dir(args.plot)
     from dt_drake.simulate import run_simulation, save_logs
 
-    result = run_simulation(scenario, html=outputs["html"] is not None)
+    result = run_simulation(scenario, html=outputs["html"] is not None,
+                            stop_at_fall=not args.continue_after_fall)
     r = result.report
+    fall = (f"FELL at {r['fall_time_s']:.2f} s ({r['fall_cause'].replace('_', ' ')}; "
+            "measured until then)" if r["fell"] else "did not fall")
     print(f"{args.scenario}: gait {r['gait']}, {r['duration_s']:.2f} s simulated, "
           f"{r['distance_m']:.2f} m forward ({r['mean_forward_speed_mps']:.2f} m/s), "
-          f"min base height {r['min_base_height_m']:.3f} m, "
-          f"{'FELL' if r['fell'] else 'did not fall'}, realtime x{r['realtime_factor']:.2f}")
+          f"min base height {r['min_base_height_m']:.3f} m, {fall}, "
+          f"realtime x{r['realtime_factor']:.2f}")
     if r.get("gaps_total"):
         print(f"gaps crossed {r['gaps_crossed']} / {r['gaps_total']} "
               f"(success rate {r['success_rate']:.2f})")
@@ -39,8 +43,9 @@ def cmd_simulate(args) -> int:
     if outputs["json"]:
         outputs["json"].write_text(json.dumps(r, indent=2, allow_nan=False) + "\n")
     gaps = result.diagram.terrain.gaps
+    fall = (r["fall_time_s"], r["fall_cause"]) if r["fell"] else None
     if outputs["log"]:
-        save_logs(outputs["log"], result.logs, gaps=gaps)
+        save_logs(outputs["log"], result.logs, gaps=gaps, fall=fall)
     if outputs["html"]:
         outputs["html"].write_text(result.html)
     if outputs["graph"]:
@@ -48,7 +53,7 @@ def cmd_simulate(args) -> int:
     if args.plot is not None:
         from dt_drake.plot_cli import write_plots
 
-        write_plots(result.logs, args.plot, gaps=gaps, title=Path(args.scenario).name)
+        write_plots(result.logs, args.plot, gaps=gaps, title=Path(args.scenario).name, fall=fall)
     return 1 if r.get("error") else 0
 
 
@@ -60,6 +65,7 @@ def cmd_bench(args) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dt-drake", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"dt-drake {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     sim = sub.add_parser("simulate", help="build a scenario's Diagram, simulate it, report")
@@ -67,6 +73,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
                      help="override a scenario value (repeatable), e.g. cpg.gait=pronk")
     sim.add_argument("--duration", type=_positive, help="simulated seconds (overrides the YAML)")
+    sim.add_argument("--time-step", dest="time_step", type=_positive, metavar="S",
+                     help="physics step, s (overrides plant_config.time_step; default the "
+                          "scenario's, 0.001: the paper's 1 kHz)")
+    sim.add_argument("--seed", type=int,
+                     help="seed of the scenario's random draws: the gap course (terrain.seed) "
+                          "and the oscillators' initial amplitudes (cpg.seed)")
+    sim.add_argument("--continue-after-fall", dest="continue_after_fall", action="store_true",
+                     help="simulate on after a fall (the run stops there by default); the "
+                          "report still measures only the time before it")
     sim.add_argument("--json", help="write the report as JSON")
     sim.add_argument("--html", help="write a standalone Meshcat replay")
     sim.add_argument("--log", help="write the inspectable ports' time series (.npz)")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from dt_drake.config import ConfigError
@@ -14,7 +15,9 @@ def positive(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not 0 < value < float("inf"):
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    if not value > 0:
         raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
     return value
 
@@ -46,7 +49,8 @@ def writable(path: str | None) -> Path | None:
 
 
 def load_scenario_args(args):
-    """The scenario of `args` (`scenario`, `--set`, `--duration`); the hardware schema (a
+    """The scenario of `args` (`scenario`, `--set`, `--duration`, `--time-step`, `--seed` where
+    the command has them); the hardware schema (a
     Scenario plus `hardware:` and `sim_robot:`) so that one YAML serves simulate, sim-robot and
     bridge."""
     from dt_drake.hardware_config import HardwareScenario
@@ -55,4 +59,8 @@ def load_scenario_args(args):
     overrides = list(args.set or [])
     if getattr(args, "duration", None) is not None:
         overrides.append(f"duration={args.duration}")
+    if getattr(args, "time_step", None) is not None:
+        overrides.append(f"plant_config.time_step={args.time_step}")
+    if getattr(args, "seed", None) is not None:
+        overrides += [f"terrain.seed={args.seed}", f"cpg.seed={args.seed}"]
     return load_scenario(args.scenario, overrides, HardwareScenario)

@@ -7,6 +7,7 @@ the section cited.  Each has `validate(prefix)` raising `ConfigError` that names
 
 import dataclasses as dc
 import math
+import typing
 
 from dt_drake import a1, cpg, gaits
 
@@ -132,3 +133,90 @@ def open_loop_trot() -> DriveConfig:
     tests/test_scenario.py holds them to it."""
     return DriveConfig(mu=[1.0] * 4, omega_swing=[23.80] * 4, omega_stance=[11.72] * 4,
                        x_offset=[0.0] * 4)
+
+
+# --------------------------------------------------------------------------------------------------
+# scripted changes (a scenario's `schedule:`; not in the paper, whose transitions emerge from a
+# policy: a schedule scripts one, to study it open loop)
+
+
+@dc.dataclass
+class CpgChange:
+    """New CPG coupling: a gait of the library (its phase biases) and / or w_ij; None keeps it."""
+
+    gait: typing.Optional[str] = None
+    coupling_strength: typing.Optional[float] = None
+
+
+@dc.dataclass
+class DriveChange:
+    """New open-loop drive values (four each, legs FR, FL, RR, RL); None keeps them."""
+
+    mu: typing.Optional[list[float]] = None
+    omega_swing: typing.Optional[list[float]] = None
+    omega_stance: typing.Optional[list[float]] = None
+    x_offset: typing.Optional[list[float]] = None
+
+
+@dc.dataclass
+class PatternChange:
+    """New pattern-formation values (m); None keeps them."""
+
+    step_length: typing.Optional[float] = None
+    height: typing.Optional[float] = None
+    ground_clearance: typing.Optional[float] = None
+    ground_penetration: typing.Optional[float] = None
+
+
+@dc.dataclass
+class ScheduledChange:
+    """One change of a schedule: at `time` (s) or once the base's x reaches `x` (m), exactly one
+    of them, the given values replace those in effect, blended in linearly over `ramp` s (a new
+    coupling gait fades the old one out over the first half of the ramp and itself in over the
+    second).  Changes happen in list order: one waits for the one before it, and one that comes
+    during the ramp before it takes the blend over, from the values of that moment to its own
+    (which hold the earlier change's) over its own ramp."""
+
+    time: typing.Optional[float] = None
+    x: typing.Optional[float] = None
+    ramp: float = 0.0
+    cpg: CpgChange = dc.field(default_factory=CpgChange)
+    drive: DriveChange = dc.field(default_factory=DriveChange)
+    pattern: PatternChange = dc.field(default_factory=PatternChange)
+
+    def applied(self, cpg_config: CpgConfig, drive: DriveConfig, pattern: PatternConfig):
+        """(cpg, drive, pattern) with this change's values put in."""
+        def given(change):
+            return {k: v for k, v in dc.asdict(change).items() if v is not None}
+
+        return (dc.replace(cpg_config, **given(self.cpg)), dc.replace(drive, **given(self.drive)),
+                dc.replace(pattern, **given(self.pattern)))
+
+    def validate(self, prefix: str) -> None:
+        require((self.time is None) != (self.x is None), prefix,
+                "needs exactly one of time (s) or x (m, the base's) to say when")
+        if self.time is not None:
+            require_finite(self.time, f"{prefix}.time")
+            require(self.time >= 0, f"{prefix}.time", f"must be >= 0 s, got {self.time}")
+        require_finite(self.ramp, f"{prefix}.ramp")
+        require(self.ramp >= 0, f"{prefix}.ramp", f"must be >= 0 s, got {self.ramp}")
+        changes = (dc.asdict(self.cpg), dc.asdict(self.drive), dc.asdict(self.pattern))
+        require(any(v is not None for c in changes for v in c.values()), prefix,
+                "changes nothing: give cpg, drive or pattern values")
+
+
+def validate_schedule(schedule, cpg_config: CpgConfig, drive: DriveConfig, pattern: PatternConfig,
+                      prefix: str = "schedule") -> None:
+    """Each change checked on its own and on what it makes of the values before it."""
+    last_time = 0.0
+    for k, change in enumerate(schedule):
+        key = f"{prefix}[{k}]"
+        change.validate(key)
+        if change.time is not None:
+            require(change.time >= last_time, f"{key}.time",
+                    f"{change.time} s comes before the change above it ({last_time} s)")
+            last_time = change.time
+        cpg_config, drive, pattern = change.applied(cpg_config, drive, pattern)
+        cpg_config.validate(f"{key}.cpg")
+        drive.validate(f"{key}.drive")
+        pattern.validate(f"{key}.pattern")

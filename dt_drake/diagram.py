@@ -9,6 +9,7 @@ Exported, documented ports (the stable interface for scripts, envs and analysis)
 
     inputs  (only with drive="external"): mu (4), omega (4, rad/s), x_offset (4, m)
     outputs: mu, omega, x_offset (4 each; the drive's values, with drive="open_loop" or "policy"),
+             schedule (9, with a scenario schedule: dt_drake.systems.drive_schedule),
              cpg_state (16), foot_positions (12), joint_targets (24), ik_reachable (4),
              robot_state (37, layout in dt_drake.robot_state), applied_torques (12, A1 order),
              plus the sensors' ports (see dt_drake.builders.sensing).
@@ -30,6 +31,7 @@ from dt_drake import robot_state
 from dt_drake.builders.controller import add_controller, check_drive, load_scenario_policy
 from dt_drake.builders.plant import add_a1_plant, initial_robot_state, set_default_pose
 from dt_drake.builders.sensing import add_estimated_state, add_sensors
+from dt_drake.config import ConfigError
 from dt_drake.scenario import Scenario
 from dt_drake.systems.oscillator_network import OscillatorNetwork
 from dt_drake.systems.pattern_formation import PatternFormation
@@ -99,6 +101,8 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     """
     check_drive(drive)
     scenario.validate()
+    if scenario.schedule and drive != "open_loop":
+        raise ConfigError(f"schedule: scripts the open-loop drive, not the {drive!r} one")
     policy = None
     if drive == "policy":
         scenario, policy = load_scenario_policy(scenario)
@@ -134,6 +138,8 @@ def build_locomotion_diagram(scenario: Scenario, *, drive: str = "open_loop", me
     if drive == "policy":
         extra["policy"] = ctrl.drive_source
         outputs["action"] = ctrl.drive_source.GetOutputPort("action")
+    if scenario.schedule and drive == "open_loop":
+        outputs["schedule"] = ctrl.drive_source.GetOutputPort("schedule")
     for name, port in outputs.items():
         builder.ExportOutput(port, name)
     if log_period:

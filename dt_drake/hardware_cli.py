@@ -172,6 +172,8 @@ def register(sub) -> None:
     m = sub.add_parser("log-metrics", help="locomotion metrics from a bridge / sim-robot LCM log")
     m.add_argument("log", help="LCM log file written with --log")
     m.add_argument("--scenario", help="the scenario YAML of the run (terrain gaps, thresholds)")
-    m.add_argument("--set", action="append", metavar="KEY.PATH=VALUE")
+    m.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a value of --scenario (repeatable), e.g. "
+                        "hardware.contact_force_threshold=20")
     m.add_argument("--json", help="also write the metrics as JSON")
     m.set_defaults(func=cmd_log_metrics)

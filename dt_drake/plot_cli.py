@@ -24,19 +24,27 @@ def load_log(path: str | Path) -> dict[str, np.ndarray]:
     try:
         data = np.load(path, allow_pickle=False)
     except unreadable as e:
-        raise ConfigError(f"{path}: not a readable .npz log ({e})") from None
+        raise ConfigError(f"{path}: not a readable .npz log ({_why(e)})") from None
     if not isinstance(data, np.lib.npyio.NpzFile):
         raise ConfigError(f"{path}: a single array, not an .npz archive of named arrays")
     try:
         with data:
             logs = {k: data[k] for k in data.files}
     except unreadable as e:
-        raise ConfigError(f"{path}: not a readable .npz log ({e})") from None
+        raise ConfigError(f"{path}: not a readable .npz log ({_why(e)})") from None
     for key in ("t", "robot_state"):
         if key not in logs:
             raise ConfigError(f"{path}: no '{key}' array in the log (keys: "
                               f"{', '.join(sorted(logs)) or 'none'})")
     return logs
+
+
+def _why(error: Exception) -> str:
+    """numpy's reason, except its advice to load pickled data unsafely: a log never holds any,
+    so a file that numpy takes for a pickle is simply not one."""
+    if "pickle" in str(error):
+        return "neither an .npz archive nor a .npy array"
+    return str(error)
 
 
 def prepare_out_dir(path: str | Path) -> Path:
@@ -49,12 +57,12 @@ def prepare_out_dir(path: str | Path) -> Path:
     return path
 
 
-def write_plots(logs, out_dir, *, gaps=None, title: str = ""):
+def write_plots(logs, out_dir, *, gaps=None, title: str = "", fall=None):
     """plots.plot_run, printing the files written and the figures skipped (and why)."""
     from dt_drake.analysis.plots import plot_run
 
     try:
-        result = plot_run(logs, prepare_out_dir(out_dir), gaps=gaps, title=title)
+        result = plot_run(logs, prepare_out_dir(out_dir), gaps=gaps, title=title, fall=fall)
     except ValueError as e:
         raise ConfigError(str(e)) from None
     names = ", ".join(p.name for p in result.files)

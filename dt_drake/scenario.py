@@ -9,6 +9,7 @@ system is built.  `--set key.path=value` overrides are applied to the raw YAML f
 import copy
 import dataclasses as dc
 import math
+import types
 import typing
 from pathlib import Path
 
@@ -17,8 +18,8 @@ from pydrake.common.yaml import yaml_load_typed
 from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
-from dt_drake.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig, require,
-                             require_finite)
+from dt_drake.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig,
+                             ScheduledChange, require, require_finite, validate_schedule)
 from dt_drake.rates import CONTROL_DT, PHYSICS_DT, divides
 from dt_drake.terrain import TerrainConfig
 
@@ -62,6 +63,11 @@ class Scenario:
     state_source: str = "ground_truth"
     # Period of the inspectable-port logs written by `simulate --log` and used for the metrics.
     log_period: float = 0.01
+    # Scripted changes of the open-loop drive, the coupling and the pattern, at a time or a base
+    # x, each blended in over a ramp (dt_drake.config.ScheduledChange; carried out by the
+    # Diagram's DriveSchedule, dt_drake.systems.drive_schedule): a gait transition scripted, to
+    # study it open loop (diagrams/trot_to_pronk.yaml).
+    schedule: list[ScheduledChange] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         require_finite(self.duration, "duration")
@@ -91,6 +97,10 @@ class Scenario:
                 f"must be >= 0 m/s (0: the policy's own), got {self.v_des}")
         if self.policy:
             require(Path(self.policy).exists(), "policy", f"policy not found: {self.policy}")
+        if self.schedule:
+            require(not self.policy, "schedule",
+                    "scripts the open-loop drive; this scenario is driven by a policy")
+            validate_schedule(self.schedule, self.cpg, self.drive, self.pattern)
 
 
 def with_time_step(scenario: Scenario, time_step: float) -> Scenario:
@@ -119,6 +129,11 @@ def _normalize(value, tp, key: str):
     """
     if _is_struct(tp):
         return check_schema(value, tp, key)
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):  # Optional[T]: null or a T
+        if value is None:
+            return None
+        (tp,) = [a for a in typing.get_args(tp) if a is not type(None)]
+        return _normalize(value, tp, key)
     if typing.get_origin(tp) is list:
         require(isinstance(value, list), key, f"expected a list, got {value!r}")
         (item,) = typing.get_args(tp)

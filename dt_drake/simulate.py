@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from dt_drake import a1, robot_state
+from dt_drake import robot_state
+from dt_drake.analysis import metrics
 from dt_drake.diagram import LocomotionDiagram, build_locomotion_diagram
 from dt_drake.scenario import Scenario
 
@@ -79,32 +80,49 @@ def collect_logs(d: LocomotionDiagram, context) -> dict[str, np.ndarray]:
 
 
 def basic_report(scenario: Scenario, logs: dict, wall_s: float, sim_time: float) -> dict:
-    x = logs["robot_state"]
-    base = x[:, robot_state.POS]
-    min_height = float(base[:, 2].min()) if len(base) else float("nan")
-    duration = float(sim_time)
+    """The run's summary.  A fall (metrics.find_fall: base below a1.FALL_HEIGHT or the trunk on
+    the ground) ends the measurement: distance, speed and height are those before it."""
+    x, t = logs["robot_state"], logs["t"]
+    fall = metrics.find_fall(t, x[:, robot_state.POS][:, 2], logs.get("trunk_contact_force")) \
+        if len(t) else None
+    measured = slice(None) if fall is None else t < fall[0]
+    base = x[measured, robot_state.POS]
+    measured_s = float(sim_time) if fall is None else fall[0] - float(t[0])
     distance = float(base[-1, 0] - base[0, 0]) if len(base) else 0.0
     return {
         "gait": scenario.cpg.gait,
         "physics_step_s": scenario.plant_config.time_step,
-        "duration_s": duration,
+        "duration_s": float(sim_time),
         "distance_m": distance,
         "lateral_drift_m": float(base[-1, 1] - base[0, 1]) if len(base) else 0.0,
-        "mean_forward_speed_mps": distance / duration if duration > 0 else 0.0,
-        "min_base_height_m": min_height,
-        "fell": bool(min_height < a1.FALL_HEIGHT),
-        "realtime_factor": duration / wall_s if wall_s > 0 else float("inf"),
+        "mean_forward_speed_mps": distance / measured_s if measured_s > 0 else 0.0,
+        "min_base_height_m": float(base[:, 2].min()) if len(base) else float("nan"),
+        "fell": fall is not None,
+        "fall_time_s": None if fall is None else fall[0],
+        "fall_cause": None if fall is None else fall[1],
+        "realtime_factor": float(sim_time) / wall_s if wall_s > 0 else float("inf"),
         "wall_time_s": wall_s,
     }
 
 
-def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None = None
-                   ) -> SimulationResult:
+def fallen(d: LocomotionDiagram, context) -> bool:
+    """Whether the robot has fallen now, by metrics.find_fall's test on the ports it logs."""
+    z = d.port("robot_state").Eval(context)[robot_state.POS][2:3]
+    trunk = (d.port("trunk_contact_force").Eval(context)
+             if d.diagram.HasOutputPort("trunk_contact_force") else None)
+    return metrics.find_fall([context.get_time()], z, trunk) is not None
+
+
+def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None = None,
+                   stop_at_fall: bool = True) -> SimulationResult:
     """Build, simulate `scenario.duration` seconds, and report.
 
     The drive is the scenario's policy when `scenario.policy` is set, else its open-loop drive.
-    A solver failure inside Drake does not escape as a traceback: the run stops there and the
-    report carries `error` with what happened.
+    A fall ends the run at the first logged sample that shows it (checked every
+    `scenario.log_period`, the samples the metrics read), unless `stop_at_fall` is False: then
+    it simulates on, and the report still measures only the time before the fall.  A solver
+    failure inside Drake does not escape as a traceback: the run stops there and the report
+    carries `error` with what happened.
     """
     drive = drive or ("policy" if scenario.policy else "open_loop")
     meshcat = make_meshcat() if html else None
@@ -120,16 +138,28 @@ def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None 
     start = time.perf_counter()
     try:
         simulator.Initialize()
-        simulator.AdvanceTo(scenario.duration)
+        ticks = int(np.floor(scenario.duration / scenario.log_period + 1e-9))
+        for k in range(1, ticks + 1):
+            simulator.AdvanceTo(k * scenario.log_period)
+            if stop_at_fall and fallen(d, context):
+                break
+        else:
+            simulator.AdvanceTo(scenario.duration)
     except RuntimeError as e:
         error = f"simulation stopped at t = {context.get_time():.3f} s: {e}"
     wall = time.perf_counter() - start
     logs = collect_logs(d, context)
     # d.scenario: with a policy, the CPG it was trained with is the gait that ran.
     report = basic_report(d.scenario, logs, wall, context.get_time())
-    from dt_drake.analysis.report import add_metrics
+    from dt_drake.analysis.report import add_metrics, schedule_report, signals_from_logs
 
     report.update(add_metrics(d, logs, report))
+    if "schedule" in logs and "contact_forces" in logs:
+        mass = d.plant.CalcTotalMass(d.plant.CreateDefaultContext())
+        signals = signals_from_logs(logs, mass)
+        if report["fell"]:
+            signals = signals.window(-np.inf, report["fall_time_s"])
+        report["schedule"] = schedule_report(signals, logs["schedule"])
     if error:
         report["error"] = error
     page = None
@@ -141,10 +171,15 @@ def run_simulation(scenario: Scenario, *, html: bool = False, drive: str | None 
     return SimulationResult(report, logs, d, page)
 
 
-def save_logs(path: str | Path, logs: dict, gaps=None) -> None:
+def save_logs(path: str | Path, logs: dict, gaps=None, fall=None) -> None:
     """The logs as an .npz; with `gaps` (the terrain's (x_start, x_end) list, [] on flat ground)
-    also a (k, 2) `gaps` array, so the log alone can shade them (dt-drake plot)."""
+    also a (k, 2) `gaps` array, so the log alone can shade them (dt-drake plot); with `fall`
+    ((time, cause) of the report's fall) `fall_time_s` (1,) and `fall_cause` (1,) arrays, so
+    the figures mark where the measurement stopped."""
     arrays = dict(logs)
     if gaps is not None:
         arrays["gaps"] = np.asarray(gaps, dtype=float).reshape(-1, 2)
+    if fall is not None:
+        arrays["fall_time_s"] = np.array([float(fall[0])])
+        arrays["fall_cause"] = np.array([str(fall[1])])
     np.savez_compressed(path, **arrays)

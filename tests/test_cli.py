@@ -127,13 +127,46 @@ def test_plot_bad_input_stops_with_exit_2(tmp_path, capsys):
     assert not report.exists()
 
 
-def test_gap_course_open_loop_falls_and_says_so(tmp_path):
-    report_path = tmp_path / "gaps.json"
-    main(["simulate", str(scenario_file("gaps_open_loop.yaml")), "--json", str(report_path)])
+def test_gap_course_open_loop_falls_and_the_measurement_stops_there(tmp_path):
+    """The open-loop trot falls into a gap; simulated on, its report still measures only the
+    time before the fall: CoT and strides are those of the log cut there, the figures mark it."""
+    from dt_drake import a1
+    from dt_drake.analysis import metrics
+    from dt_drake.analysis.report import metrics_from_logs, signals_from_logs
+
+    report_path, log = tmp_path / "gaps.json", tmp_path / "gaps.npz"
+    assert main(["simulate", str(scenario_file("gaps_open_loop.yaml")), "--duration", "7",
+                 "--continue-after-fall", "--json", str(report_path), "--log", str(log)]) == 0
     report = json.loads(report_path.read_text())
-    assert report["fell"] is True
+    assert report["fell"] is True and report["fall_cause"] == "base_height"
+    assert 5.0 < report["fall_time_s"] < 6.5 and report["duration_s"] == pytest.approx(7.0)
     assert report["gaps_total"] == 4
     assert report["gaps_crossed"] < 4 and report["success_rate"] == report["gaps_crossed"] / 4
+    logs = load_log(log)
+    assert logs["fall_time_s"][0] == report["fall_time_s"] and logs["t"][-1] > 6.9
+    before = {k: v[logs["t"] < report["fall_time_s"]] for k, v in logs.items()
+              if k not in ("gaps", "fall_time_s", "fall_cause")}
+    assert before["robot_state"][:, 6].min() >= a1.FALL_HEIGHT
+    cut = metrics_from_logs(before, a1.TOTAL_MASS, [tuple(g) for g in logs["gaps"]])
+    assert report["cot"] == pytest.approx(cut["cot"], rel=1e-3)  # the plant's mass, to rounding
+    assert report["gait_per_stride"] == cut["gait_per_stride"]
+    assert report["distance_m"] == pytest.approx(cut["distance_m"])
+    # the whole log, the fall ignored, measures something else: the cut is what matters
+    everything = metrics.episode_metrics(signals_from_logs(logs, a1.TOTAL_MASS),
+                                         fall_height=-1.0, trunk_threshold=-1.0)
+    assert everything["cot"] != pytest.approx(report["cot"], rel=0.05)
+    result = plot_run(logs, tmp_path / "figs")
+    assert result.fall == (report["fall_time_s"], "base_height")
+    assert result.strides[-1].end <= report["fall_time_s"]
+
+
+def test_a_fall_ends_the_run(tmp_path, capsys):
+    report_path = tmp_path / "limp.json"
+    assert main(["simulate", str(scenario_file("flat_trot.yaml")), "--duration", "3",
+                 "--set", "pd.kp=0", "--set", "pd.kd=0.5", "--json", str(report_path)]) == 0
+    report = json.loads(report_path.read_text())
+    assert report["fell"] is True and report["duration_s"] == report["fall_time_s"] < 1.5
+    assert f"FELL at {report['fall_time_s']:.2f} s" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("args, message", [
@@ -193,3 +226,73 @@ def test_play_checks_its_output_folder_before_simulating(capsys, monkeypatch):
     policy = str(REPO / "models/policies/flat_trot")
     assert main(["play", policy, "--html", "/nonexistent/replay.html"]) == 2
     assert "--html: output folder does not exist: /nonexistent" in capsys.readouterr().err
+
+
+def _subcommands():
+    import argparse
+
+    from dt_drake.cli import build_parser
+
+    (sub,) = [a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction)]
+    return sub.choices
+
+
+def test_every_option_has_help_and_the_readme_synopses_list_them():
+    from tests.test_readme import README
+
+    commands = _subcommands()
+    for name, parser in commands.items():
+        for action in parser._actions:
+            assert not action.option_strings or action.help, (name, action.option_strings)
+    synopses = {line.split()[1]: line for line in README.read_text().splitlines()
+                if line.startswith("dt-drake ") and " [--" in line}
+    for name in ("simulate", "train", "experiment"):
+        options = [a.option_strings[-1] for a in commands[name]._actions
+                   if a.option_strings and a.option_strings[-1] != "--help"]
+        missing = [o for o in options if f"[{o}" not in synopses[name]]
+        assert not missing, (name, missing)
+
+
+def test_simulate_takes_a_time_step_and_a_seed(capsys):
+    from dt_drake.cli import build_parser
+    from dt_drake.cli_args import load_scenario_args
+
+    args = build_parser().parse_args(["simulate", str(scenario_file("gaps_open_loop.yaml")),
+                                      "--time-step", "0.005", "--seed", "3"])
+    scenario = load_scenario_args(args)
+    assert scenario.plant_config.time_step == 0.005
+    assert scenario.terrain.seed == 3 and scenario.cpg.seed == 3
+    assert main(["simulate", str(scenario_file("flat_trot.yaml")), "--time-step", "0.003"]) == 2
+    assert "plant_config.time_step: must divide the 0.01 s" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("args, message", [
+    (["simulate", "diagrams/flat_trot.yaml", "--duration", "1e400"],
+     "--duration: must be a finite number, got 1e400"),
+    (["play", "models/policies/flat_trot", "--html", "r.html", "--duration", "inf"],
+     "--duration: must be a finite number"),
+])
+def test_infinite_durations_are_refused(capsys, args, message):
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_version_and_a_missing_training_config(tmp_path, capsys):
+    import dt_drake
+
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out == f"dt-drake {dt_drake.__version__}\n"
+    assert main(["train", str(tmp_path / "nope.yaml")]) == 2
+    assert f"error: training config not found: {tmp_path / 'nope.yaml'}" in \
+        capsys.readouterr().err
+
+
+def test_plot_of_a_text_file_gives_no_advice_to_load_it_unsafely(tmp_path, capsys):
+    (tmp_path / "text.npz").write_text("not a log\n")
+    (tmp_path / "text.npy").write_text("not an array\n")
+    for name in ("text.npz", "text.npy"):
+        assert main(["plot", str(tmp_path / name)]) == 2
+        err = capsys.readouterr().err
+        assert "not a readable .npz log" in err and "pickle" not in err, err

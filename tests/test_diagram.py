@@ -140,13 +140,20 @@ def test_held_drive_mode_repeats_the_per_tick_diagram(time_step):
     assert abs(x_a[-1, 4]) > 0.1 and x_a[:, 6].min() > 0.15  # it moved and stayed up
 
 
-@pytest.mark.parametrize("name", ["flat_trot.yaml", "flat_bound.yaml"])
-def test_open_loop_held_mode_repeats_the_per_tick_diagram(name):
+@pytest.mark.parametrize("name, overrides", [
+    ("flat_trot.yaml", []), ("flat_bound.yaml", []),
+    # the scripted trot -> pronk switched at 1 s: drive, coupling and pattern step at a tick
+    ("trot_to_pronk.yaml", ["schedule=[{time: 1.0, ramp: 0.2, cpg: {gait: pronk}, drive: "
+                            "{mu: [3, 3, 3, 3], omega_swing: [40, 40, 40, 40], omega_stance: "
+                            "[35, 35, 35, 35], x_offset: [-0.06, -0.06, -0.06, -0.06]}, "
+                            "pattern: {ground_clearance: 0.06}}]"]),
+])
+def test_open_loop_held_mode_repeats_the_per_tick_diagram(name, overrides):
     """The open-loop drive (omega by phase, trot / bound coupling) with the oscillators picking
     swing or stance omega per sub-step once per 10 ms, against the per-tick Diagram whose drive
     reads cpg_state every 1 ms: pulled at every physics step for 2 s, the same CPG states and
     joint targets to 1e-12 and the same robot trajectory."""
-    scenario = load_scenario(scenario_file(name))
+    scenario = load_scenario(scenario_file(name), overrides)
     runs = []
     for per_tick in (True, False):
         d = build_locomotion_diagram(scenario, sensors=False, per_tick_cpg=per_tick)

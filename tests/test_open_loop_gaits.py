@@ -1,7 +1,10 @@
 """Acceptance of the shipped open-loop drives: each gait runs without falling, its oscillators hold
 the pattern, and its footfalls follow it -- at least 80 % of the strides after the first second are
 labelled with the gait by the stride classifier (dt_drake.analysis.metrics.classify_strides, as the
-report's gait_per_stride).  The committed trot policy in the Diagram is held to the same bar."""
+report's gait_per_stride).  The committed trot policy in the Diagram is held to the same bar, and
+so are the fast pronk and the scripted trot -> pronk of the schedule."""
+
+import dataclasses as dc
 
 import numpy as np
 import pytest
@@ -90,3 +93,45 @@ def test_committed_trot_policy_trots_in_the_diagram():
     assert not result.report["fell"] and result.report["mean_forward_speed_mps"] > 1.0
     labels = settled_labels(result)
     assert len(labels) >= 12 and share_of(labels, "trot") >= 0.8, labels
+
+
+def test_fast_pronk_runs_at_over_1_2_m_per_s():
+    """diagrams/flat_pronk_fast.yaml for 4 s at 1 ms (its 10 s, 1.31 m/s, are in the file): no
+    fall, over 1.2 m/s once under way, pronk strides."""
+    result = run_simulation(load_scenario(scenario_file("flat_pronk_fast.yaml"), ["duration=4"]))
+    assert not result.report["fell"] and result.report["physics_step_s"] == 0.001
+    t, x = result.logs["t"], result.logs["robot_state"][:, 4]
+    after = t >= 1.0
+    speed = (x[after][-1] - x[after][0]) / (t[after][-1] - t[after][0])
+    assert speed >= 1.2, speed
+    labels = settled_labels(result)
+    assert len(labels) >= 12 and share_of(labels, "pronk") >= 0.8, labels
+
+
+def test_scheduled_trot_to_pronk_switches_the_gait():
+    """diagrams/trot_to_pronk.yaml with its switch moved to 2.5 s, 6.5 s: it trots, switches, at
+    least 80 % of the strides after the switch are pronk, and it does not fall; the report splits
+    the transitions and Table 1 there (the full 10 s: in the file)."""
+    scenario = load_scenario(scenario_file("trot_to_pronk.yaml"), ["duration=6.5"])
+    scenario.schedule[0] = dc.replace(scenario.schedule[0], time=2.5)
+    result = run_simulation(scenario)
+    report = result.report
+    assert not report["fell"]
+    before = [lab for start, lab in zip_strides(result) if 1.0 <= start < 2.5]
+    assert share_of(before, "trot") >= 0.8, before
+    (change,) = report["schedule"]["changes"]
+    assert change["time_s"] == pytest.approx(2.5) and change["coupling"] == ["pronk", 1.0]
+    assert change["strides"] >= 18
+    assert change["stride_labels"].get("pronk", 0) / change["strides"] >= 0.8, change
+    (transition,) = change["transitions"]
+    assert (transition["from"], transition["to"]) == ("trot", "pronk")
+    assert transition["time"] < 2.5 + 1.0  # within a second of the switch
+    table1 = report["schedule"]["table1"]
+    assert table1["split_s"] == pytest.approx(2.5) and table1["before"]["strides"] >= 2
+    assert table1["after"]["cot"] is not None and table1["after"]["strides"] == change["strides"]
+
+
+def zip_strides(result):
+    contact = result.logs["contact_forces"] > a1.CONTACT_THRESHOLD
+    return metrics.classify_strides(result.logs["t"], contact, min_swing=metrics.MIN_SWING_S,
+                                    min_stance=metrics.MIN_STANCE_S)

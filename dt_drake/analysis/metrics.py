@@ -26,6 +26,9 @@ Conventions
   (between two patterns, a foot touching down twice, feet not stepping at one rhythm) and
   ``"other"`` for strides that match none of them (a foot that skipped its step, or footfalls far
   from every pattern).  Neither is ever counted as a gait (`gait_transitions` drops them).
+* A fall ends the measurement (`find_fall`: base below a1.FALL_HEIGHT or trunk contact):
+  `episode_metrics` computes every metric over the samples before it, so strides taken lying in a
+  gap count for nothing.
 """
 
 from __future__ import annotations
@@ -90,6 +93,7 @@ __all__ = [
     "label_stride",
     "classify_strides",
     "gait_transitions",
+    "find_fall",
     "episode_metrics",
 ]
 
@@ -382,6 +386,31 @@ def gap_success(base_x, fell, gaps: Sequence[tuple[float, float]]) -> dict:
 
 
 # --------------------------------------------------------------------------------------------------
+# falls
+
+BASE_HEIGHT = "base_height"
+TRUNK_CONTACT = "trunk_contact"
+
+
+def find_fall(t, base_z, trunk_force=None, fall_height: float = a1.FALL_HEIGHT,
+              trunk_threshold: float = a1.CONTACT_THRESHOLD) -> tuple[float, str] | None:
+    """(time, cause) of the first fallen sample, or None: the base below `fall_height`
+    (BASE_HEIGHT) or the trunk's normal contact force above `trunk_threshold` (TRUNK_CONTACT;
+    not checked without `trunk_force` or with a negative threshold), the env's termination
+    (paper Methods "Training ... Gap Crossing").  A sample where both hold counts as BASE_HEIGHT."""
+    t = np.asarray(t, dtype=float).ravel()
+    fallen = np.asarray(base_z, dtype=float).ravel() < fall_height
+    trunk = np.zeros_like(fallen)
+    if trunk_force is not None and trunk_threshold >= 0:
+        trunk = np.asarray(trunk_force, dtype=float).ravel() > trunk_threshold
+    first = np.flatnonzero(fallen | trunk)
+    if not first.size:
+        return None
+    k = int(first[0])
+    return float(t[k]), BASE_HEIGHT if fallen[k] else TRUNK_CONTACT
+
+
+# --------------------------------------------------------------------------------------------------
 # gait classification
 
 
@@ -608,7 +637,7 @@ class EpisodeSignals:
     base_pos (N, 3) world, m; base_ang_vel (N, 3) rad/s; joint_torque, joint_vel (N, 12) in the
     a1.JOINT_NAMES order; contact_force (N, 4) normal foot forces, N (legs FR, FL, RR, RL); foot_pos
     (N, 4, 3) world foot positions, m; dcm_offset (N, 2) horizontal DCM offset, m, or None;
-    mass, kg.
+    mass, kg; trunk_force (N,) the trunk's normal contact force, N, or None (not logged).
     """
 
     t: np.ndarray
@@ -620,6 +649,7 @@ class EpisodeSignals:
     foot_pos: np.ndarray
     dcm_offset: np.ndarray | None = None
     mass: float = a1.TOTAL_MASS
+    trunk_force: np.ndarray | None = None
 
     def window(self, t_start: float, t_end: float) -> "EpisodeSignals":
         """The samples with t_start <= t < t_end (e.g. before / after a gait transition)."""
@@ -639,6 +669,7 @@ class EpisodeSignals:
             foot_pos=cut(self.foot_pos),
             dcm_offset=cut(self.dcm_offset),
             mass=self.mass,
+            trunk_force=cut(self.trunk_force),
         )
 
 
@@ -654,18 +685,25 @@ def episode_metrics(
     min_swing: float = MIN_SWING_S,
     min_stance: float = MIN_STANCE_S,
     g: float = a1.GRAVITY,
+    trunk_threshold: float = a1.CONTACT_THRESHOLD,
+    fall_time: float | None = None,
+    fall_cause: str | None = None,
 ) -> dict:
     """All metrics of one episode as a JSON-serialisable dict (plain floats / ints / lists / None).
 
-    contact = contact_force > contact_threshold (N).  fell = min base z < fall_height OR the
-    explicit `fell` flag; for the gap success rate, the samples from the first one with
-    base z < fall_height on are excluded.  Undefined metrics are None (no NaN / inf).  Keys: cot,
-    cv_stride_duration, cv_stride_length, mean_angular_velocity, peak_force_n, mean_force_excess_n
-    (mean over samples of the summed excess over `force_threshold`), mean_abs_dcm_offset_y,
-    gaps_total, gaps_crossed, success_rate, gait_per_stride (labels of FR's whole strides),
-    transitions ([{time, from, to}]), distance_m, mean_forward_speed_mps, min_base_height_m, fell,
-    duration_s.  Strides use the debounce `min_swing`, `min_stance` (this project's MIN_SWING_S,
-    MIN_STANCE_S by default).
+    contact = contact_force > contact_threshold (N).  A fall ends the measurement: the first
+    sample with base z < fall_height or (with `signals.trunk_force`) a trunk force above
+    `trunk_threshold` (`find_fall`), or `fall_time` (s, with `fall_cause`) when the caller knows
+    it (the env's termination), whichever comes first, is `fall_time_s` / `fall_cause`, and every
+    metric is computed over the samples before it only.  `fell` (a bool without a time, e.g. a
+    hardware log) marks a fall whose time is unknown: nothing is cut.  Undefined metrics are None
+    (no NaN / inf).  Keys: cot, cv_stride_duration, cv_stride_length, mean_angular_velocity,
+    peak_force_n, mean_force_excess_n (mean over samples of the summed excess over
+    `force_threshold`), mean_abs_dcm_offset_y, gaps_total, gaps_crossed, success_rate,
+    gait_per_stride (labels of FR's whole strides), transitions ([{time, from, to}]), distance_m,
+    mean_forward_speed_mps, min_base_height_m, fell, fall_time_s, fall_cause, duration_s (the
+    measured time).  Strides use the debounce `min_swing`, `min_stance` (this project's
+    MIN_SWING_S, MIN_STANCE_S by default).
     """
     s = signals
     t = np.asarray(s.t, dtype=float).ravel()
@@ -678,17 +716,23 @@ def episode_metrics(
     for name, a in (("base_pos", base), ("contact_force", fn)):
         if len(a) != n:
             raise ValueError(f"{name} has {len(a)} samples, t {n}")
+    fall = find_fall(t, base[:, 2], s.trunk_force, fall_height, trunk_threshold) if n else None
+    if fall_time is not None and (fall is None or fall_time < fall[0]):
+        fall = (float(fall_time), fall_cause)
+    if fall is not None:
+        s = s.window(-math.inf, fall[0])
+        t, n = np.asarray(s.t, dtype=float).ravel(), len(s.t)
+        base, fn = _as_2d(s.base_pos, 3, "base_pos"), _as_2d(s.contact_force, 4, "contact_force")
+        feet = np.asarray(s.foot_pos, dtype=float)
     contact = fn > contact_threshold
     bx, bz = base[:, 0], base[:, 2]
 
-    below = bz < fall_height
-    did_fall = bool(fell) or bool(below.any())
     duration = float(t[-1] - t[0]) if n else 0.0
     distance = float(bx[-1] - bx[0]) if n else 0.0
 
     labels = (classify_strides(t, contact, gait_tolerance, REFERENCE_FOOT, min_swing, min_stance)
               if n else [])
-    gap = gap_success(bx, below if below.any() else did_fall, gaps)
+    gap = gap_success(bx, False, gaps)
 
     return {
         "cot": cost_of_transport(s.joint_torque, s.joint_vel, t, bx, s.mass, g) if n else None,
@@ -710,6 +754,8 @@ def episode_metrics(
         "distance_m": _finite_or_none(distance),
         "mean_forward_speed_mps": _finite_or_none(distance / duration) if duration > 0 else None,
         "min_base_height_m": _finite_or_none(bz.min()) if n else None,
-        "fell": did_fall,
+        "fell": bool(fell) or fall is not None,
+        "fall_time_s": None if fall is None else fall[0],
+        "fall_cause": None if fall is None else fall[1],
         "duration_s": _finite_or_none(duration),
     }

@@ -3,8 +3,11 @@
 `plot_run` takes the arrays of a `dt-drake simulate --log` file or of an episode log (`evaluate` /
 `play`): ``t`` (N,) sample times and any subset of the ports ``robot_state`` (N, 37),
 ``contact_forces`` (N, 4), ``cpg_state`` (N, 16), ``mu`` / ``omega`` / ``x_offset`` (N, 4 each),
-``dcm_offset`` (N, 2), plus optionally ``gaps`` (k, 2) of (x_start, x_end).  ``t`` and
-``robot_state`` are required; a figure whose inputs are missing is skipped and the result says why.
+``dcm_offset`` (N, 2), plus optionally ``gaps`` (k, 2) of (x_start, x_end) and the fall the run's
+report found (``fall_time_s`` (1,), ``fall_cause`` (1,)).  ``t`` and ``robot_state`` are
+required; a figure whose inputs are missing is skipped and the result says why.  A fall (the
+log's own, else `metrics.find_fall` on its base height and ``trunk_contact_force``) is marked on
+every figure over time, the time after it greyed: the metrics stop there, and so do the strides.
 
 Figures (PNG files in the output folder):
 
@@ -62,14 +65,16 @@ class PlotResult:
     """What `plot_run` drew.
 
     files: the PNGs written, in drawing order; skipped: figure name -> why it was not drawn;
-    strides: the footfall figure's strides (empty when it was skipped); gap_intervals: the (t_start,
-    t_end) spans shaded as "base over a gap" (s).
+    strides: the footfall figure's strides before the fall (empty when it was skipped);
+    gap_intervals: the (t_start, t_end) spans shaded as "base over a gap" (s); fall: (time,
+    cause) of the fall marked, or None.
     """
 
     files: list[Path]
     skipped: dict[str, str]
     strides: list[Stride]
     gap_intervals: list[tuple[float, float]]
+    fall: tuple[float, str] | None = None
 
 
 # --------------------------------------------------------------------------------------------------
@@ -121,6 +126,35 @@ def _shade(ax, intervals, label: str | None = "base over a gap") -> None:
     for k, (a, b) in enumerate(intervals):
         ax.axvspan(a, b, color=GAP_COLOR, alpha=0.45, lw=0, zorder=0,
                    label=label if k == 0 else None)
+
+
+def _mark_fall(fig: Figure, fall, t_end: float) -> None:
+    """A red line at the fall on every axis of `fig`, the unmeasured time after it greyed."""
+    if fall is None:
+        return
+    time, cause = fall
+    lines = [ax.axvline(time, color="tab:red", lw=1.6, zorder=5) for ax in fig.axes]
+    for ax in fig.axes:
+        ax.axvspan(time, max(t_end, time), color="0.85", alpha=0.6, lw=0, zorder=0)
+    # Added to the first axis's legend, whatever handles it was drawn with.
+    ax, line = fig.axes[0], lines[0]
+    old = ax.get_legend()
+    handles = list(old.legend_handles) if old else []
+    labels = [text.get_text() for text in old.get_texts()] if old else []
+    ax.legend(handles + [line], labels + [f"fall ({cause.replace('_', ' ')}) at {time:.2f} s, "
+                                          "not measured after"],
+              loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8)
+
+
+def _fall_of(logs: Mapping, t: np.ndarray, x: np.ndarray):
+    """The fall to mark: the log's recorded one, else the one its own samples show."""
+    if "fall_time_s" in logs and np.size(logs["fall_time_s"]):
+        cause = np.asarray(logs.get("fall_cause", ["fall"])).ravel()
+        return float(np.asarray(logs["fall_time_s"]).ravel()[0]), str(cause[0])
+    trunk = logs.get("trunk_contact_force")
+    if trunk is not None and np.size(trunk) != len(t):
+        trunk = None
+    return metrics.find_fall(t, x[:, robot_state.POS][:, 2], trunk)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -211,16 +245,18 @@ def _drive(fig: Figure, t, drive: dict, title: str) -> None:
     axes[0].set_title(f"{title}supraspinal drive ({', '.join(drive)})")
 
 
-def _base(fig: Figure, t, x, gap_intervals, gaps_known: bool, title: str) -> None:
+def _base(fig: Figure, t, x, gap_intervals, gaps_known: bool, title: str, measured) -> None:
     axes = fig.subplots(2, 1, sharex=True)
     speed = x[:, robot_state.LIN_VEL][:, 0]
     height = x[:, robot_state.POS][:, 2]
     for ax in axes:
         _shade(ax, gap_intervals)
     axes[0].plot(t, speed, color="k", lw=1, label="forward speed (world x)")
-    duration = float(t[-1] - t[0])
+    # The mean over the measured time (before a fall), as the report's.
+    tm, xm = t[measured], x[measured]
+    duration = float(tm[-1] - tm[0]) if len(tm) > 1 else 0.0
     if duration > 0:
-        mean = float(x[-1, robot_state.POS][0] - x[0, robot_state.POS][0]) / duration
+        mean = float(xm[-1, robot_state.POS][0] - xm[0, robot_state.POS][0]) / duration
         axes[0].axhline(mean, color="tab:blue", ls="--", lw=1, label=f"mean {mean:.2f} m/s")
     axes[0].set_ylabel("speed (m/s)")
     axes[1].plot(t, height, color="k", lw=1, label="base height")
@@ -281,13 +317,15 @@ def _array(logs: Mapping, key: str, n: int, cols: int) -> tuple[np.ndarray | Non
 
 
 def plot_run(logs: Mapping[str, np.ndarray], out_dir: str | Path, *,
-             gaps: Sequence[tuple[float, float]] | None = None, title: str = "") -> PlotResult:
+             gaps: Sequence[tuple[float, float]] | None = None, title: str = "",
+             fall: tuple[float, str] | None = None) -> PlotResult:
     """Draw the figures of one logged run into `out_dir` (created if needed) as PNG files.
 
     `logs` maps key -> array (a loaded .npz works): ``t`` and ``robot_state`` are required,
     ``contact_forces``, ``cpg_state``, ``mu``, ``omega``, ``x_offset``, ``dcm_offset`` are used
     when present.  `gaps` (list of (x_start, x_end), m) shades the time the base is over a gap; when
     None, ``logs["gaps"]`` is used if the log has one.  `title` prefixes every figure's title.
+    `fall` (time, cause) is the fall to mark; None: the log's own (see the module docstring).
 
     Raises ValueError when ``t`` or ``robot_state`` is missing or malformed, OSError when
     `out_dir` cannot be created.
@@ -310,15 +348,18 @@ def plot_run(logs: Mapping[str, np.ndarray], out_dir: str | Path, *,
     out.mkdir(parents=True, exist_ok=True)
     gap_intervals = _gap_time_intervals(t, x[:, robot_state.POS][:, 0], gaps)
     files, skipped, strides = [], {}, []
+    fall = fall if fall is not None else _fall_of(logs, t, x)
+    measured = t < fall[0] if fall is not None else np.ones(len(t), dtype=bool)
 
     def save(fig: Figure, name: str) -> None:
+        _mark_fall(fig, fall, float(t[-1]))
         path = out / f"{name}.png"
         fig.savefig(path, dpi=DPI)
         files.append(path)
 
     fn, why_fn = _array(logs, "contact_forces", len(t), 4)
     if fn is not None:
-        strides = _stride_segments(t, fn)
+        strides = _stride_segments(t[measured], fn[measured])
         fig = _figure(_width(t), 3.2)
         _footfall(fig, t, fn, strides, gap_intervals, title)
         save(fig, "footfall")
@@ -350,7 +391,7 @@ def plot_run(logs: Mapping[str, np.ndarray], out_dir: str | Path, *,
         skipped["drive"] = "; ".join(reasons)
 
     fig = _figure(_width(t), 5.0)
-    _base(fig, t, x, gap_intervals, gaps_known, title)
+    _base(fig, t, x, gap_intervals, gaps_known, title, measured)
     save(fig, "base")
 
     if fn is not None:
@@ -368,4 +409,4 @@ def plot_run(logs: Mapping[str, np.ndarray], out_dir: str | Path, *,
     else:
         skipped["dcm_offset"] = why or "'dcm_offset' has non-finite values"
 
-    return PlotResult(files, skipped, strides, gap_intervals)
+    return PlotResult(files, skipped, strides, gap_intervals, fall)

@@ -18,6 +18,7 @@ from pydrake.systems.primitives import PassThrough
 from dt_drake import rates
 from dt_drake.config import ConfigError
 from dt_drake.scenario import Scenario
+from dt_drake.systems.drive_schedule import DriveSchedule
 from dt_drake.systems.open_loop_drive import OpenLoopDrive
 from dt_drake.systems.oscillator_network import OscillatorNetwork
 from dt_drake.systems.pattern_formation import PatternFormation
@@ -79,8 +80,9 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
                    external_passthrough: bool = False, prefix: str = "") -> Controller:
     """Add the drive, the OscillatorNetwork and the PatternFormation of `scenario` to `builder`.
 
-    drive: "open_loop" (an OpenLoopDrive of `scenario.drive`), "external" (the drive inputs are
-    returned in `drive_inputs`: the CPG's own inputs, or with `external_passthrough` PassThroughs
+    drive: "open_loop" (an OpenLoopDrive of `scenario.drive`, or with `scenario.schedule` a
+    DriveSchedule, which times changes by `observations["robot_state"]`), "external" (the drive
+    inputs are returned in `drive_inputs`: the CPG's own inputs, or with `external_passthrough` PassThroughs
     whose outputs are also in `drive`) or "policy": `policy` is a LoadedPolicy (a PolicySystem
     reading `observations`, {port name: output port}, plus the CPG's cpg_state, commanded
     `scenario.v_des`) or a factory `policy(builder, observations) -> {"mu", "omega", "x_offset":
@@ -123,8 +125,14 @@ def add_controller(builder, scenario: Scenario, *, drive: str = "open_loop", pol
                  "x_offset": pattern.GetInputPort("x_offset")}
 
     source, ports, drive_inputs, feeds = None, {}, {}, None
-    if drive == "open_loop":
+    if drive == "open_loop" and scenario.schedule:
+        if "robot_state" not in (observations or {}):
+            raise ConfigError("schedule: the controller has no robot_state to time changes by")
+        source = add("drive_schedule", DriveSchedule(scenario, osc, pattern))
+        builder.Connect(observations["robot_state"], source.GetInputPort("robot_state"))
+    elif drive == "open_loop":
         source = add("open_loop_drive", OpenLoopDrive(scenario.drive))
+    if drive == "open_loop":
         builder.Connect(cpg_state, source.GetInputPort("cpg_state"))
         ports = {k: source.GetOutputPort(k) for k in DRIVE_PORTS}
         if held:  # the oscillators pick the phase's omega themselves

@@ -470,8 +470,9 @@ class LocomotionEnv(gym.Env):
         if "dcm_offset" in signals:
             b["dcm_offset"].append(signals["dcm_offset"])
 
-    def episode_metrics(self, fell: bool) -> dict | None:
-        """Metrics of the episode so far (dt_drake.analysis.metrics.episode_metrics)."""
+    def episode_metrics(self, fell: bool, reason: str | None = None) -> dict | None:
+        """Metrics of the episode so far (dt_drake.analysis.metrics.episode_metrics); a fall
+        (`reason` "fall" or "trunk_contact", at the last sample) ends their measurement."""
         if not self.config.episode.metrics:
             return None
         from dt_drake.analysis.report import metrics_from_logs
@@ -481,8 +482,11 @@ class LocomotionEnv(gym.Env):
         # The gaps this episode meets: those whose far edge lies ahead of its start.  All of them
         # from a standstill; a run-up restart among the gaps is not credited with those behind it.
         ahead = [g for g in self._sim.gaps if g[1] >= self._x_start]
+        fall_time = float(logs["t"][-1]) if fell and "t" in logs else None
         return metrics_from_logs(logs, mass, ahead, fell=fell,
-                                 fall_height=self.config.episode.fall_height)
+                                 fall_height=self.config.episode.fall_height,
+                                 fall_time=fall_time,
+                                 fall_cause="base_height" if reason == "fall" else reason)
 
     def _randomise(self, sim: _Sim) -> dict:
         r = self.config.randomisation
@@ -591,7 +595,7 @@ class LocomotionEnv(gym.Env):
     def _end_info(self, info: dict, reason: str, fell: bool) -> None:
         self._done = True
         info["termination_reason"] = reason
-        info["episode_metrics"] = self.episode_metrics(fell)
+        info["episode_metrics"] = self.episode_metrics(fell, reason)
 
     def step(self, action):
         if self._done:

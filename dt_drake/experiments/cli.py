@@ -77,52 +77,69 @@ def cmd_experiment(args) -> int:
     settings = c.Settings(quick=args.quick, episodes=args.episodes, seed=args.seed,
                           time_step=args.time_step)
     policy = args.policy[0] if args.policy and args.name != "cot-speed" else None
-    if args.name == "table1":
-        from dt_drake.experiments import table1
+    r = _run(args, out, settings, policy)
 
-        r = table1.run(out, policy, settings)
+    def say(line: str) -> None:  # a --quick stand-in's figures say so on every line
+        print(c.labelled(line, r.get("stand_in_label")))
+
+    if args.name == "table1":
         t = r["table1"]
         cells = []
         for key in ("cv_stride_duration", "cv_stride_length", "cot"):
             b, a = t["before"][key]["ours"], t["after"][key]["ours"]
             cells.append(f"{key} {c.fmt(b)} -> {c.fmt(a)} (paper {t['before'][key]['paper']} "
                          f"-> {t['after'][key]['paper']})")
-        print(f"table1: {r['episodes_with_split']} of {r['episodes']} episodes with a split; "
-              + "; ".join(cells))
+        say(f"table1: {r['episodes_with_split']} of {r['episodes']} episodes with a split "
+            f"({', '.join(f'{k}: {v}' for k, v in r['split_by'].items()) or 'none'}); "
+            + "; ".join(cells))
     elif args.name == "gap-crossing":
-        from dt_drake.experiments import gap_crossing
+        from dt_drake.training.evaluate import gait_text
 
-        r = gap_crossing.run(out, policy, settings)
         for name, s in r["test_sets"].items():
-            print(f"{name}: gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
-                  f"(success {c.fmt(s['success_rate'], '.1f', 100)} %), falls {s['falls']}")
+            say(f"{name}: gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
+                f"(success {c.fmt(s['success_rate'], '.1f', 100)} %), falls {s['falls']}")
         f3 = r["fig3"]
-        print(f"Fig. 3 episode (seed {f3['seed']}): {f3['gaps_crossed']} / {f3['gaps_total']} "
-              f"gaps, gait {f3['run_up_gait']} -> {f3['gaps_gait']} over the gaps, "
-              f"{len(r['figures']) - 1} panels in {out / 'fig3'}")
+        say(f"Fig. 3 episode (seed {f3['seed']}): {f3['gaps_crossed']} / {f3['gaps_total']} "
+            f"gaps, gait {gait_text(f3['run_up_gait'])} -> {gait_text(f3['gaps_gait'])} over "
+            f"the gaps, {len(r['figures']) - 1} panels in {out / 'fig3'}")
     elif args.name == "hardware-course":
-        from dt_drake.experiments import hardware_course
-
-        r = hardware_course.run(out, policy, settings)
-        print(f"hardware course: gaps crossed {r['gaps_crossed']} / {r['gaps_total']}, "
-              f"{'FELL' if r['fell'] else 'no fall'}, speed over the gaps "
-              f"{c.fmt(r['gaps_mean_speed_mps'])} m/s (paper: 4 / 4 at 1.3 m/s), transitions "
-              + (", ".join(f"{t['from']}->{t['to']}" for t in r["transitions"]) or "none"))
+        say(f"hardware course: gaps crossed {r['gaps_crossed']} / {r['gaps_total']}, "
+            + (f"FELL at {r['fall_time_s']:.2f} s" if r["fell"] else "no fall")
+            + f", speed over the gaps {c.fmt(r['gaps_mean_speed_mps'])} m/s (paper: 4 / 4 at "
+            "1.3 m/s), transitions "
+            + (", ".join(f"{t['from']}->{t['to']}" for t in r["transitions"]) or "none"))
     elif args.name == "cot-speed":
-        from dt_drake.experiments import cot_speed
-
-        r = cot_speed.run(out, args.policy, settings, extended=args.extended)
         for gait, g in r["gaits"].items():
-            print(f"{gait}: " + ("missing (" + g["path"] + ")" if g["status"] == "missing" else
-                                 f"{len(g['speeds'])} speeds x {g['episodes_per_speed']} "
-                                 f"episode(s), {g['path']}"))
-        print(r["eots"]["statement"])
+            say(f"{gait}: " + ("missing (" + g["path"] + ")" if g["status"] == "missing" else
+                               f"{len(g['speeds'])} speeds x {g['episodes_per_speed']} "
+                               f"episode(s), {g['path']}"))
+        say(r["eots"]["statement"])
     else:
-        r = _table(args, out, settings)
-        print(f"{args.name}: {len(r.get('missing', []))} case(s) missing; table from "
-              f"{r['runs_dir']}")
+        say(f"{args.name}: {len(r.get('missing', []))} case(s) missing; table from "
+            f"{r['runs_dir']}")
     print(f"-> {out / 'results.md'}, {out / 'results.json'}")
     return 0
+
+
+def _run(args, out: Path, settings, policy) -> dict:
+    """The experiment's pipeline: its result (results.json's content)."""
+    if args.name == "table1":
+        from dt_drake.experiments import table1
+
+        return table1.run(out, policy, settings)
+    if args.name == "gap-crossing":
+        from dt_drake.experiments import gap_crossing
+
+        return gap_crossing.run(out, policy, settings)
+    if args.name == "hardware-course":
+        from dt_drake.experiments import hardware_course
+
+        return hardware_course.run(out, policy, settings)
+    if args.name == "cot-speed":
+        from dt_drake.experiments import cot_speed
+
+        return cot_speed.run(out, args.policy, settings, extended=args.extended)
+    return _table(args, out, settings)
 
 
 def _table(args, out: Path, settings) -> dict:
@@ -143,10 +160,11 @@ def _table(args, out: Path, settings) -> dict:
                               f"training/sweeps/{module_name}.yaml` first, or pass --runs DIR "
                               "(or --quick to try the pipeline on untrained runs)")
     out = c.prepare_out(out)
-    if args.quick and args.runs is None:
+    untrained = args.quick and args.runs is None
+    if untrained:
         runs = c.quick_sweep(module_name, QUICK_VARIANTS[module_name], out / "quick_runs",
                              settings)
-    result = module.run(runs, out)
+    result = module.run(runs, out, c.STAND_IN_UNTRAINED if untrained else None)
     if args.quick and args.runs is None:  # say so in the table's own outputs
         result["quick"] = {"untrained": True, "variants": list(QUICK_VARIANTS[module_name]),
                            "runs": c.rel(runs)}

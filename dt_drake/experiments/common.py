@@ -44,6 +44,29 @@ TEST_GAP_WIDTHS = ["scenario.terrain.gap_width_min=0.14", "scenario.terrain.gap_
 DPI = 110
 
 
+# The words every output of a --quick run carries (results.json's stand_in_label, each terminal
+# line reporting a figure, each figure's title): with the untrained stand-in policy, or with a
+# trained one judged on few short episodes at a coarse step.
+STAND_IN_UNTRAINED = "STAND-IN (untrained)"
+STAND_IN_QUICK = "STAND-IN (quick check)"
+
+
+def stand_in_label(quick: bool, untrained: bool) -> str | None:
+    """STAND_IN_UNTRAINED for the untrained stand-in, STAND_IN_QUICK for another --quick run,
+    None for a measurement."""
+    return STAND_IN_UNTRAINED if untrained else STAND_IN_QUICK if quick else None
+
+
+def stand_in_note(label: str | None) -> dict:
+    """results.json's keys saying whether the numbers are a stand-in's."""
+    return {"stand_in": label is not None, "stand_in_label": label}
+
+
+def labelled(text: str, label: str | None) -> str:
+    """`text` with the stand-in label in front, when there is one."""
+    return f"{label}: {text}" if label else text
+
+
 def rel(path) -> str:
     """`path` relative to the repository when inside it (for reports), else as given."""
     path = Path(path)
@@ -124,8 +147,11 @@ def untrained_run(run_dir, config=None, env_overrides=()) -> Path:
     run_dir = Path(run_dir)
     if config is None:
         config = load_train_config(GAP_TRAIN_CONFIG)
+    # It saw no observation, so it has no statistics to normalise them with: it acts on the raw
+    # ones, and its train.yaml says so (a policy that trained with them is refused without them).
     config = dc.replace(config, run_root=str(run_dir.parent), run_name=run_dir.name, n_envs=1,
-                        env_overrides=[*config.env_overrides, *env_overrides])
+                        env_overrides=[*config.env_overrides, *env_overrides],
+                        normalize_observations=False)
     config.validate()
     threads = torch.get_num_threads()
     env = make_env(config.env_id, config.env_config, config.env_overrides, config.seed)()
@@ -261,11 +287,13 @@ def figure(width: float, height: float):
     return fig
 
 
-def episode_plots(logs: dict, out_dir, gaps, title: str) -> dict:
+def episode_plots(logs: dict, out_dir, gaps, title: str, label: str | None = None) -> dict:
     """plots.plot_run into out_dir (the per-episode figures: footfall, cpg, drive, base,
-    contact_forces, dcm_offset) plus course.png (Fig. 3b); {"files": [...], "skipped": {...}}."""
+    contact_forces, dcm_offset) plus course.png (Fig. 3b), titles behind the stand-in `label`;
+    {"files": [...], "skipped": {...}}."""
     from dt_drake.analysis.plots import plot_run
 
+    title = labelled(title, label)
     result = plot_run(logs, out_dir, gaps=gaps, title=title)
     files = [Path(p) for p in result.files]
     path = Path(out_dir) / "course.png"

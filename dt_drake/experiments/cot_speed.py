@@ -268,7 +268,8 @@ def run(out_dir, policies=None, settings: c.Settings | None = None,
     transition = eots(gaits["walk"].get("fit"), gaits["trot"].get("fit"))
     result = {
         "experiment": NAME, "paper": "Fig. 2A-B" + (", 2C" if extended else ""),
-        "quick": settings.quick, "seed": settings.seed,
+        "quick": settings.quick, **c.stand_in_note(c.stand_in_label(settings.quick, False)),
+        "seed": settings.seed,
         "episode_s": QUICK_DURATION_S if settings.quick else DURATION_S,
         "gaits": gaits, "missing": [g for g in GAITS if gaits[g]["status"] == "missing"],
         "eots": transition, "extended": ext, "paper_values": PAPER,
@@ -335,8 +336,9 @@ def _plot_a(result, path):
     axes = fig.subplots(1, 2)
     _draw_metric(axes[0], result, "cot", "Cost of Transport", fits=True)
     _draw_metric(axes[1], result, "cv_stride_duration", "CV of stride duration")
-    fig.suptitle("Fig. 2A-style: CoT and CV of stride duration against speed "
-                 f"({result['eots']['statement']})", fontsize=9)
+    fig.suptitle(c.labelled("Fig. 2A-style: CoT and CV of stride duration against speed "
+                            f"({result['eots']['statement']})", result["stand_in_label"]),
+                 fontsize=9)
     fig.savefig(path, dpi=c.DPI)
 
 
@@ -346,8 +348,8 @@ def _plot_b(result, path):
     _draw_metric(axes[0], result, "mean_abs_dcm_offset_y", "mean lateral DCM offset |y| (m)")
     _draw_metric(axes[1], result, "mean_angular_velocity", "body angular velocity (rad/s)")
     _draw_metric(axes[2], result, "peak_force_n", "peak contact force (N)")
-    fig.suptitle("Fig. 2B-style: lateral DCM offset, angular velocity and peak force against "
-                 "speed", fontsize=9)
+    fig.suptitle(c.labelled("Fig. 2B-style: lateral DCM offset, angular velocity and peak force "
+                            "against speed", result["stand_in_label"]), fontsize=9)
     fig.savefig(path, dpi=c.DPI)
 
 
@@ -384,7 +386,8 @@ def _plot_c(result, path):
         ax.set_xlabel("mean forward speed (m/s)")
     for ax in axes:
         ax.legend(fontsize=7, loc="best")
-    fig.suptitle("Fig. 2C-style: gaits commanded outside their trained speed range", fontsize=9)
+    fig.suptitle(c.labelled("Fig. 2C-style: gaits commanded outside their trained speed range",
+                            result["stand_in_label"]), fontsize=9)
     fig.savefig(path, dpi=c.DPI)
 
 

@@ -15,6 +15,7 @@ table also reads an observation_cases sweep.  Missing couplings are listed, neve
 import sys
 from pathlib import Path
 
+from dt_drake.experiments.common import labelled, stand_in_note
 from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
                                               claim, env_value, figure, fmt_bool, fmt_stat, scan,
                                               write_json)
@@ -37,8 +38,9 @@ def coupling_of(variant: str) -> str | None:
     return None
 
 
-def run(runs_dir, out_dir) -> dict:
-    """results.json, results.md and couplings.png in out_dir from runs_dir's run folders."""
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and couplings.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
     runs_dir, out_dir = Path(runs_dir), Path(out_dir)
     groups = {c: [] for c in COUPLINGS}
     for r in scan(runs_dir):
@@ -68,14 +70,15 @@ def run(runs_dir, out_dir) -> dict:
     result = {"experiment": "couplings", "figure": "Fig. 5, cases 1 and 11-13",
               "runs_dir": str(runs_dir), "couplings": list(rows.values()),
               "missing": [c for c in COUPLINGS if rows[c]["status"] == "missing"],
-              "warnings": warnings, "statements": statements}
+              "warnings": warnings, "statements": statements, **stand_in_note(label)}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / "results.json", result)
     fig = figure(5, 3.5)
     ax = fig.subplots()
     paper = [PAPER_SUCCESS[c]["min"] for c in COUPLINGS]
     bar_panel(ax, list(COUPLINGS), [rows[c].get("success_rate") for c in COUPLINGS],
-              "gap-crossing success by oscillator coupling", "%", 100, paper=paper, ylim=(0, 105))
+              labelled("gap-crossing success by oscillator coupling", label), "%", 100,
+              paper=paper, ylim=(0, 105))
     fig.savefig(out_dir / "couplings.png", dpi=110)
     (out_dir / "results.md").write_text(_markdown(result))
     return result

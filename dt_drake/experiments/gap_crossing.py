@@ -72,10 +72,12 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     with np.load(log) as z:
         logs = {k: z[k] for k in z.files}
     gaps = [tuple(g) for g in np.asarray(logs["gaps"]).reshape(-1, 2)]
-    plots = c.episode_plots(logs, out / "fig3", gaps, f"{FIG3_SET}, seed {first['seed']}")
+    label = c.stand_in_label(settings.quick, untrained)
+    plots = c.episode_plots(logs, out / "fig3", gaps, f"{FIG3_SET}, seed {first['seed']}", label)
     result = {
         "experiment": NAME, "paper": "Fig. 3 (8 gaps) and the test sets of Figs. 3-5",
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
+        **c.stand_in_note(label),
         "physics_step_s": time_step, "episodes_per_set": episodes,
         "test_sets": sets, "fig3": {**_fig3_entry(first, logs, gaps), "plots": plots,
                                     "log": "fig3_episode.npz", "paper": PAPER_FIG3},
@@ -101,6 +103,7 @@ def _set_entry(name: str, ev: dict, overrides: list[str]) -> dict:
                          "gaps_total": e.get("gaps_total"),
                          "success_rate": e.get("success_rate"),
                          "termination_reason": e.get("termination_reason"),
+                         "fall_time_s": e.get("fall_time_s"), "fall_cause": e.get("fall_cause"),
                          "run_up_gait": e.get("run_up_gait"), "gaps_gait": e.get("gaps_gait")}
                         for e in ev["episodes"]],
         "paper_success": PAPER_SUCCESS[name],
@@ -134,8 +137,8 @@ def segment_speeds(logs: dict, gaps) -> dict:
 
 def _fig3_entry(episode: dict, logs: dict, gaps) -> dict:
     keys = ("seed", "gaps_crossed", "gaps_total", "success_rate", "termination_reason",
-            "mean_forward_speed_mps", "cot", "peak_force_n", "run_up_gait", "gaps_gait",
-            "duration_s", "distance_m")
+            "fall_time_s", "fall_cause", "mean_forward_speed_mps", "cot", "peak_force_n",
+            "run_up_gait", "gaps_gait", "duration_s", "distance_m")
     entry = {k: episode.get(k) for k in keys}
     entry["gaps"] = [list(g) for g in gaps]
     entry["transitions"] = episode.get("transitions") or []
@@ -165,14 +168,17 @@ def _plot(result: dict, path: Path) -> None:
     ax.set_xticks(range(len(names)), names)
     ax.set_ylim(0, 110)
     ax.set_ylabel("gaps crossed (%)")
-    ax.set_title(f"gap-crossing success, {result['episodes_per_set']} episodes a set "
-                 "(mean ± std over episodes; label: crossed / met)", fontsize=9)
+    ax.set_title(c.labelled(f"gap-crossing success, {result['episodes_per_set']} episodes a set "
+                            "(mean ± std over episodes; label: crossed / met)",
+                            result["stand_in_label"]), fontsize=9)
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=7, loc="lower right")
     fig.savefig(path, dpi=c.DPI)
 
 
 def _markdown(result: dict) -> str:
+    from dt_drake.training.evaluate import gait_text
+
     lines = ["# Gap crossing: Fig. 3 and the test sets", ""]
     lines += c.quick_note(result["policy"], c.Settings(quick=result["quick"]))
     lines += [f"Policy `{result['policy']['path']}`, {result['episodes_per_set']} seeded "
@@ -199,7 +205,8 @@ def _markdown(result: dict) -> str:
     lines += c.md_table(["", "ours", "paper (Fig. 3)"], [
         ["gaps crossed", f"{f3['gaps_crossed']} of {f3['gaps_total']} "
                          f"({f3['termination_reason']})", paper["gaps_crossed"]],
-        ["gait on the run-up / over the gaps", f"{f3['run_up_gait']} / {f3['gaps_gait']}",
+        ["gait on the run-up / over the gaps",
+         f"{gait_text(f3['run_up_gait'])} / {gait_text(f3['gaps_gait'])}",
          paper["gaits"]],
         ["transitions", transitions, "trot -> pronk at the gaps"],
         ["speed (m/s): run-up mean / over-gaps mean / over-gaps peak",

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import tempfile
 
+import numpy as np
+
 from dt_drake.experiments import common as c
 from dt_drake.experiments.gap_crossing import segment_speeds
 
@@ -51,21 +53,26 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         result = run_simulation(scenario)
     d, logs, r = result.diagram, result.logs, result.report
     gaps = [tuple(map(float, g)) for g in d.terrain.gaps]
-    save_logs(out / "hardware_course.npz", logs, gaps=gaps)
+    fall = (r["fall_time_s"], r["fall_cause"]) if r["fell"] else None
+    save_logs(out / "hardware_course.npz", logs, gaps=gaps, fall=fall)
     mass = d.plant.CalcTotalMass(d.plant.CreateDefaultContext())
-    report = gait_report(signals_from_logs(logs, mass), gaps)
-    plots = c.episode_plots(logs, out, gaps, "hardware course")
+    signals = signals_from_logs(logs, mass)
+    report = gait_report(signals if fall is None else signals.window(-np.inf, fall[0]), gaps)
+    label = c.stand_in_label(settings.quick, untrained)
+    plots = c.episode_plots(logs, out, gaps, "hardware course", label)
     widths = [b - a for a, b in gaps]
     entry = {
         "experiment": NAME, "paper": "Results 'Hardware Experimental Results', Fig. 7",
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
+        **c.stand_in_note(label),
         "scenario": c.rel(c.HARDWARE_SCENARIO), "overrides": overrides[1:],
         "physics_step_s": time_step, "duration_s": r["duration_s"],
         "policy_gait": d.scenario.cpg.gait,
         "v_des": getattr(d.extra.get("policy"), "v_des", None),  # the PolicySystem's command
         "gaps": [list(g) for g in gaps], "widths_m": widths,
         "gaps_crossed": r.get("gaps_crossed"), "gaps_total": r.get("gaps_total"),
-        "success_rate": r.get("success_rate"), "fell": r["fell"], "error": r.get("error"),
+        "success_rate": r.get("success_rate"), "fell": r["fell"],
+        "fall_time_s": r["fall_time_s"], "fall_cause": r["fall_cause"], "error": r.get("error"),
         "distance_m": r["distance_m"], "mean_forward_speed_mps": r["mean_forward_speed_mps"],
         **segment_speeds(logs, gaps),
         "cot": r.get("cot"), "peak_force_n": r.get("peak_force_n"),
@@ -98,6 +105,8 @@ def _statements(e: dict) -> list[dict]:
 
 
 def _markdown(e: dict) -> str:
+    from dt_drake.training.evaluate import gait_text
+
     lines = ["# The hardware gap course in simulation", ""]
     lines += c.quick_note(e["policy"], c.Settings(quick=e["quick"]))
     lines += [f"`{e['scenario']}` with policy `{e['policy']['path']}` (its CPG: gait "
@@ -112,11 +121,13 @@ def _markdown(e: dict) -> str:
         ["gap widths (m)", ", ".join(f"{w:.2f}" for w in e["widths_m"]),
          ", ".join(f"{w:.2f}" for w in p["widths_m"])],
         ["gaps crossed", f"{e['gaps_crossed']} of {e['gaps_total']}"
-         + (" (fell)" if e["fell"] else ""), f"{p['gaps_crossed']} of 4"],
+         + (f" (fell at {e['fall_time_s']:.2f} s)" if e["fell"] else ""),
+         f"{p['gaps_crossed']} of 4"],
         ["speed over the gaps (m/s)", c.fmt(e["gaps_mean_speed_mps"]), f"{p['speed_mps']}"],
         ["mean speed, whole run (m/s)", c.fmt(e["mean_forward_speed_mps"]), "–"],
         ["peak forward speed (m/s)", c.fmt(e["peak_speed_mps"]), "–"],
-        ["gait run-up / over the gaps", f"{e['run_up_gait']} / {e['gaps_gait']}",
+        ["gait run-up / over the gaps",
+         f"{gait_text(e['run_up_gait'])} / {gait_text(e['gaps_gait'])}",
          "trot / pronk"],
         ["transitions", transitions, p["transitions"]],
     ])

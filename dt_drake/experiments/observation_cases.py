@@ -17,6 +17,7 @@ Oscillator Couplings"); the rest of Fig. 5 is a plot whose values the text does 
 import sys
 from pathlib import Path
 
+from dt_drake.experiments.common import labelled, stand_in_note
 from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
                                               claim, env_value, figure, fmt_bool, fmt_stat, scan,
                                               write_json)
@@ -91,8 +92,9 @@ def _statements(cases: dict) -> list[dict]:
     ]
 
 
-def run(runs_dir, out_dir) -> dict:
-    """results.json, results.md and observation_cases.png in out_dir from runs_dir's run folders."""
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and observation_cases.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
     runs_dir, out_dir = Path(runs_dir), Path(out_dir)
     runs = scan(runs_dir)
     by_case = {n: [] for n in CASES}
@@ -116,15 +118,15 @@ def run(runs_dir, out_dir) -> dict:
     result = {"experiment": "observation_cases", "figure": "Fig. 5", "runs_dir": str(runs_dir),
               "cases": list(cases.values()), "missing": missing,
               "unmatched": [str(r.path) for r in unmatched], "warnings": warnings,
-              "statements": _statements(cases)}
+              "statements": _statements(cases), **stand_in_note(label)}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / "results.json", result)
-    _plot(cases, out_dir / "observation_cases.png")
+    _plot(cases, out_dir / "observation_cases.png", label)
     (out_dir / "results.md").write_text(_markdown(result))
     return result
 
 
-def _plot(cases: dict, path: Path) -> None:
+def _plot(cases: dict, path: Path, label: str | None = None) -> None:
     fig = figure(12, 7)
     axes = fig.subplots(2, 2)
     labels = [str(n) for n in cases]
@@ -140,7 +142,8 @@ def _plot(cases: dict, path: Path) -> None:
               "peak contact force", "N", color="tab:orange")
     for ax in axes[1]:
         ax.set_xlabel("case (Fig. 5)", fontsize=8)
-    fig.suptitle("Observation cases (paper Fig. 5): our runs, mean ± std over seeds", fontsize=10)
+    fig.suptitle(labelled("Observation cases (paper Fig. 5): our runs, mean ± std over seeds",
+                          label), fontsize=10)
     fig.savefig(path, dpi=110)
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dt_drake.experiments.common import labelled, stand_in_note
 from dt_drake.experiments.run_folders import (case_entry, case_number, check_claim, claim,
                                               env_value, figure, fmt_bool, fmt_stat, scan,
                                               write_json)
@@ -96,8 +97,9 @@ def _statements(cases: dict) -> list[dict]:
     ]
 
 
-def run(runs_dir, out_dir) -> dict:
-    """results.json, results.md and reward_cases.png in out_dir from runs_dir's run folders."""
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and reward_cases.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
     runs_dir, out_dir = Path(runs_dir), Path(out_dir)
     by_case = {n: [] for n in CASES}
     unmatched = []
@@ -117,15 +119,15 @@ def run(runs_dir, out_dir) -> dict:
               "cases": list(cases.values()),
               "missing": [c["name"] for c in cases.values() if c["status"] == "missing"],
               "unmatched": [str(r.path) for r in unmatched], "warnings": warnings,
-              "statements": _statements(cases)}
+              "statements": _statements(cases), **stand_in_note(label)}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_json(out_dir / "results.json", result)
-    _plot(cases, out_dir / "reward_cases.png")
+    _plot(cases, out_dir / "reward_cases.png", label)
     (out_dir / "results.md").write_text(_markdown(result))
     return result
 
 
-def _plot(cases: dict, path: Path) -> None:
+def _plot(cases: dict, path: Path, label: str | None = None) -> None:
     """Three 3 x 9 grids (rows: viability weight; columns: CoT weight, then peak-force weight),
     each cell our mean with its case number; missing cells grey."""
     fig = figure(13, 7.5)
@@ -154,7 +156,8 @@ def _plot(cases: dict, path: Path) -> None:
         ax.set_xticks(range(9), columns, fontsize=7)
         ax.set_yticks(range(3), [f"viability {v}" for v in LEVELS], fontsize=7)
         ax.set_title(title, fontsize=9)
-    fig.suptitle("Reward cases (paper Fig. 4): our runs, mean over seeds", fontsize=10)
+    fig.suptitle(labelled("Reward cases (paper Fig. 4): our runs, mean over seeds", label),
+                 fontsize=10)
     fig.savefig(path, dpi=110)
 
 

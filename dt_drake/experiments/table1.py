@@ -28,7 +28,7 @@ LABELS = {"cv_stride_duration": "CV of stride duration", "cv_stride_length": "CV
 
 def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     """results.json, results.md and table1.png in out_dir."""
-    from dt_drake.training.evaluate import PAPER_TABLE1, TABLE1_KEYS
+    from dt_drake.training.evaluate import PAPER_TABLE1, TABLE1_KEYS, table1_means
 
     settings = settings or c.Settings()
     with tempfile.TemporaryDirectory(prefix="dt_drake_table1_") as tmp:
@@ -46,16 +46,19 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         per_episode.append({
             "seed": e["seed"], "gaps_crossed": e.get("gaps_crossed"),
             "gaps_total": e.get("gaps_total"), "termination_reason": e.get("termination_reason"),
+            "fall_time_s": e.get("fall_time_s"), "fall_cause": e.get("fall_cause"),
             "run_up_gait": e.get("run_up_gait"), "gaps_gait": e.get("gaps_gait"),
             "transitions": [{k: tr[k] for k in ("time", "from", "to", "segment")}
                             for tr in e.get("transitions") or []],
             "table1": t1})
     with_split = [p for p in per_episode if p["table1"]]
+    # Every split (at a transition, else where the gaps begin), each named in split_by.
+    means = table1_means([p["table1"] for p in with_split])
     rows = {}
     for side in ("before", "after"):
         rows[side] = {}
         for key in TABLE1_KEYS:
-            ours = s["table1"][side][key]
+            ours = means[side][key]
             paper = PAPER_TABLE1[side][key]
             rows[side][key] = {"ours": ours, "paper": paper,
                                "delta": None if ours is None else ours["mean"] - paper}
@@ -80,6 +83,7 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     result = {
         "experiment": NAME, "paper": "Table 1 (with Fig. 3: 8 gaps of U[0.14, 0.20] m, PyBullet)",
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
+        **c.stand_in_note(c.stand_in_label(settings.quick, untrained)),
         "physics_step_s": time_step, "episodes": episodes, "seeds": ev["seeds"],
         "overrides": [*settings.episode_overrides(), *overrides],
         "table1": rows, "episodes_with_split": len(with_split), "split_by": split_by,
@@ -121,13 +125,14 @@ def _plot(result: dict, path: Path) -> None:
         ax.set_title(LABELS[key], fontsize=10)
     axes[0].legend(fontsize=7, loc="best")
     n = result["episodes_with_split"]
-    fig.suptitle(f"Table 1: before / after the gait transition ({n} of {result['episodes']} "
-                 "episodes with a split; grey: each episode)", fontsize=10)
+    fig.suptitle(c.labelled(f"Table 1: before / after the gait transition ({n} of "
+                            f"{result['episodes']} episodes with a split; grey: each episode)",
+                            result["stand_in_label"]), fontsize=10)
     fig.savefig(path, dpi=c.DPI)
 
 
 def _markdown(result: dict) -> str:
-    from dt_drake.training.evaluate import TABLE1_KEYS
+    from dt_drake.training.evaluate import TABLE1_KEYS, gait_text
 
     lines = ["# Table 1: before and after the gait transition", ""]
     lines += c.quick_note(result["policy"], c.Settings(quick=result["quick"]))
@@ -159,7 +164,8 @@ def _markdown(result: dict) -> str:
     for p in result["per_episode"]:
         t1 = p["table1"]
         cells = [str(p["seed"]), f"{p['gaps_crossed']}/{p['gaps_total']}",
-                 str(p["termination_reason"]), f"{p['run_up_gait']} / {p['gaps_gait']}",
+                 str(p["termination_reason"]),
+                 f"{gait_text(p['run_up_gait'])} / {gait_text(p['gaps_gait'])}",
                  ", ".join(f"{tr['from']}->{tr['to']} at {tr['time']:.2f} s ({tr['segment']})"
                            for tr in p["transitions"]) or "none"]
         for key in TABLE1_KEYS:

@@ -6,7 +6,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dt_drake.cli_args import positive_int, positive_list
+from dt_drake.cli_args import positive, positive_int, positive_list
 from dt_drake.config import ConfigError
 from dt_drake.rates import PHYSICS_DT
 
@@ -36,16 +36,7 @@ def cmd_evaluate(args) -> int:
     from dt_drake.training.evaluate import evaluate, write_json
 
     def progress(k, episode):
-        speed = episode.get("mean_forward_speed_mps")
-        gaits = ""
-        if episode.get("run_up_gait") or episode.get("gaps_gait"):
-            gaits = f", gait {episode.get('run_up_gait')}" + (
-                f" -> {episode.get('gaps_gait')} over the gaps" if episode.get("gaps") else "")
-        print(f"  episode {k + 1}/{args.episodes} (seed {episode['seed']}): "
-              f"{episode['steps']} steps, {episode['termination_reason']}"
-              + (f", {speed:.2f} m/s" if speed is not None else "")
-              + (f", gaps {episode['gaps_crossed']}/{episode['gaps_total']}"
-                 if episode.get("gaps_total") else "") + gaits, flush=True)
+        print(episode_line(k, args.episodes, episode), flush=True)
 
     if args.plot is not None:
         from dt_drake.plot_cli import prepare_out_dir
@@ -62,25 +53,59 @@ def cmd_evaluate(args) -> int:
             logs = load_log(log)
             write_plots(logs, args.plot, gaps=logs.get("gaps"),
                         title=f"{Path(str(args.policy)).name}, seed {args.seed}")
+    print("\n".join(summary_lines(result)))
+    if args.json:
+        write_json(args.json, result)
+    if args.log:
+        print(f"first episode's signals (100 Hz) -> {args.log}")
+    return 0
+
+
+def episode_line(k: int, episodes: int, episode: dict) -> str:
+    """One evaluated episode in words: seed, commanded speed, end (and fall time), speed, gaps,
+    gaits."""
+    from dt_drake.training.evaluate import gait_text
+
+    speed, v_des = episode.get("mean_forward_speed_mps"), episode.get("v_des")
+    gaits = ""
+    if episode.get("strides"):
+        gaits = f", gaits: run-up {gait_text(episode.get('run_up_gait'))}" + (
+            f", gaps {gait_text(episode.get('gaps_gait'))}" if episode.get("gaps") else "")
+    fall = (f" at {episode['fall_time_s']:.2f} s" if episode.get("fall_time_s") is not None
+            else "")
+    return (f"  episode {k + 1}/{episodes} (seed {episode['seed']}"
+            + (f", v_des {v_des:.2f} m/s" if v_des is not None else "") + "): "
+            f"{episode['steps']} steps, {episode['termination_reason']}{fall}"
+            + (f", {speed:.2f} m/s" if speed is not None else "")
+            + (f", gaps {episode['gaps_crossed']}/{episode['gaps_total']}"
+               if episode.get("gaps_total") else "") + gaits)
+
+
+def summary_lines(result: dict) -> list[str]:
+    """evaluate's summary in words: the course, the episodes' figures, the strides by segment,
+    footholds, the drive, and Table 1 over the episodes with a transition (those without one,
+    split where the gaps begin, apart)."""
     s = result["summary"]
     speed = s["mean_forward_speed_mps"]
-    print(f"{result['policy']} ({result['actions']} actions) at "
-          f"{result['physics_step_s'] * 1e3:g} ms physics (trained at "
-          f"{_milliseconds(result['trained_physics_step_s'])} ms): {s['episodes']} episodes, "
-          f"falls {s['falls']}, return {s['episode_return']['mean']:.2f} +- "
-          f"{s['episode_return']['std']:.2f}"
-          + (f", forward speed {speed['mean']:.2f} m/s" if speed else ""))
+    lines = [f"course: {course_text(result['course'])}",
+             f"{result['policy']} ({result['actions']} actions) at "
+             f"{result['physics_step_s'] * 1e3:g} ms physics (trained at "
+             f"{_milliseconds(result['trained_physics_step_s'])} ms): {s['episodes']} episodes, "
+             f"falls {s['falls']}, return {s['episode_return']['mean']:.2f} +- "
+             f"{s['episode_return']['std']:.2f}"
+             + (f", forward speed {speed['mean']:.2f} m/s" if speed else "")]
     if s["gaps_total"]:
         rate = s["success_rate"]
-        print(f"gaps crossed {s['gaps_crossed']} / {s['gaps_total']} (success rate "
-              f"{rate['mean']:.2f} +- {rate['std']:.2f} over episodes); trot on the run-up and "
-              f"pronk or bound over the gaps: {s['trot_then_pronk_or_bound']:.0%} of episodes")
+        lines.append(f"gaps crossed {s['gaps_crossed']} / {s['gaps_total']} (success rate "
+                     f"{rate['mean']:.2f} +- {rate['std']:.2f} over episodes); trot on the "
+                     f"run-up and pronk or bound over the gaps: "
+                     f"{s['trot_then_pronk_or_bound']:.0%} of episodes")
     for segment, counts in s["stride_labels"].items():
         total = sum(counts.values())
         shares = ", ".join(f"{g} {n / total:.0%}" for g, n in
                            sorted(counts.items(), key=lambda kv: -kv[1]))
         phases = (s["touchdown_phases"].get(segment) or {}).get("phases")
-        print(f"strides ({segment}): {total}: {shares}" + (
+        lines.append(f"strides ({segment}): {total}: {shares}" + (
             "; touchdown phase in FR's stride FR FL RR RL " + " ".join(
                 "-" if p is None else f"{p:.2f}" for p in phases) if phases else ""))
     holds = s.get("footholds")
@@ -91,32 +116,45 @@ def cmd_evaluate(args) -> int:
             return f"{holds[key]['mean']:.0%}" if holds[key] else "-"
 
         reg = holds["hind_registration_median_m"]
-        print(f"footholds on the gap series ({holds['touchdowns']} touchdowns): "
-              f"{share('over_gap')} with the foot's centre over a gap, {share('near_edge')} "
-              f"within a foot radius of an edge; hind feet within {REGISTER_WITHIN_M * 100:g} cm "
-              f"of the front foot's footprint {share('hind_registered')}"
-              + (f" (median {reg['mean'] * 100:.1f} cm)" if reg else ""))
+        lines.append(f"footholds on the gap series ({holds['touchdowns']} touchdowns): "
+                     f"{share('over_gap')} with the foot's centre over a gap, "
+                     f"{share('near_edge')} within a foot radius of an edge; hind feet within "
+                     f"{REGISTER_WITHIN_M * 100:g} cm of the front foot's footprint "
+                     f"{share('hind_registered')}"
+                     + (f" (median {reg['mean'] * 100:.1f} cm)" if reg else ""))
     if s["drive"]:
-        print("drive at its bounds (share of control steps, legs FR FL RR RL; "
-              "mean change per step, share of the range): " + "; ".join(
-                  f"{k} " + " ".join(f"{v:.0%}" for v in d["at_bounds"])
-                  + f", {sum(d['mean_step_change']) / 4:.2f}" for k, d in s["drive"].items()))
-    table = s["table1"]
-    if table["episodes"]:
-        print(f"Table 1 over {table['episodes']} episode(s) with a transition "
-              "(this run, the paper's beside it):")
+        lines.append("drive at its bounds (share of control steps, legs FR FL RR RL; "
+                     "mean change per step, share of the range): " + "; ".join(
+                         f"{k} " + " ".join(f"{v:.0%}" for v in d["at_bounds"])
+                         + f", {sum(d['mean_step_change']) / 4:.2f}"
+                         for k, d in s["drive"].items()))
+    for table, what in ((s["table1"], "with a transition"),
+                        (s["table1_at_gaps"], "without a transition, split where the gaps begin")):
+        if not table["episodes"]:
+            continue
+        lines.append(f"Table 1 over {table['episodes']} episode(s) {what} (this run, the "
+                     "paper's beside it; - : a window without a whole stride):")
         for side in ("before", "after"):
             cells = []
             for key in ("cv_stride_duration", "cv_stride_length", "cot"):
                 v = table[side][key]
                 cells.append(f"{key} {v['mean']:.2f}" if v else f"{key} -")
-                cells[-1] += f" ({table['paper'][side][key]:.2f})"
-            print(f"  {side:6s} " + ", ".join(cells))
-    if args.json:
-        write_json(args.json, result)
-    if args.log:
-        print(f"first episode's signals (100 Hz) -> {args.log}")
-    return 0
+                cells[-1] += f" ({s['table1']['paper'][side][key]:.2f})"
+            lines.append(f"  {side:6s} " + ", ".join(cells))
+    return lines
+
+
+def course_text(course: dict) -> str:
+    """The course of an evaluation in words (evaluate.course_of)."""
+    if course["kind"] == "flat":
+        return "flat ground"
+    lo, hi = course["gap_widths_m"][0], course["gap_widths_m"][-1]
+    widths = (", ".join(f"{w:.2f}" for w in course["gap_widths_m"]) + " m"
+              if course["fixed_widths"] else f"U[{lo:.2f}, {hi:.2f}] m")
+    series = f" x {course['num_series']} series" if course["num_series"] > 1 else ""
+    return (f"{course['num_gaps']} {course['kind']} of {widths}{series}, platforms "
+            f"{course['platform_length_m']:.2f} m, run-up {course['run_up_m']:.2f} m, "
+            f"{course['lateral_width_m']:g} m wide")
 
 
 @contextlib.contextmanager
@@ -226,8 +264,10 @@ def register(sub) -> None:
     play = sub.add_parser("play", help="a Meshcat replay of one rollout of a policy")
     play.add_argument("policy", type=_policy_path, help="run folder or policy .zip")
     play.add_argument("--html", required=True, help="standalone replay file to write")
-    play.add_argument("--duration", type=float, help="seconds (default: the env's episode)")
-    play.add_argument("--terrain-seed", dest="terrain_seed", type=int)
+    play.add_argument("--duration", type=positive, help="seconds (default: the env's episode)")
+    play.add_argument("--terrain-seed", dest="terrain_seed", type=int,
+                      help="seed of the gap course to lay (default: the env config's "
+                           "terrain.seed)")
     play.add_argument("--time-step", dest="time_step", type=float, default=PHYSICS_DT,
                       help="physics step, s (default 0.001)")
     play.add_argument("--plot", metavar="DIR",

@@ -249,6 +249,8 @@ class TrainConfig:
 def load_train_config(path, overrides=()) -> TrainConfig:
     from dt_drake.scenario import load_scenario
 
+    if path is not None and not Path(path).is_file():
+        raise ConfigError(f"training config not found: {path}")
     config = load_scenario(path, overrides, schema=TrainConfig)
     if config.env_config:
         env_path = Path(config.env_config)

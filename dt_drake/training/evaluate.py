@@ -26,11 +26,13 @@ Transitions in Gap Crossing Scenarios"):
 The summary adds the success rate over episodes (mean and std), the fraction of episodes that trot
 on the run-up and pronk or bound over the gaps, each segment's touchdown phases (circular means
 over the episodes), the drive statistics and the foothold figures (means over the episodes), and
-Table 1's means beside the paper's values.
+Table 1's means beside the paper's values over the episodes with a transition (those split where
+the gaps begin apart, `table1_at_gaps`).  The result names the course it used (`course`).
+A fall ends the measurement: strides, transitions and Table 1 stop there, as the env's metrics.
 `evaluate(..., log=path)` writes the first episode's signals at 100 Hz with the keys of
 `dt-drake simulate --log` (t, robot_state, applied_torques, contact_forces, cpg_state, dcm_offset)
 plus the drive (mu, omega, x_offset: row k is the drive the policy chose at t[k], which acts until
-t[k + 1]; the last row repeats) and the terrain's gaps.
+t[k + 1]; the last row repeats), the terrain's gaps and a fall's time and cause.
 """
 
 import json
@@ -42,6 +44,9 @@ import numpy as np
 
 from dt_drake import a1
 from dt_drake.analysis import footholds, metrics
+# Table 1's quantities, and where its "before" window and the run-up's dominant gait start (the
+# strides from a standstill are the start-up, not the run-up's gait).
+from dt_drake.analysis.report import SETTLE_S, TABLE1_KEYS, window_metrics
 from dt_drake.policy import LoadedPolicy, load_policy
 from dt_drake.rates import PHYSICS_DT
 
@@ -55,10 +60,6 @@ PAPER_TABLE1 = {
     "before": {"cv_stride_duration": 0.38, "cv_stride_length": 0.44, "cot": 0.84},
     "after": {"cv_stride_duration": 0.31, "cv_stride_length": 0.35, "cot": 0.93},
 }
-TABLE1_KEYS = ("cv_stride_duration", "cv_stride_length", "cot")
-# Strides from a standstill are the start-up, not the run-up's gait: Table 1's "before" window and
-# the run-up's dominant gait start here.
-SETTLE_S = 1.0
 GAP_GAITS = ("pronk", "bound")
 # Per-episode foothold figures averaged over episodes (footholds.foothold_report).
 FOOTHOLD_KEYS = ("over_gap", "near_edge", "edge_margin_median_m", "hind_registration_median_m",
@@ -86,18 +87,15 @@ def segment_of(base_x: float, gaps) -> str:
     return "gaps"
 
 
+def gait_text(gait) -> str:
+    """A segment's dominant gait for text: "no clear gait" where no stride had a library label
+    (or there was no stride)."""
+    return gait if gait else "no clear gait"
+
+
 def _dominant(labels) -> str | None:
     gaits_only = [lab for lab in labels if lab not in metrics.NOT_A_GAIT]
     return Counter(gaits_only).most_common(1)[0][0] if gaits_only else None
-
-
-def _window_values(signals: metrics.EpisodeSignals, start: float, end: float) -> dict:
-    w = signals.window(start, end)
-    if len(w.t) < 2:
-        return {k: None for k in TABLE1_KEYS} | {"start_s": start, "end_s": end, "strides": 0}
-    out = metrics.episode_metrics(w)
-    return {k: out[k] for k in TABLE1_KEYS} | {
-        "start_s": float(start), "end_s": float(end), "strides": len(out["gait_per_stride"])}
 
 
 def _starting_up(stride: dict) -> bool:
@@ -175,8 +173,8 @@ def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
     if split is not None:
         report["table1"] = {
             "split_by": split_by, "split_s": float(split),
-            "before": _window_values(signals, min(SETTLE_S, split), split),
-            "after": _window_values(signals, split, end),
+            "before": window_metrics(signals, min(SETTLE_S, split), split, TABLE1_KEYS),
+            "after": window_metrics(signals, split, end, TABLE1_KEYS),
         }
     return report
 
@@ -262,15 +260,22 @@ def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False
         {"mu": u.actions.mu_range, "omega": (u.actions.omega_min, u.actions.omega_max)}
         | ({"x_offset": u.actions.x_offset_range} if u.actions.size == 12 else {}))
     gaps = reset_info.get("gaps") or []
+    fall_time = result.get("fall_time_s")
     if "robot_state" in logs and "contact_forces" in logs and "applied_torques" in logs:
         from dt_drake.analysis.report import signals_from_logs
 
         mass = u.locomotion.plant.CalcTotalMass(u.locomotion.plant.GetMyContextFromRoot(u.context))
-        result.update(gait_report(signals_from_logs(logs, mass), gaps))
+        signals = signals_from_logs(logs, mass)
+        if fall_time is not None:  # strides, transitions and Table 1 stop at the fall
+            signals = signals.window(-math.inf, fall_time)
+        result.update(gait_report(signals, gaps))
     else:
         result["gaps"] = [list(g) for g in gaps]
     if keep_logs:
         logs["gaps"] = np.asarray(gaps, dtype=float).reshape(-1, 2)
+        if fall_time is not None:  # the figures mark it (dt_drake.analysis.plots)
+            logs["fall_time_s"] = np.array([fall_time])
+            logs["fall_cause"] = np.array([str(result.get("fall_cause"))])
         return result, logs
     return result, None
 
@@ -322,13 +327,31 @@ def summarize(episodes: list[dict]) -> dict:
         "episodes": len(holds), "touchdowns": sum(h["touchdowns"] for h in holds),
         **{k: _mean_std(h[k] for h in holds) for k in FOOTHOLD_KEYS}} if holds else None
     tables = [e["table1"] for e in episodes if e.get("table1")]
-    summary["table1"] = {
-        "episodes": len(tables),
-        **{side: {k: _mean_std(tb[side][k] for tb in tables) for k in TABLE1_KEYS}
-           for side in ("before", "after")},
-        "paper": PAPER_TABLE1,
-    }
+    # The paper's Table 1 is before / after a transition: only episodes with one go into it; the
+    # others' split where the feet reach the gaps is kept apart.
+    summary["table1"] = table1_means([tb for tb in tables if tb["split_by"] == "transition"]) \
+        | {"paper": PAPER_TABLE1}
+    summary["table1_at_gaps"] = table1_means([tb for tb in tables if tb["split_by"] == "gaps"])
     return summary
+
+
+def table1_means(tables: list[dict]) -> dict:
+    """{"episodes": n, "before" / "after": {key: mean and std over the episodes' Table 1s}}."""
+    return {"episodes": len(tables),
+            **{side: {k: _mean_std(tb[side][k] for tb in tables) for k in TABLE1_KEYS}
+               for side in ("before", "after")}}
+
+
+def course_of(terrain) -> dict:
+    """What course a TerrainConfig lays: the kind, and on gaps their number, widths (a range or
+    the fixed list), platforms, run-up, lateral width and series."""
+    if terrain.kind == "flat":
+        return {"kind": "flat"}
+    widths = list(terrain.widths) or [terrain.gap_width_min, terrain.gap_width_max]
+    return {"kind": terrain.kind, "num_gaps": len(terrain.widths) or terrain.num_gaps,
+            "gap_widths_m": widths, "fixed_widths": bool(terrain.widths),
+            "platform_length_m": terrain.platform_length, "run_up_m": terrain.run_up,
+            "lateral_width_m": terrain.lateral_width, "num_series": terrain.num_series}
 
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
@@ -354,6 +377,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
                               "episode.terrain_pool=0", *overrides])
     if random_phases:
         env.unwrapped.set_random_phase_share(1.0)
+    course = course_of(env.unwrapped.config.scenario.terrain)
     results = []
     try:
         for k in range(episodes):
@@ -367,7 +391,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     finally:
         env.close()
     return {"policy": policy.source, "env_id": policy.env_id, "physics_step_s": time_step,
-            "trained_physics_step_s": policy.trained_step_record,
+            "course": course, "trained_physics_step_s": policy.trained_step_record,
             "seeds": [seed, seed + episodes - 1],
             "actions": "sampled" if stochastic else "deterministic",
             "initial_phases": "random" if random_phases else "the gait's",

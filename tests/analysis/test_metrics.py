@@ -403,7 +403,7 @@ KEYS = {
     "cot", "cv_stride_duration", "cv_stride_length", "mean_angular_velocity", "peak_force_n",
     "mean_force_excess_n", "mean_abs_dcm_offset_y", "gaps_total", "gaps_crossed", "success_rate",
     "gait_per_stride", "transitions", "distance_m", "mean_forward_speed_mps", "min_base_height_m",
-    "fell", "duration_s",
+    "fell", "fall_time_s", "fall_cause", "duration_s",
 }
 
 
@@ -454,10 +454,15 @@ def test_episode_metrics_fall_and_degenerate_cases():
     sig = synthetic_episode(dcm=False)
     sig.base_pos[2000:, 2] = 0.1  # below a1.FALL_HEIGHT from t = 2 s (x = 1.0)
     out = m.episode_metrics(sig, gaps=[(0.4, 0.55), (1.2, 1.4)])
-    assert out["fell"] is True and a1.FALL_HEIGHT > out["min_base_height_m"]
+    assert out["fell"] is True and (out["fall_time_s"], out["fall_cause"]) == (2.0, "base_height")
+    # the measurement stops there: the samples before the fall only
+    assert out["min_base_height_m"] == pytest.approx(0.28)
+    assert out["duration_s"] == pytest.approx(1.999) and out["distance_m"] == pytest.approx(0.9995)
     assert out["gaps_crossed"] == 1 and out["success_rate"] == 0.5
     assert out["mean_abs_dcm_offset_y"] is None
-    assert m.episode_metrics(synthetic_episode(), fell=True)["fell"] is True
+    legacy = m.episode_metrics(synthetic_episode(), fell=True)  # a fall at an unknown time
+    assert legacy["fell"] is True and legacy["fall_time_s"] is None
+    assert legacy["duration_s"] == pytest.approx(2.999)
 
     # standing still with no contact changes: undefined metrics are None, still valid JSON
     still = synthetic_episode(n=50, speed=0.0)
@@ -468,6 +473,23 @@ def test_episode_metrics_fall_and_degenerate_cases():
         assert out[k] is None
     assert (out["gait_per_stride"] == [] and out["gaps_total"] == 0
             and out["mean_force_excess_n"] == 0.0)
+
+
+def test_a_trunk_contact_ends_the_measurement_of_cot_and_strides():
+    sig = synthetic_episode(dcm=False)
+    before = m.episode_metrics(sig.window(0.0, 2.0))
+    sig.trunk_force = np.where(sig.t >= 2.0, 50.0, 0.0)
+    sig.joint_torque[2000:] = 40.0  # thrashing on the ground: would raise the CoT twentyfold
+    sig.contact_force[2000:] = 500.0
+    out = m.episode_metrics(sig)
+    assert (out["fall_time_s"], out["fall_cause"]) == (2.0, "trunk_contact")
+    for key in ("cot", "gait_per_stride", "cv_stride_duration", "peak_force_n", "duration_s"):
+        assert out[key] == before[key], key
+    assert m.find_fall(sig.t, sig.base_pos[:, 2], sig.trunk_force, trunk_threshold=-1) is None
+    # a fall the caller knows (the env's termination) cuts there when it comes first
+    known = m.episode_metrics(sig, fall_time=1.5, fall_cause="base_height")
+    assert (known["fall_time_s"], known["fall_cause"]) == (1.5, "base_height")
+    assert known["gait_per_stride"] == ["trot"] * 2
 
 
 def test_episode_window():

@@ -1,10 +1,14 @@
 """Shared checks of the experiment tests: run a command timed, read a PNG back."""
 
+import contextlib
+import io
 import json
 import time
 from pathlib import Path
+from unittest import mock
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from dt_drake.cli import main
 
@@ -13,14 +17,32 @@ QUICK_LIMIT_S = 60.0
 
 
 def run_quick(name: str, out: Path, *extra: str) -> tuple[dict, float]:
-    """`dt-drake experiment NAME --quick --out OUT ...`: (results.json, wall seconds)."""
+    """`dt-drake experiment NAME --quick --out OUT ...`: (results.json, wall seconds).
+
+    A --quick run is a stand-in and says so: results.json's stand_in, the label in front of
+    every line it prints about a figure and in every figure's titles (each savefig is seen)."""
+    titles, printed = [], io.StringIO()
+    savefig = Figure.savefig
+
+    def seen(fig, path, *args, **kwargs):
+        titles.append((str(path), [fig.get_suptitle(), *(ax.get_title() for ax in fig.axes)]))
+        return savefig(fig, path, *args, **kwargs)
+
     start = time.perf_counter()
-    assert main(["experiment", name, "--quick", "--out", str(out), *extra]) == 0
+    with mock.patch.object(Figure, "savefig", seen), contextlib.redirect_stdout(printed):
+        assert main(["experiment", name, "--quick", "--out", str(out), *extra]) == 0
     wall = time.perf_counter() - start
-    assert wall < QUICK_LIMIT_S, f"{name} --quick took {wall:.1f} s"
+    print(printed.getvalue(), end="")
     for f in ("results.json", "results.md"):
         assert (out / f).is_file(), f
-    return json.loads((out / "results.json").read_text()), wall
+    result = json.loads((out / "results.json").read_text())
+    label = result["stand_in_label"]
+    assert result["stand_in"] is True and label.startswith("STAND-IN (")
+    lines = [line for line in printed.getvalue().splitlines() if not line.startswith("-> ")]
+    assert lines and all(line.startswith(f"{label}: ") for line in lines), lines
+    assert titles and all(any(label in text for text in texts) for _, texts in titles), titles
+    assert wall < QUICK_LIMIT_S, f"{name} --quick took {wall:.1f} s"
+    return result, wall
 
 
 def assert_png(path: Path) -> np.ndarray:

@@ -173,7 +173,8 @@ def test_summary_success_rate_and_gait_fractions():
              "gaps": {"phases": [0.0, 0.95, 0.0, 0.5], "concentration": [1.0] * 4, "strides": 3},
              "run_up": {"phases": [0.0, 0.5, None, 0.0], "concentration": [1.0] * 4,
                         "strides": 2}},
-         "table1": {"before": {"cv_stride_duration": 0.4, "cv_stride_length": 0.5, "cot": 0.8},
+         "table1": {"split_by": "transition",
+                    "before": {"cv_stride_duration": 0.4, "cv_stride_length": 0.5, "cot": 0.8},
                     "after": {"cv_stride_duration": 0.3, "cv_stride_length": 0.3, "cot": 1.0}},
          "footholds": {"touchdowns": 30, "over_gap": 0.1, "near_edge": 0.2,
                        "edge_margin_median_m": 0.05, "hind_registration_median_m": 0.02,
@@ -188,15 +189,22 @@ def test_summary_success_rate_and_gait_fractions():
          "table1": None},
         {"gaps_total": 4, "gaps_crossed": 2, "success_rate": 0.5, "run_up_gait": "trot",
          "gaps_gait": "bound", "fell": True, "strides": [], "table1": {
+             "split_by": "transition",
              "before": {"cv_stride_duration": 0.2, "cv_stride_length": None, "cot": 0.6},
              "after": {"cv_stride_duration": 0.1, "cv_stride_length": 0.4, "cot": 1.2}}},
+        # no transition: split where the gaps begin, kept out of the paper's Table 1
+        {"gaps_total": 4, "gaps_crossed": 0, "success_rate": 0.0, "run_up_gait": None,
+         "gaps_gait": None, "fell": True, "strides": [], "table1": {
+             "split_by": "gaps",
+             "before": {"cv_stride_duration": None, "cv_stride_length": None, "cot": 2.0},
+             "after": {"cv_stride_duration": 0.9, "cv_stride_length": 0.9, "cot": 3.0}}},
     ]
     s = ev.summarize(eps)
-    rates = [1.0, 0.25, 0.5]
+    rates = [1.0, 0.25, 0.5, 0.0]
     assert s["success_rate"]["mean"] == pytest.approx(np.mean(rates))
     assert s["success_rate"]["std"] == pytest.approx(np.std(rates))
-    assert s["success_rate_pooled"] == pytest.approx(7 / 12) and s["falls"] == 2
-    assert s["trot_then_pronk_or_bound"] == pytest.approx(2 / 3)
+    assert s["success_rate_pooled"] == pytest.approx(7 / 16) and s["falls"] == 3
+    assert s["trot_then_pronk_or_bound"] == pytest.approx(2 / 4)
     assert s["stride_labels"] == {"run_up": {"trot": 1}, "gaps": {"pronk": 1, "ambiguous": 1}}
     # touchdown phases: the circular mean over the episodes that have the segment
     assert s["touchdown_phases"]["gaps"]["episodes"] == 2
@@ -217,6 +225,37 @@ def test_summary_success_rate_and_gait_fractions():
                                      "cot": 0.84}
     assert t1["paper"]["after"] == {"cv_stride_duration": 0.31, "cv_stride_length": 0.35,
                                     "cot": 0.93}
+    at_gaps = s["table1_at_gaps"]
+    assert at_gaps["episodes"] == 1 and at_gaps["before"]["cv_stride_duration"] is None
+    assert at_gaps["after"]["cot"]["mean"] == pytest.approx(3.0)
+
+
+def test_summary_text_counts_transitions_names_the_course_and_no_none_gait():
+    from dt_drake.training.cli import episode_line, summary_lines
+
+    episode = {"gaps_total": 4, "gaps_crossed": 0, "success_rate": 0.0, "run_up_gait": None,
+               "gaps_gait": "trot", "gaps": [[1.5, 1.65]], "fell": True, "fall_time_s": 2.34,
+               "strides": [{"segment": "run_up", "gait": "other"}], "table1": {
+                   "split_by": "gaps",
+                   "before": {"cv_stride_duration": None, "cv_stride_length": None, "cot": 2.0},
+                   "after": {"cv_stride_duration": 0.9, "cv_stride_length": 0.9, "cot": 3.0}},
+               "seed": 7, "steps": 234, "termination_reason": "fall", "v_des": 1.25,
+               "mean_forward_speed_mps": 0.5, "episode_return": 1.0}
+    line = episode_line(0, 1, episode)
+    assert "(seed 7, v_des 1.25 m/s): 234 steps, fall at 2.34 s" in line
+    assert line.endswith(", gaits: run-up no clear gait, gaps trot") and "None" not in line
+    result = {"course": {"kind": "gaps", "num_gaps": 8, "gap_widths_m": [0.14, 0.2],
+                         "fixed_widths": False, "platform_length_m": 0.14, "run_up_m": 1.5,
+                         "lateral_width_m": 10.0, "num_series": 1},
+              "policy": "p.zip", "actions": "deterministic", "physics_step_s": 0.001,
+              "trained_physics_step_s": 0.0025, "summary": ev.summarize([episode])}
+    text = "\n".join(summary_lines(result))
+    assert text.startswith("course: 8 gaps of U[0.14, 0.20] m, platforms 0.14 m, run-up 1.50 m, "
+                           "10 m wide\n")
+    assert "with a transition" not in text  # it has none
+    assert "Table 1 over 1 episode(s) without a transition, split where the gaps begin" in text
+    assert "before cv_stride_duration - (0.38), cv_stride_length - (0.44), cot 2.00" in text
+    assert "None" not in text
 
 
 # ------------------------------------------------------------------------ a real tiny PPO run
