@@ -43,6 +43,7 @@ LAYERS = {
     "dt_drake.scenario": 0,
     "dt_drake.hardware_config": 0,
     "dt_drake.run_folder": 0,
+    "dt_drake.atomic_file": 0,
     "dt_drake.task.*": 0,
     "dt_drake.lcm": 0,
     "dt_drake.lcm.unitree": 0,

@@ -15,12 +15,13 @@ last step count (dt_drake.training.train.latest_checkpoint), so the curve goes o
 
 import argparse
 import csv
-import shutil
+import io
 import sys
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
+from dt_drake import atomic_file
 from dt_drake.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
 from dt_drake.training.config import load_train_config, relative_to
 
@@ -44,18 +45,21 @@ else:
         sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
     policy, stats, steps = found
 args.dest.mkdir(parents=True, exist_ok=True)
-shutil.copy(policy, args.dest / "policy.zip")
-if stats is not None:
-    shutil.copy(stats, args.dest / "vecnormalize.pkl")
-shutil.copy(args.run / "env.yaml", args.dest / "env.yaml")
+# Every file is replaced whole (dt_drake.atomic_file): a kill leaves each old or new, never torn.
+if stats is not None:  # before the policy, as a run's checkpoints are written
+    atomic_file.copy_file(stats, args.dest / "vecnormalize.pkl")
+atomic_file.copy_file(policy, args.dest / "policy.zip")
+atomic_file.copy_file(args.run / "env.yaml", args.dest / "env.yaml")
 train_config = load_train_config(args.run / "train.yaml")
-(args.dest / "train.yaml").write_text(yaml_dump_typed(relative_to(train_config, args.dest)))
+atomic_file.write_text(args.dest / "train.yaml",
+                       yaml_dump_typed(relative_to(train_config, args.dest)))
 with open(args.run / "learning_curve.csv") as f:
     reader = csv.DictReader(f)
     rows = [r for r in reader if int(r["timesteps"]) <= steps]
     columns = reader.fieldnames
-with open(args.dest / "learning_curve.csv", "w", newline="") as f:
-    writer = csv.DictWriter(f, columns)
-    writer.writeheader()
-    writer.writerows(rows)
+text = io.StringIO(newline="")
+writer = csv.DictWriter(text, columns)
+writer.writeheader()
+writer.writerows(rows)
+atomic_file.write_text(args.dest / "learning_curve.csv", text.getvalue())
 print(f"{args.dest}: checkpoint at {steps:,} samples, {len(rows)} learning-curve rows")

@@ -162,8 +162,13 @@ class TrainConfig:
     # core (`python -m dt_drake.training.bench_update`, docs/performance.md, session 14).
     update_threads: int = 1
     seed: int = 0
-    # Checkpoint (policy + normalisation) every this many environment steps.
+    # Checkpoint (policy + normalisation) at the first rollout end past every this many
+    # environment steps ...
     checkpoint_every: int = 100_000
+    # ... and at the first rollout end this many minutes of wall time after the last one (or
+    # the sitting's start), so a killed run loses at most about that much (not in the paper: a
+    # slow run's 100k samples take an hour here).  0 = by samples only.
+    checkpoint_minutes: float = 10.0
     # Observation normalisation (running mean / std), saved beside the policy.
     normalize_observations: bool = True
     # Where runs go; a run's folder is run_root / run_name.
@@ -222,6 +227,9 @@ class TrainConfig:
         require(isinstance(self.update_threads, int) and self.update_threads >= 1,
                 "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
+        require_finite([self.checkpoint_minutes], "checkpoint_minutes")
+        require(self.checkpoint_minutes >= 0, "checkpoint_minutes",
+                f"must be >= 0 (0 = by samples only), got {self.checkpoint_minutes}")
         require(self.ppo.batch_size % self.n_envs == 0, "ppo.batch_size",
                 f"must be a multiple of n_envs ({self.ppo.batch_size} % {self.n_envs} != 0)")
         require(self.ppo.batch_size >= self.ppo.minibatch_size, "ppo.minibatch_size",

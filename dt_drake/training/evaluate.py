@@ -403,5 +403,8 @@ def save_logs(path, logs: dict) -> None:
 
 
 def write_json(path, data) -> None:
-    with open(path, "w") as f:
+    """`data` as JSON at `path`, replaced whole (a kill leaves the old file or the new one)."""
+    from dt_drake import atomic_file
+
+    with atomic_file.replacing(path) as f:
         json.dump(data, f, indent=2, allow_nan=False, default=float)

@@ -3,7 +3,9 @@ folder as the record (its layout: `dt_drake.run_folder`)."""
 
 import collections
 import csv
+import io
 import os
+import pickle
 import signal
 import threading
 import time
@@ -12,6 +14,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from dt_drake import atomic_file
 from dt_drake import run_folder as rf
 from dt_drake.config import ConfigError
 from dt_drake.run_folder import latest_checkpoint
@@ -153,7 +156,9 @@ class LearningCurve:
     rollout ran (SB3 stops an update once a minibatch's KL passes 1.5 x ppo.target_kl; blank at
     a sitting's first row).  A run resumed from a checkpoint at
     `resume_at` samples drops the rows logged after it (a sitting stopped between checkpoints),
-    so the curve stays one curve; an older file (fewer columns) gets today's header.
+    so the curve stays one curve; an older file (fewer columns) gets today's header.  The file
+    is rewritten whole at every row (`atomic_file`): a kill leaves the previous rows or the new
+    ones, never a torn line.
 
     It also sets the learner's torch threads for each phase: one while the workers step (a
     batch of a few observations gains nothing from more, and more threads spin on the workers'
@@ -171,29 +176,17 @@ class LearningCurve:
                 self.path, self.speeds, self.successes = path, [], []
                 self.curriculum = curriculum
                 self.wall = 0.0
+                self.rows = []  # dicts of COLUMNS, the file's rows
                 if path.exists():
                     with path.open() as f:
-                        rows = list(csv.DictReader(f))
-                    kept = [r for r in rows
-                            if resume_at is None or int(r["timesteps"]) <= resume_at]
-                    rewrite = len(kept) != len(rows)
-                    rows = kept
-                    if rows and rows[-1].get("wall_s"):
-                        self.wall = float(rows[-1]["wall_s"])
-                    if rows and curriculum is not None and rows[-1].get("curriculum_level"):
-                        curriculum.level = int(rows[-1]["curriculum_level"])
-                    with path.open() as f:
-                        header = f.readline().strip().split(",")
-                    if header != COLUMNS or rewrite:
-                        with path.open("w", newline="") as f:
-                            writer = csv.DictWriter(f, COLUMNS, extrasaction="ignore")
-                            writer.writeheader()
-                            writer.writerows(rows)
-                new = not path.exists()
-                self.file = path.open("a", newline="")
-                self.writer = csv.writer(self.file)
-                if new:
-                    self.writer.writerow(COLUMNS)
+                        self.rows = [r for r in csv.DictReader(f)
+                                     if resume_at is None or int(r["timesteps"]) <= resume_at]
+                    if self.rows and self.rows[-1].get("wall_s"):
+                        self.wall = float(self.rows[-1]["wall_s"])
+                    if self.rows and curriculum is not None and \
+                            self.rows[-1].get("curriculum_level"):
+                        curriculum.level = int(self.rows[-1]["curriculum_level"])
+                self._write()  # rows past the checkpoint dropped, today's header
                 self.clock = self.steps_at_clock = None
                 self.epochs_seen = None  # the model's epoch count at the last rollout's end
 
@@ -238,18 +231,69 @@ class LearningCurve:
                        self.curriculum.level if self.curriculum is not None else "",
                        round(mean_action_std(self.model), 4), epochs,
                        assist.applied if assist is not None else ""]
-                self.writer.writerow(row)
-                self.file.flush()
+                self.rows.append(dict(zip(COLUMNS, row)))
+                self._write()
                 for column in ("mean_forward_speed_mps", "gap_success", "curriculum_level",
                                "ppo_epochs"):
                     value = row[COLUMNS.index(column)]
                     if value != "":
                         self.logger.record(f"dt_drake/{column}", value)
 
-            def _on_training_end(self) -> None:
-                self.file.close()
+            def _write(self) -> None:
+                text = io.StringIO(newline="")
+                writer = csv.DictWriter(text, COLUMNS, extrasaction="ignore")
+                writer.writeheader()
+                writer.writerows(self.rows)
+                atomic_file.write_text(self.path, text.getvalue())
 
         return _Curve()
+
+
+def save_policy(model, policy: Path, statistics: Path) -> None:
+    """`model` to `policy` and its observation statistics (its VecNormalize, if it has one) to
+    `statistics`, each file replaced whole; the statistics first, so that a policy on disk has
+    its statistics beside it (`latest_checkpoint` takes the newest checkpoint zip)."""
+    normalize = model.get_vec_normalize_env()
+    if normalize is not None:
+        with atomic_file.replacing(statistics, "wb") as f:
+            pickle.dump(normalize, f)  # what VecNormalize.save writes
+    with atomic_file.replacing(policy, "wb") as f:
+        model.save(f)
+
+
+def save_checkpoint(model, run_dir: Path) -> None:
+    """A checkpoint of `model` at its step count (`save_policy`)."""
+    steps = model.num_timesteps
+    (run_dir / rf.CHECKPOINTS).mkdir(exist_ok=True)
+    save_policy(model, rf.checkpoint_zip(run_dir, steps), rf.checkpoint_stats(run_dir, steps))
+
+
+class Checkpoints:
+    """SB3 callback: a checkpoint at the end of the first rollout at or past every
+    `every` samples, and at the end of the first rollout `minutes` (0: never) of wall time
+    after the sitting's start or its last checkpoint, so a killed run loses at most that much
+    time.  At a rollout's end, after its learning-curve row (place it after LearningCurve), so
+    that the rows up to a checkpoint are on disk before it and a resume continues the curve
+    without a gap."""
+
+    def __new__(cls, run_dir: Path, every: int, minutes: float):
+        from stable_baselines3.common.callbacks import BaseCallback
+
+        class _Checkpoints(BaseCallback):
+            def _on_training_start(self) -> None:
+                self.last_steps, self.last_time = self.num_timesteps, time.monotonic()
+
+            def _on_step(self) -> bool:
+                return True
+
+            def _on_rollout_end(self) -> None:
+                due_steps = self.num_timesteps // every > self.last_steps // every
+                due_time = minutes > 0 and time.monotonic() - self.last_time >= 60 * minutes
+                if due_steps or due_time:
+                    save_checkpoint(self.model, run_dir)
+                    self.last_steps, self.last_time = self.num_timesteps, time.monotonic()
+
+        return _Checkpoints()
 
 
 class CouplingAssistSchedule:
@@ -406,13 +450,16 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
           action_std=None) -> Path:
     """Train PPO as configured; returns the run folder.  `resume` continues from its newest
     checkpoint (same network and batch layout; the config's RESUMABLE_PPO settings replace the
-    saved ones); without it an existing run folder with checkpoints, a policy or a
-    learning curve is refused.  `action_std` (a number or a list, `set_action_std`) sets the
+    saved ones), or starts afresh, saying so, when there is none (a sitting killed before its
+    first); without it an existing run folder with checkpoints, a policy or a learning curve is
+    refused.  Every file of the run folder is replaced whole (`dt_drake.atomic_file`), and
+    checkpoints come at rollout ends (`Checkpoints`), so a run killed at any instant resumes
+    from its newest complete checkpoint with its learning curve whole.  `action_std` (a number or a list, `set_action_std`) sets the
     policy's exploration std before training (a one-off: the learning curve's action_std column
     records it).  The end of a run is saved as a checkpoint too, so every run can be resumed
     (e.g. to a larger total_timesteps); a resumed run reseeds its workers from its step count,
     so it meets new terrains rather than replaying the first sitting's."""
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed
 
@@ -426,7 +473,15 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         raise ConfigError(f"run folder {run_dir} is not new ({', '.join(used)}); pass --resume "
                           "to continue it or choose another run_name")
     if resume and checkpoint is None:
-        raise ConfigError(f"--resume: no checkpoint in {run_dir / rf.CHECKPOINTS}")
+        # A sitting killed before its first checkpoint: nothing trained survives; its learning
+        # curve rows go (LearningCurve keeps the rows up to resume_at = 0).
+        print(f"{run_dir}: --resume: no checkpoint in {run_dir / rf.CHECKPOINTS}; starting "
+              "the run afresh", flush=True)
+    for folder in (run_dir, run_dir / rf.CHECKPOINTS):
+        if folder.is_dir():
+            for path in atomic_file.remove_partials(folder):
+                print(f"{run_dir}: removed {path.name}, a write a killed sitting left unfinished",
+                      flush=True)
     if checkpoint:
         check_resumable(checkpoint[0], config)
         check_curriculum_level(run_dir / rf.LEARNING_CURVE, config, checkpoint[2])
@@ -467,8 +522,9 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             print(f"action std {before:.3f} -> "
                   f"{','.join(f'{v:g}' for v in np.atleast_1d(action_std))}", flush=True)
         # Written once the config and the std are known to fit the checkpoint.
-        (run_dir / rf.TRAIN_CONFIG).write_text(yaml_dump_typed(relative_to(config, run_dir)))
-        (run_dir / rf.ENV_CONFIG).write_text(yaml_dump_typed(env_config))
+        atomic_file.write_text(run_dir / rf.TRAIN_CONFIG,
+                               yaml_dump_typed(relative_to(config, run_dir)))
+        atomic_file.write_text(run_dir / rf.ENV_CONFIG, yaml_dump_typed(env_config))
         curriculum = GapCurriculum(config.curriculum) if config.curriculum.gap_widths else None
         stop = StopOnSignal()
         assist = CouplingAssistSchedule(config.coupling_assist) \
@@ -476,13 +532,10 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         callbacks = CallbackList([
             stop.callback(),
             *([assist.callback()] if assist is not None else []),
-            CheckpointCallback(save_freq=max(config.checkpoint_every // config.n_envs, 1),
-                               save_path=str(run_dir / rf.CHECKPOINTS),
-                               name_prefix=rf.CHECKPOINT_PREFIX,
-                               save_vecnormalize=config.normalize_observations),
             LearningCurve(run_dir / rf.LEARNING_CURVE, update_threads=config.update_threads,
-                          curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else None,
+                          curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else 0,
                           assist=assist),
+            Checkpoints(run_dir, config.checkpoint_every, config.checkpoint_minutes),
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)
@@ -504,13 +557,10 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         if stop.requested:
             print(f"{run_dir}: stopped by {stop.requested} at {model.num_timesteps:,} samples; "
                   "saving a checkpoint", flush=True)
-        model.save(str(run_dir / rf.POLICY))
-        final = rf.checkpoint_zip(run_dir, model.num_timesteps)
-        final.parent.mkdir(exist_ok=True)
-        model.save(str(final))
-        if config.normalize_observations:
-            venv.save(str(run_dir / rf.VECNORMALIZE))
-            venv.save(str(rf.checkpoint_stats(run_dir, model.num_timesteps)))
+        save_checkpoint(model, run_dir)
+        # Then the run's own pair (a kill between the two files leaves the checkpoint complete,
+        # and the resume writes both again).
+        save_policy(model, run_dir / rf.POLICY, run_dir / rf.VECNORMALIZE)
     finally:
         venv.close()
     print(f"{run_dir}: {model.num_timesteps:,} samples trained", flush=True)
