@@ -67,17 +67,25 @@ class LoadedPolicy:
         W, b = self.head
         return W @ h + b
 
+    @property
+    def action_bound(self) -> float:
+        """Its env's action space is [-b, b]: b = 1 / action.scale (1 unless the env scales)."""
+        return 1.0 / self.env_config.action.scale
+
     def act(self, obs: np.ndarray) -> np.ndarray:
-        """Deterministic action (the Gaussian's mean) clipped to [-1, 1], as SB3's predict."""
-        return np.clip(self.mean(obs), -1.0, 1.0)
+        """Deterministic action (the Gaussian's mean) clipped to the action space, as SB3's
+        predict."""
+        b = self.action_bound
+        return np.clip(self.mean(obs), -b, b)
 
     def sample(self, obs: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """An action drawn as in training (mean + std * N(0, 1), std = exp(log_std)) and
-        clipped to [-1, 1], as SB3's predict(deterministic=False) feeds a Box env."""
+        clipped to the action space, as SB3's predict(deterministic=False) feeds a Box env."""
         if self.log_std is None:
             raise ConfigError(f"policy: {self.source} has no exploration std to sample with")
         noise = rng.standard_normal(self.action_size)
-        return np.clip(self.mean(obs) + np.exp(self.log_std) * noise, -1.0, 1.0)
+        b = self.action_bound
+        return np.clip(self.mean(obs) + np.exp(self.log_std) * noise, -b, b)
 
 
 def load_env_config(env_id: str, path):

@@ -68,6 +68,10 @@ class TerrainConfig:
     widths: list[float] = dc.field(default_factory=list)
     # Contact surface between gaps: 14 cm (Methods "Training ... Gap Crossing").
     platform_length: float = 0.14
+    # Explicit lengths of the platforms between the gaps of a series (m), one per pair of
+    # consecutive `widths` (len(widths) - 1); empty = platform_length for each.  The official
+    # Isaac tile's strips are not all alike (training/configs/gap_crossing_official.yaml).
+    platform_lengths: list[float] = dc.field(default_factory=list)
     # Flat platform after the last gap.
     landing_length: float = 5.0
     # Gap depth = platform box height; the floor half-space is at z = -depth.  The paper gives no
@@ -109,6 +113,14 @@ class TerrainConfig:
         for i, w in enumerate(self.widths):
             require(_finite(w), f"{prefix}.widths[{i}]", f"must be a finite number, got {w!r}")
             require(w > 0, f"{prefix}.widths[{i}]", f"must be > 0, got {w}")
+        if self.platform_lengths:
+            require(len(self.platform_lengths) == len(self.widths) - 1,
+                    f"{prefix}.platform_lengths", f"needs one length between each two of "
+                    f"{prefix}.widths ({max(len(self.widths) - 1, 0)}), got "
+                    f"{len(self.platform_lengths)}")
+        for i, length in enumerate(self.platform_lengths):
+            require(_finite(length) and length > 0, f"{prefix}.platform_lengths[{i}]",
+                    f"must be a number > 0, got {length!r}")
         if self.kind != "flat":
             require(isinstance(self.num_gaps, int) and not isinstance(self.num_gaps, bool),
                      f"{prefix}.num_gaps", f"must be an integer, got {self.num_gaps!r}")
@@ -196,8 +208,10 @@ class TerrainMap:
                     ends.append(x + w)
                     x = x + w
                     if k < n - 1:
-                        segments.append((x, x + c.platform_length, True))
-                        x = x + c.platform_length
+                        strip = c.platform_lengths[k] if c.platform_lengths \
+                            else c.platform_length
+                        segments.append((x, x + strip, True))
+                        x = x + strip
                 length = c.series_spacing if s < c.num_series - 1 else c.landing_length
                 segments.append((x, x + length, False))
                 x = x + length

@@ -74,3 +74,21 @@ def test_a_text_file_named_policy_zip_is_not_a_policy(tmp_path, capsys):
     (tmp_path / "policy.zip").write_text("not a zip\n")
     err = _refused(["evaluate", str(tmp_path / "policy.zip")], capsys)
     assert "is not a zip file (an SB3 policy .zip)" in err
+
+
+def test_actions_are_clipped_to_the_action_space_of_the_policys_env():
+    """act and sample clip to [-1, 1], or to [-4, 4] where the env scales its actions by 0.25
+    (SB3's predict clips to the space, not to [-1, 1])."""
+    import dataclasses as dc
+
+    import numpy as np
+
+    policy = load_policy(TROT)
+    policy.head = (np.zeros_like(policy.head[0]), np.array([9.0, -9.0, 2.0, 0.5] * 2))
+    obs = np.zeros(policy.observation_size)
+    assert policy.act(obs).tolist() == [1.0, -1.0, 1.0, 0.5] * 2
+    policy.env_config = dc.replace(policy.env_config,
+                                   action=dc.replace(policy.env_config.action, scale=0.25))
+    assert policy.act(obs).tolist() == [4.0, -4.0, 2.0, 0.5] * 2
+    policy.log_std = np.full(policy.action_size, -30.0)  # a std of 1e-13: the mean, clipped
+    assert policy.sample(obs, np.random.default_rng(0)) == pytest.approx([4.0, -4.0, 2.0, 0.5] * 2)

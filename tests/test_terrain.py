@@ -58,6 +58,9 @@ def test_yaml_load_typed():
         (dict(run_up=-2.0), "terrain.start_x"),
         (dict(num_series=0), "terrain.num_series"),
         (dict(landing_length=math.nan), "terrain.landing_length"),
+        (dict(widths=[0.2, 0.3], platform_lengths=[0.1, 0.1]), "terrain.platform_lengths"),
+        (dict(platform_lengths=[0.1]), "terrain.platform_lengths"),
+        (dict(widths=[0.2, 0.3], platform_lengths=[0.0]), "terrain.platform_lengths[0]"),
     ],
 )
 def test_bad_config_names_the_key(kwargs, key):
@@ -127,6 +130,22 @@ def test_two_series():
     for (a, b), (ea, eb) in zip(tm.gaps, expected):
         assert (a, b) == (pytest.approx(ea), pytest.approx(eb))
     assert tm.x_max == pytest.approx(10.08)
+
+
+def test_platform_lengths_set_each_strip_of_every_series():
+    """The official Isaac tile as its collision mesh has it (gap_crossing_official.yaml): strips of
+    0.10 m, then 0.15 m beside the 0.40 m gaps, a series every 6 m."""
+    tm = TerrainMap(TerrainConfig(widths=[0.3, 0.3, 0.3, 0.4, 0.4, 0.4],
+                                  platform_lengths=[0.1, 0.1, 0.1, 0.15, 0.15], run_up=2.787,
+                                  num_series=2, series_spacing=3.3, landing_length=3.3))
+    first = [(2.787, 3.087), (3.187, 3.487), (3.587, 3.887), (3.987, 4.387), (4.537, 4.937),
+             (5.087, 5.487)]
+    expected = first + [(a + 6.0, b + 6.0) for a, b in first]
+    assert len(tm.gaps) == 12
+    for (a, b), (ea, eb) in zip(tm.gaps, expected):
+        assert (a, b) == (pytest.approx(ea, abs=1e-12), pytest.approx(eb, abs=1e-12))
+    assert tm.x_max == pytest.approx(11.487 + 3.3)
+    assert tm.height_at(3.137, 0.0) == 0.0 and tm.height_at(3.3, 0.0) == tm.floor_z
 
 
 def test_height_at_hand_points():

@@ -182,8 +182,9 @@ class BatchedVecEnv(VecEnv):
         self._actions_in = None
         self._tick = 0  # control periods simulated
         self.render_mode = None
+        bound = self._actions.bound
         super().__init__(N, spaces.Box(-np.inf, np.inf, (n_obs,), np.float32),
-                         spaces.Box(-1.0, 1.0, (n_act,), np.float32))
+                         spaces.Box(-bound, bound, (n_act,), np.float32))
         self._seeds = [None] * N
         self._options = [{} for _ in range(N)]
 
@@ -292,7 +293,7 @@ class BatchedVecEnv(VecEnv):
     # --------------------------------------------------------------------------------- steps
 
     def _set_drive_rows(self, k: int, a: np.ndarray) -> None:
-        u = self._low[k] + (a + 1.0) * self._half[k]
+        u = self._low[k] + (self._actions.normalised(a) + 1.0) * self._half[k]
         for name, part in (("mu", u[0:4]), ("omega", u[4:8]),
                            ("x_offset", u[8:12] if u.size == 12 else np.zeros(4))):
             value = self._inputs[name].GetMutableData().get_mutable_value()
@@ -312,7 +313,8 @@ class BatchedVecEnv(VecEnv):
                 raise ValueError("action: non-finite entries for robots "
                                  f"{np.flatnonzero(nonfinite).tolist()}")
             a = np.where(finite, a, 0.0)
-        return np.clip(a, -1.0, 1.0), nonfinite
+        bound = self._actions.bound
+        return np.clip(a, -bound, bound), nonfinite
 
     def step_async(self, actions) -> None:
         self._actions_in = actions
@@ -321,7 +323,7 @@ class BatchedVecEnv(VecEnv):
         cfg = self.config
         N = self.num_envs
         a, nonfinite = self._sanitize(self._actions_in)
-        u = self._low + (a + 1.0) * self._half
+        u = self._low + (self._actions.normalised(a) + 1.0) * self._half
         self._inputs["mu"].GetMutableData().get_mutable_value().SetFromVector(u[:, 0:4].ravel())
         self._inputs["omega"].GetMutableData().get_mutable_value().SetFromVector(
             u[:, 4:8].ravel())
@@ -344,12 +346,14 @@ class BatchedVecEnv(VecEnv):
         pos = x[:, robot_state.POS]
         dx = pos[:, 0] - self._x_prev[:, robot_state.POS.start]
         v_cap = np.full(N, cfg.reward.v_max) if cfg.reward.v_max > 0 else self._v_des
-        rpy = robot_state.rpy_from_rotations(robot_state.rotations(x[:, robot_state.QUAT]))
+        R = robot_state.rotations(x[:, robot_state.QUAT])
+        rpy = robot_state.rpy_from_rotations(R)
         batch = RewardSignals(dx=dx, dt=CONTROL_DT, v_des=self._v_des, d_max=v_cap * CONTROL_DT,
                               joint_torque=signals["applied_torques"],
                               joint_vel=x[:, robot_state.JOINT_V],
                               prev_joint_vel=self._x_prev[:, robot_state.JOINT_V],
                               contact_forces=signals["contact_forces"], roll_pitch=rpy[:, :2],
+                              base_velocity=np.einsum("nji,nj->ni", R, x[:, robot_state.LIN_VEL]),
                               action=a, prev_action=self._prev_action)
         rewards = np.broadcast_to(compute_reward(cfg.reward.weights, batch, cfg.reward)[0],
                                   (N,)).astype(float)

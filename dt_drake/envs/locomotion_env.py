@@ -238,7 +238,8 @@ class LocomotionEnv(gym.Env):
         self.actions = ActionMap(cfg.action)
         n_act = cfg.action.size
         n_obs = obs_mod.observation_size(self.groups, n_act, self._feature_sizes)
-        self.action_space = spaces.Box(-1.0, 1.0, (n_act,), np.float32)
+        self.action_space = spaces.Box(-self.actions.bound, self.actions.bound, (n_act,),
+                                       np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self._slices = obs_mod.group_slices(self.groups, n_act, self._feature_sizes)
         self._noise_std = np.zeros(n_obs)
@@ -630,13 +631,15 @@ class LocomotionEnv(gym.Env):
 
         base = x[robot_state.POS]
         dx = float(base[0] - self._x_prev[robot_state.POS][0])
-        rpy = robot_state.roll_pitch_yaw(x[robot_state.QUAT])
+        R = robot_state.quat_to_rotation(x[robot_state.QUAT])
+        rpy = robot_state.rpy_from_rotation(R)
         v_cap = cfg.reward.v_max if cfg.reward.v_max > 0 else self.v_des
         rs = RewardSignals(dx=dx, dt=CONTROL_DT, v_des=self.v_des, d_max=v_cap * CONTROL_DT,
                            joint_torque=signals["applied_torques"],
                            joint_vel=x[robot_state.JOINT_V],
                            prev_joint_vel=self._x_prev[robot_state.JOINT_V],
                            contact_forces=signals["contact_forces"], roll_pitch=rpy[:2],
+                           base_velocity=R.T @ x[robot_state.LIN_VEL],
                            action=a, prev_action=self._prev_action)
         reward, terms = compute_reward(cfg.reward.weights, rs, cfg.reward)
         self._x_prev = x

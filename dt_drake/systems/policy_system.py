@@ -22,7 +22,7 @@ class PolicySystem(LeafSystem):
     - mu (4)
     - omega (4)
     - x_offset (4)
-    - action (n_a): the last normalised action in [-1, 1]
+    - action (n_a): the last action, in [-1, 1] (or +-1 / action.scale, its env's space)
     @endsystem
 
     State: the previous action and the drive it produced, updated every 10 ms (the paper's 100 Hz

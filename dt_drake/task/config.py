@@ -38,9 +38,10 @@ POWER_MODES = ("power", "abs_power", "paper_formula")
 # box, fully reachable: the official code's largest step amplitude, 0.1 m.  Measured with a
 # constant drive from the trot phases (no coupling, 2 s, this env): at 0.025 m, mu = 1 / 2.25 with
 # omega = 20 rad/s walks 0.20 / 0.39 m/s and only mu = 4 (0.1 m) falls; at 0.05 m every
-# mu >= 2.25 falls, i.e. two thirds of the mu range would be unusable.  (Alternative kept
-# available: scenario.cpg.amplitude_target = sqrt_mu with step_length 0.05, the official code's
-# mapping, gives 0.035 to 0.1 m.)
+# mu >= 2.25 falls, i.e. two thirds of the mu range would be unusable.  (The authors' Isaac Gym
+# code, CPG.py, targets r -> sqrt(mu) with mu in [1, 16], kept available as
+# scenario.cpg.amplitude_target = sqrt_mu, and maps r in [1, 4] to L_step = 0.03 (r - 1) / 3,
+# 0 to 0.03 m: a form that step_length * r does not take.)
 ENV_STEP_LENGTH = 0.025
 
 
@@ -56,7 +57,8 @@ def _range(values, key: str, *, allow_empty: bool = True, lower: float | None = 
 
 @dc.dataclass
 class ActionConfig:
-    """Policy output a in [-1, 1]^n, clipped, then scale(u, lo, hi) = lo + (u + 1)(hi - lo) / 2.
+    """Policy output a in [-b, b]^n (b = 1 / `scale`), clipped, then u = clip(scale * a, -1, 1)
+    and scale(u, lo, hi) = lo + (u + 1)(hi - lo) / 2.
 
     a = [mu (4), omega (4), x_off (4)] with `x_offset: true` (gap crossing, R^12), else [mu, omega]
     (flat terrain, R^8, x_off = 0).  Legs FR, FL, RR, RL in each block.
@@ -74,6 +76,11 @@ class ActionConfig:
     x_offset: bool = True
     # x_off range, m (paper: [-7, 7] cm).
     x_offset_range: list[float] = dc.field(default_factory=lambda: [-0.07, 0.07])
+    # The policy's raw output a is multiplied by this before the [-1, 1] clip, and the action
+    # space is [-1 / scale, 1 / scale] (beyond it the clip saturates anyway, and SB3 clips its
+    # samples to the space, which at [-1, 1] would leave only [-scale, scale] of the range).
+    # 1 = the paper's a in [-1, 1]; the official Isaac code's control.action_scale is 0.25.
+    scale: float = 1.0
     # Non-finite action entries: "zero" replaces them by 0 (mid-range) and sets
     # info["action_nonfinite"]; "raise" raises ValueError.
     nonfinite: str = "zero"
@@ -93,6 +100,8 @@ class ActionConfig:
             require(min(self.omega_max_schedule) >= self.omega_range[0],
                     f"{prefix}.omega_max_schedule", "must be >= omega_range[0]")
         _range(self.x_offset_range, f"{prefix}.x_offset_range", allow_empty=False)
+        require_finite(self.scale, f"{prefix}.scale")
+        require(self.scale > 0, f"{prefix}.scale", f"must be > 0, got {self.scale}")
         require(self.nonfinite in NONFINITE_MODES, f"{prefix}.nonfinite",
                 f"expected one of {NONFINITE_MODES}, got {self.nonfinite!r}")
 
@@ -142,6 +151,10 @@ class RewardConfig:
     # paper limits the gap-crossing reward "by setting the desired forward velocity to 1 m/s"
     # (d_max = 0.01 m); the official code used v_max = 1.2 m/s.
     v_max: float = 0.0
+    # Forward progress past the clip: min(dx, d_max) - overspeed_slope * max(0, dx - d_max), so
+    # progress beyond d_max costs.  0 = the paper's plain clip; the official Isaac code's
+    # locomotion_distance uses 0.13.
+    overspeed_slope: float = 0.0
     # exp(-|v_des - v|^2 / velocity_tracking_scale) (Supplementary S.2: 0.25).
     velocity_tracking_scale: float = 0.25
     # F_c,max of the peak-force term, N (Supplementary S.2: 180 N).
@@ -158,9 +171,11 @@ class RewardConfig:
             require(name in TERMS, f"{prefix}.weights.{name}",
                     f"unknown reward term; known terms: {', '.join(TERMS)}")
             require_finite(w, f"{prefix}.weights.{name}")
-        for name in ("v_max", "velocity_tracking_scale", "contact_force_threshold"):
+        for name in ("v_max", "overspeed_slope", "velocity_tracking_scale",
+                     "contact_force_threshold"):
             require_finite(getattr(self, name), f"{prefix}.{name}")
         require(self.v_max >= 0, f"{prefix}.v_max", "must be >= 0 (0 = use v_des)")
+        require(self.overspeed_slope >= 0, f"{prefix}.overspeed_slope", "must be >= 0")
         require(self.velocity_tracking_scale > 0, f"{prefix}.velocity_tracking_scale",
                 "must be > 0")
         require(self.power_mode in POWER_MODES, f"{prefix}.power_mode",

@@ -80,6 +80,10 @@ def action_ranges(env_config, v_des: float) -> dict[str, tuple[float, float]]:
 
 def action_links(source_env, target_env) -> list[ActionLink]:
     """How each target action derives from the source's (ActionLink per target action)."""
+    for which, env in (("source", source_env), ("target", target_env)):
+        if env.action.scale != 1.0:
+            raise ConfigError(f"warm_start: the {which} env scales its actions (action.scale "
+                              f"{env.action.scale:g}); the action map assumes a in [-1, 1]")
     v = commanded_speed(target_env)
     src, tgt = action_ranges(source_env, v), action_ranges(target_env, v)
     links = []

@@ -76,3 +76,28 @@ def test_env_nan_action_is_replaced(gap_env):
     _, reward, terminated, truncated, info = gap_env.step(np.full(12, np.nan, dtype=np.float32))
     assert info["action_nonfinite"] is True and np.isfinite(reward)
     assert info["mu"].tolist() == [2.25] * 4 and not truncated
+
+
+def test_action_scale_multiplies_the_raw_action_before_the_clip():
+    """action.scale 0.25 (the official Isaac code's): the action space is [-4, 4], u = clip(0.25 a,
+    -1, 1) spans the ranges, and a batch of actions (the batched engine) maps row by row."""
+    cfg = ActionConfig(scale=0.25, mu_range=[1.0, 16.0], omega_range=[-5.0, 40.0])
+    cfg.validate()
+    m = ActionMap(cfg)
+    assert m.bound == 4.0
+    a, _ = m.sanitize(np.array([-9.0, -4.0, 0.0, 2.0] * 3))
+    assert a[:4].tolist() == [-4.0, -4.0, 0.0, 2.0]
+    mu, om, xo = m.drive(a)
+    assert mu.tolist() == [1.0, 1.0, 8.5, 12.25]  # 1 + (u + 1) 7.5 at u = -1, -1, 0, 0.5
+    assert om.tolist() == [-5.0, -5.0, 17.5, 28.75]  # a negative omega at the low end
+    assert xo.tolist() == pytest.approx([-0.07, -0.07, 0.0, 0.035])
+    batch = np.random.default_rng(0).uniform(-6, 6, (5, 12))
+    u = m.normalised(batch)
+    for row, u_row in zip(batch, u):
+        assert np.array_equal(u_row, m.normalised(m.sanitize(row)[0]))
+        assert np.array_equal(np.concatenate(m.drive(row)), m.low + (u_row + 1.0) * m._half)
+    # the default keeps a in [-1, 1]: u = a
+    plain = ActionMap(ActionConfig())
+    assert plain.bound == 1.0 and np.array_equal(plain.normalised(batch), np.clip(batch, -1, 1))
+    with pytest.raises(ConfigError, match="action.scale"):
+        ActionConfig(scale=0.0).validate()

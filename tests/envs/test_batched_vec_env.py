@@ -132,6 +132,32 @@ def test_a_robot_of_the_batched_env_follows_the_single_env():
     assert worst_obs < 1e-2 and worst_reward < 1e-4, (worst_obs, worst_reward)
 
 
+def test_scaled_actions_and_the_official_terms_match_the_single_env():
+    """action.scale 0.25 (an action space of [-4, 4], raw actions past it clipped) and the
+    official setting's reward terms, base-frame velocity tracking included: robot 2 of 4 gets
+    the single env's rewards."""
+    me = 2
+    single, venv, _, _, _ = _env_pair([
+        "scenario.plant_config.time_step=0.0025", "episode.duration=0.3", "action.scale=0.25",
+        "action.omega_range=[-5.0, 40.0]", "reward.weights.gravity_xy=-20.0",
+        "reward.weights.gravity_z=-30.0", "reward.weights.base_velocity_tracking=0.5",
+        "reward.v_max=0.3", "reward.overspeed_slope=0.13", "reward.power_mode=abs_power"], me=me)
+    assert venv.action_space.high.tolist() == single.action_space.high.tolist() == [4.0] * 12
+    rng = np.random.default_rng(1)
+    worst = 0.0
+    for step in range(40):  # a time limit at 0.3 s, then a second episode
+        a = (1.2 * rng.uniform(-1, 1, (4, 12))).astype(np.float32)
+        a[:, 4] = 9.0 if step % 2 else -9.0  # past the space: clipped, as SB3 would
+        venv.step_async(a)
+        _, rewards, _, _ = venv.step_wait()
+        _, r1, terminated, truncated, info1 = single.step(a[me])
+        assert info1["omega"][0] == (40.0 if step % 2 else -5.0)
+        if terminated or truncated:
+            single.reset()
+        worst = max(worst, abs(rewards[me] - r1))
+    assert worst < 1e-4, worst
+
+
 def test_a_robot_off_its_lane_is_truncated_and_reset_alone():
     single, venv, obs, _, _ = _env_pair(["scenario.plant_config.time_step=0.0025"])
     fleet = venv.fleet

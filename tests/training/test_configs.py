@@ -368,3 +368,52 @@ def test_premise_configs_are_the_papers_gap_task_and_differ_only_by_the_coupling
     assert yaml_dump_typed(envs["none"]) == yaml_dump_typed(envs["trot"])
     assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
         dataclasses.replace(none, run_name="")
+
+
+def test_official_config_is_the_authors_isaac_setting():
+    """gap_crossing_official.yaml (issue 34, step 1 b): the authors' Isaac Gym setting from their
+    public code, with legged_gym's reward scales times the 0.01 s policy period."""
+    import numpy as np
+
+    from dt_drake.terrain import TerrainMap
+    from dt_drake.training.train import resolved_env_config
+
+    config = load_train_config(CONFIGS / "gap_crossing_official.yaml")
+    env = resolved_env_config(config)
+    s, a, r, e = env.scenario, env.action, env.reward, env.episode
+    assert s.plant_config.time_step == 0.0025  # judged at 1 ms
+    assert (s.cpg.gait, s.cpg.amplitude_target, s.cpg.alpha, s.cpg.initial_amplitude_max) == \
+        ("none", "sqrt_mu", 150.0, 0.1)
+    # the tile as its collision mesh makes it: 0.05 m cells, each gap a cell wider
+    terrain = TerrainMap(s.terrain)
+    edges = [(2.787, 3.087), (3.187, 3.487), (3.587, 3.887), (3.987, 4.387), (4.537, 4.937),
+             (5.087, 5.487)]
+    np.testing.assert_allclose(terrain.gaps[:6], edges, atol=1e-12)
+    assert terrain.gaps[6][0] == pytest.approx(2.787 + 6.0)  # the next tile's, 6 m on
+    assert (s.terrain.depth, s.terrain.lateral_width, s.terrain.start_x) == (0.7, 3.0, -0.51)
+    assert terrain.gaps[-1][1] > 20.0 * 1.2 + 2.0  # 20 s at the reward's 1.2 m/s stay on it
+    assert (a.scale, a.mu_range, a.omega_range, a.x_offset_range) == \
+        (0.25, [1.0, 16.0], [-5.0, 40.0], [-0.07, 0.07])
+    scales = {"forward_progress": 800.723, "gravity_xy": -20.0, "gravity_z": -30.003,
+              "power": -0.01, "peak_contact_force": -0.1, "base_velocity_tracking": 0.01}
+    assert {k: w for k, w in r.weights.items() if w} == pytest.approx(
+        {k: 0.01 * v for k, v in scales.items()}, rel=1e-12)
+    assert (r.v_max, r.overspeed_slope, r.power_mode, r.contact_force_threshold,
+            r.velocity_tracking_scale) == (1.2, 0.13, "abs_power", 180.0, 0.25)
+    assert (e.duration, e.fall_height, e.trunk_contact_threshold, e.v_des_range) == \
+        (20.0, 0.19, 1.0, [1.0, 1.243])
+    assert env.randomisation.friction == [0.2, 1.5]
+    assert env.randomisation.added_base_mass == [-1.0, 6.0]
+    assert env.observation.groups == ["blind", "feet_gap_distances"]  # as gap_premise_*.yaml
+    assert (config.engine, config.robots_per_worker, config.n_envs) == ("batched", 16, 32)
+    assert config.total_timesteps >= 5_000_000 and config.ppo == load_train_config(
+        CONFIGS / "flat_trot.yaml").ppo  # Table S.1
+    assert not (config.warm_start or config.curriculum.gap_widths or config.start_x_range
+                or config.run_up_restarts.probability or config.random_phase_share
+                or config.coupling_assist.gait or config.worker_time_steps)
+    single = make_env(config.env_id, config.env_config, config.env_overrides)().unwrapped
+    try:
+        assert single.action_space.low.tolist() == [-4.0] * 12
+        assert single.action_space.high.tolist() == [4.0] * 12
+    finally:
+        single.close()

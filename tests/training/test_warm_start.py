@@ -62,6 +62,18 @@ def test_a_range_of_commanded_speeds_is_refused(envs):
         target.episode.v_des_range = [1.0, 1.0]
 
 
+def test_a_scaled_action_is_refused(envs):
+    """The action map assumes a in [-1, 1]: an env with action.scale (the official setting's
+    0.25) on either side is refused by name."""
+    import copy
+
+    for side, name in enumerate(("source", "target")):
+        pair = [copy.deepcopy(env) for env in envs]
+        pair[side].action.scale = 0.25
+        with pytest.raises(ws.ConfigError, match=f"the {name} env scales its actions"):
+            ws.action_links(*pair)
+
+
 @pytest.fixture(scope="module")
 def flat_arrays():
     """The flat trot policy's arrays as `transplant` takes them, and its normalisation count."""
