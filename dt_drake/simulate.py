@@ -87,7 +87,9 @@ def basic_report(scenario: Scenario, logs: dict, wall_s: float, sim_time: float)
         if len(t) else None
     measured = slice(None) if fall is None else t < fall[0]
     base = x[measured, robot_state.POS]
-    measured_s = float(sim_time) if fall is None else fall[0] - float(t[0])
+    # the metrics' own measure of time: up to the last sample before the fall
+    measured_s = (float(sim_time) if fall is None
+                  else float(t[measured][-1] - t[0]) if len(base) else 0.0)
     distance = float(base[-1, 0] - base[0, 0]) if len(base) else 0.0
     return {
         "gait": scenario.cpg.gait,

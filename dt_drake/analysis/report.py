@@ -59,8 +59,14 @@ def add_metrics(d, logs: dict, report: dict) -> dict:
     return values
 
 
+# Table 1's quantities; strides from a standstill are the start-up, not the first gait: its
+# "before" window starts at SETTLE_S (evaluate's run-up gait too).
+TABLE1_KEYS = ("cv_stride_duration", "cv_stride_length", "cot")
+SETTLE_S = 1.0
+
+
 def window_metrics(signals: metrics.EpisodeSignals, start: float, end: float,
-                   keys=("cv_stride_duration", "cv_stride_length", "cot")) -> dict:
+                   keys=TABLE1_KEYS) -> dict:
     """`keys` of metrics.episode_metrics over start <= t < end (Table 1's before / after), with
     the window's start_s, end_s and whole FR strides; a window without a whole FR stride reports
     None for its CVs (and every key when it holds under two samples), never a CV of nothing."""
@@ -71,12 +77,6 @@ def window_metrics(signals: metrics.EpisodeSignals, start: float, end: float,
     if not strides:
         values.update({k: None for k in keys if k.startswith("cv_")})
     return values | {"start_s": float(start), "end_s": float(end), "strides": strides}
-
-
-# Strides from a standstill are the start-up, not the first gait: Table 1's "before" window starts
-# here (evaluate's run-up gait too).
-SETTLE_S = 1.0
-TABLE1_KEYS = ("cv_stride_duration", "cv_stride_length", "cot")
 
 
 def schedule_report(signals: metrics.EpisodeSignals, schedule_log: np.ndarray,
@@ -110,7 +110,6 @@ def schedule_report(signals: metrics.EpisodeSignals, schedule_log: np.ndarray,
     if times:
         after_end = times[1] if len(times) > 1 else end_s
         table1 = {"split_by": "schedule", "split_s": times[0],
-                  "before": window_metrics(signals, min(SETTLE_S, times[0]), times[0],
-                                           TABLE1_KEYS),
-                  "after": window_metrics(signals, times[0], after_end, TABLE1_KEYS)}
+                  "before": window_metrics(signals, min(SETTLE_S, times[0]), times[0]),
+                  "after": window_metrics(signals, times[0], after_end)}
     return {"changes": changes, "table1": table1}
