@@ -34,7 +34,7 @@ from pydrake.geometry import CollisionFilterDeclaration
 from pydrake.math import RigidTransform
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer
+from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
 
 from dt_drake import a1, rates, robot_state
 from dt_drake.builders.plant import add_a1, add_terrain_to_plant, initial_robot_state, \
@@ -78,6 +78,7 @@ class Fleet:
     lane_y: np.ndarray  # (lanes,) y of each lane's centre line
     state_index: np.ndarray  # (N, 37) plant state index of each robot's robot_state entries
     scenario: Scenario
+    loggers: dict = dc.field(default_factory=dict)  # port name -> VectorLogSink (log_period)
 
     @property
     def num_robots(self) -> int:
@@ -108,10 +109,11 @@ class Fleet:
             self.gaps.set_lane(context, robot, lane)
 
 
-def build_fleet(scenario: Scenario, num_robots: int, lanes: list[TerrainMap] | None = None
-                ) -> Fleet:
+def build_fleet(scenario: Scenario, num_robots: int, lanes: list[TerrainMap] | None = None,
+                log_period: float | None = None) -> Fleet:
     """The batched Diagram of `num_robots` A1s on `lanes` (gap terrain: at least one TerrainMap
-    per robot, all of the scenario's terrain kind; flat terrain: None, one lane per robot)."""
+    per robot, all of the scenario's terrain kind; flat terrain: None, one lane per robot).
+    With `log_period`, joint_targets and robot_state get VectorLogSinks (`Fleet.loggers`)."""
     scenario.validate()
     if num_robots < 1:
         raise ValueError(f"num_robots must be >= 1, got {num_robots}")
@@ -158,10 +160,12 @@ def build_fleet(scenario: Scenario, num_robots: int, lanes: list[TerrainMap] | N
     builder.ExportInput(pattern.GetInputPort("x_offset"), "x_offset")
     for name, port in outputs.items():
         builder.ExportOutput(port, name)
+    loggers = {name: LogVectorOutput(outputs[name], builder, log_period)
+               for name in ("joint_targets", "robot_state")} if log_period else {}
     diagram = builder.Build()
     diagram.set_name("dt_drake_fleet")
     fleet = Fleet(diagram, plant, scene_graph, models, osc, pattern, contact, gaps, list(lanes),
-                  lane_y, index, scenario)
+                  lane_y, index, scenario, loggers)
     # Default pose: each robot standing on the run-up of lane k (the env resets them anyway).
     x0 = initial_robot_state(scenario, osc.default_state)
     for k, model in enumerate(models):

@@ -5,8 +5,9 @@ For each number of robots N, medians of R interleaved runs of N control steps:
   env     us per robot per 10 ms control step of the batched GapCrossing-v0 env (BatchedVecEnv:
           random actions, episodes that never end, so every step is a step)
   plant   us per robot per 10 ms of the bare batched plant: the same plant (N A1s, the same lane
-          pool, the same physics step) with every robot's in-plant PD holding its standing pose,
-          Simulator.AdvanceTo only: what the physics alone costs
+          pool, the same physics step) alone, its in-plant PD replaying the joint targets the
+          env's systems sent (logged by a copy of the env's Diagram fed the same drive), from the
+          same start: the same motion and contacts, Simulator.AdvanceTo only
   ratio   env / plant: what the batched engine's Python adds per robot (issue 37 asks <= 1.25 at
           N = 16, 2.5 ms)
 With --train, end to end: `dt-drake train training/configs/gap_crossing.yaml --total-timesteps
@@ -50,39 +51,78 @@ def _env(robots: int, time_step: float):
     return venv
 
 
-def _bare_plant(venv):
-    """The env's own plant and lanes in a Diagram of their own, each robot holding its start."""
+def _drive(venv, actions: np.ndarray) -> np.ndarray:
+    """(steps, 3, 4 N): the mu, omega and x_offset inputs the env writes for `actions`."""
+    u = venv._low + (np.clip(actions, -1.0, 1.0) + 1.0) * venv._half  # (steps, N, n_act)
+    x_off = u[..., 8:12] if u.shape[-1] == 12 else np.zeros(u.shape[:-1] + (4,))
+    return np.stack([u[..., 0:4].reshape(len(u), -1), u[..., 4:8].reshape(len(u), -1),
+                     x_off.reshape(len(u), -1)], axis=1)
+
+
+def _logged_targets(venv, start, drive: np.ndarray):
+    """The joint targets the env's systems send at every physics step for `drive`, from the
+    env's start state: a copy of its Diagram with a logger, fed the same inputs."""
+    from pydrake.systems.analysis import Simulator
+
+    from dt_drake.builders.fleet import build_fleet
+
+    f = venv.fleet
+    h = f.scenario.plant_config.time_step
+    logged = build_fleet(f.scenario, f.num_robots, None if venv._flat else f.lanes,
+                         log_period=h)
+    sim = Simulator(logged.diagram)
+    ctx = sim.get_mutable_context()
+    plant_x = f.plant.GetPositionsAndVelocities(f.plant.GetMyContextFromRoot(start))
+    logged.plant.SetPositionsAndVelocities(logged.plant.GetMyMutableContextFromRoot(ctx), plant_x)
+    osc_state = f.oscillators.GetMyContextFromRoot(start).get_discrete_state_vector().value()
+    logged.oscillators.GetMyMutableContextFromRoot(ctx).SetDiscreteState(osc_state)
+    inputs = [logged.diagram.GetInputPort(p).FixValue(ctx, np.zeros(4 * f.num_robots))
+              for p in ("mu", "omega", "x_offset")]
+    at_ticks = []
+    for i, step in enumerate(drive):
+        for port, value in zip(inputs, step):
+            port.GetMutableData().get_mutable_value().SetFromVector(value)
+        # A tick's targets with this period's drive (the plant steps on them at the tick; the
+        # logger published the tick at the end of the last AdvanceTo, with the old drive).
+        at_ticks.append(logged.port("joint_targets").Eval(ctx).copy())
+        sim.AdvanceTo((i + 1) * CONTROL_DT)
+    log = logged.loggers["joint_targets"].FindLog(ctx)
+    times, targets = log.sample_times(), log.data().copy()
+    per_period = round(CONTROL_DT / h)
+    for i, value in enumerate(at_ticks):
+        targets[:, i * per_period] = value
+    states = logged.loggers["robot_state"].FindLog(ctx)
+    return plant_x, times, targets, states.data()[:, -1]
+
+
+def _replay_plant(venv, plant_x, times, targets):
+    """The env's plant (N A1s, its lanes, its physics step) alone, its in-plant PD replaying the
+    logged joint targets from a C++ source: the physics of the env's own motion."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import Demultiplexer, TrajectorySource
+    from pydrake.trajectories import PiecewisePolynomial
 
-    from dt_drake import robot_state
     from dt_drake.builders.fleet import add_fleet_plant
 
-    fleet = venv.fleet
+    f = venv.fleet
     builder = DiagramBuilder()
-    plant, _, models, _ = add_fleet_plant(builder, fleet.scenario, fleet.num_robots, fleet.lanes)
+    plant, _, models, _ = add_fleet_plant(builder, f.scenario, f.num_robots, f.lanes)
+    # Breaks half a step early: the plant samples at k h give or take rounding, and a break a
+    # rounding after it would hand that step the previous target.
+    h = f.scenario.plant_config.time_step
+    breaks = np.append(times - h / 2, times[-1] + 1.0)
+    source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        breaks, np.hstack([targets, targets[:, -1:]]))))
+    split = builder.AddSystem(Demultiplexer(targets.shape[0], 24))
+    builder.Connect(source.get_output_port(), split.get_input_port(0))
+    for k, model in enumerate(models):
+        builder.Connect(split.get_output_port(k), plant.get_desired_state_input_port(model))
     diagram = builder.Build()
     simulator = Simulator(diagram)
     context = simulator.get_mutable_context()
-    plant_context = plant.GetMyMutableContextFromRoot(context)
-    x = venv._robot_state()
-    full = np.zeros(plant.num_multibody_states())
-    for k, model in enumerate(models):
-        full[fleet.state_index[k]] = x[k]
-        desired = np.concatenate([x[k, robot_state.JOINT_Q], np.zeros(12)])
-        plant.get_desired_state_input_port(model).FixValue(plant_context, desired)
-    plant.SetPositionsAndVelocities(plant_context, full)
-    simulator.Initialize()
-    return simulator
-
-
-def _time_env(venv, steps: int, rng) -> float:
-    actions = rng.uniform(-1, 1, (steps, venv.num_envs, venv.action_space.shape[0]))
-    start = time.perf_counter()
-    for a in actions:
-        venv.step_async(a.astype(np.float32))
-        venv.step_wait()
-    return time.perf_counter() - start
+    plant.SetPositionsAndVelocities(plant.GetMyMutableContextFromRoot(context), plant_x)
+    return simulator, plant, context.Clone()
 
 
 def _time_plant(simulator, steps: int) -> float:
@@ -94,18 +134,35 @@ def _time_plant(simulator, steps: int) -> float:
 
 
 def per_robot(robots: int, time_step: float, steps: int, runs: int) -> dict:
-    """Medians (us per robot per control step) of the env and the bare plant, interleaved."""
+    """Medians (us per robot per control step) of the env and of its plant replaying the env's
+    own joint targets (the same motion, the same contacts), interleaved; `replay_error_m` is the
+    largest base-position difference between the two at the end (the replay is that motion)."""
     venv = _env(robots, time_step)
-    plant = _bare_plant(venv)
     rng = np.random.default_rng(0)
+    actions = rng.uniform(-1, 1, (steps, robots, venv.action_space.shape[0])).astype(np.float32)
+    start = venv.context.Clone()
+    plant_x, times, targets, end_states = _logged_targets(venv, start, _drive(venv, actions))
+    replay, plant, replay_start = _replay_plant(venv, plant_x, times, targets)
     env_t, plant_t = [], []
     for _ in range(runs):
-        env_t.append(_time_env(venv, steps, rng))
-        plant_t.append(_time_plant(plant, steps))
+        venv.context.SetTimeStateAndParametersFrom(start)
+        venv._tick = 0
+        t0 = time.perf_counter()
+        for a in actions:
+            venv.step_async(a)
+            venv.step_wait()
+        env_t.append(time.perf_counter() - t0)
+        replay.get_mutable_context().SetTimeStateAndParametersFrom(replay_start)
+        replay.Initialize()
+        plant_t.append(_time_plant(replay, steps))
+    x = plant.GetPositionsAndVelocities(plant.GetMyContextFromRoot(replay.get_context()))
+    base = np.stack([x[venv.fleet.state_index[k]][4:7] for k in range(robots)])
+    error = float(np.abs(base - end_states.reshape(robots, -1)[:, 4:7]).max())
     scale = 1e6 / (steps * robots)
     env_us, plant_us = statistics.median(env_t) * scale, statistics.median(plant_t) * scale
     return {"robots": robots, "time_step": time_step, "env_us": round(env_us, 1),
-            "plant_us": round(plant_us, 1), "ratio": round(env_us / plant_us, 3)}
+            "plant_us": round(plant_us, 1), "ratio": round(env_us / plant_us, 3),
+            "replay_error_m": error}
 
 
 def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
