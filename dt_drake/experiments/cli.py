@@ -15,6 +15,10 @@ tables state) and PNG figures into --out (default out/experiments/NAME):
     observation-cases  Fig. 5 from a sweep's run folders  (dt_drake.experiments.observation_cases)
     couplings          Fig. 5 cases 1, 11-13 from a sweep's run folders
     reward-cases       Fig. 4 from a sweep's run folders
+    transition         issue 34: does the trot -> pronk transition emerge, and does the trot fail
+                       over the gaps where no coupling crosses (the premise), judged from training
+                       runs (--runs NAME=FOLDER ..., default issue 34's under training/runs/)
+                                                                 (dt_drake.experiments.transition)
 
 --quick trains nothing and runs in well under a minute: few, short episodes at a coarse physics
 step; the gap pipelines without --policy judge an untrained PPO (a stand-in that tests the
@@ -33,7 +37,7 @@ from dt_drake.experiments.common import REPORT_SEED
 GAP_EXPERIMENTS = ("table1", "gap-crossing", "hardware-course")
 TABLES = {"observation-cases": "observation_cases", "couplings": "couplings",
           "reward-cases": "reward_cases"}
-NAMES = (*GAP_EXPERIMENTS, "cot-speed", *TABLES)
+NAMES = (*GAP_EXPERIMENTS, "cot-speed", *TABLES, "transition")
 # --quick tables: two variants of each sweep (run folders <variant>_seed0), untrained.
 QUICK_VARIANTS = {
     "observation_cases": ("01_all_feet_distances", "10_no_gap_information"),
@@ -46,12 +50,17 @@ def _check(args) -> None:
     """Options that do not apply to the experiment: a ConfigError naming them."""
     name = args.name
     wrong = []
-    if args.policy and name in TABLES:
-        wrong.append("--policy (a table reads the sweep's run folders: --runs)")
+    if args.policy and (name in TABLES or name == "transition"):
+        wrong.append("--policy (it reads run folders: --runs)")
     if args.policy and len(args.policy) > 1 and name != "cot-speed":
         wrong.append("--policy more than once (only cot-speed takes one per gait)")
-    if args.runs is not None and name not in TABLES:
-        wrong.append("--runs (only observation-cases, couplings, reward-cases)")
+    if args.runs is not None and name not in TABLES and name != "transition":
+        wrong.append("--runs (only observation-cases, couplings, reward-cases, transition)")
+    if args.runs is not None and name in TABLES and len(args.runs) > 1:
+        wrong.append("--runs more than once (a table reads one sweep folder)")
+    for option, value in (("--checkpoints", args.checkpoints), ("--doc", args.doc)):
+        if value is not None and name != "transition":
+            wrong.append(f"{option} (only transition)")
     if args.extended and name != "cot-speed":
         wrong.append("--extended (only cot-speed)")
     if args.episodes is not None and (name == "hardware-course" or
@@ -74,7 +83,12 @@ def cmd_experiment(args) -> int:
 
     _check(args)
     out = Path(args.out) if args.out else Path("out") / "experiments" / args.name
-    settings = c.Settings(quick=args.quick, episodes=args.episodes, seed=args.seed,
+    seed = args.seed
+    if seed is None:
+        from dt_drake.experiments.transition import SEED
+
+        seed = SEED if args.name == "transition" else REPORT_SEED
+    settings = c.Settings(quick=args.quick, episodes=args.episodes, seed=seed,
                           time_step=args.time_step)
     policy = args.policy[0] if args.policy and args.name != "cot-speed" else None
     r = _run(args, out, settings, policy)
@@ -114,6 +128,9 @@ def cmd_experiment(args) -> int:
                                f"{len(g['speeds'])} speeds x {g['episodes_per_speed']} "
                                f"episode(s), {g['path']}"))
         say(r["eots"]["statement"])
+    elif args.name == "transition":
+        for line in r["lines"]:
+            say(line)
     else:
         say(f"{args.name}: {len(r.get('missing', []))} case(s) missing; table from "
             f"{r['runs_dir']}")
@@ -139,7 +156,24 @@ def _run(args, out: Path, settings, policy) -> dict:
         from dt_drake.experiments import cot_speed
 
         return cot_speed.run(out, args.policy, settings, extended=args.extended)
+    if args.name == "transition":
+        from dt_drake.experiments import transition
+
+        return transition.run(out, settings, args.runs, args.checkpoints, args.doc,
+                              _command(args))
     return _table(args, out, settings)
+
+
+def _command(args) -> str:
+    """The command line that makes this output again (the document names it): the options
+    given."""
+    words = ["dt-drake experiment", args.name]
+    words += [f"--runs {' '.join(args.runs)}"] if args.runs else []
+    for option, value in (("--checkpoints", args.checkpoints), ("--episodes", args.episodes),
+                          ("--seed", args.seed), ("--time-step", args.time_step),
+                          ("--out", args.out), ("--doc", args.doc)):
+        words += [f"{option} {value}"] if value is not None else []
+    return " ".join(words)
 
 
 def _table(args, out: Path, settings) -> dict:
@@ -150,7 +184,7 @@ def _table(args, out: Path, settings) -> dict:
     module_name = TABLES[args.name]
     module = importlib.import_module(f"dt_drake.experiments.{module_name}")
     if args.runs is not None:
-        runs = Path(args.runs)
+        runs = Path(args.runs[0])
         if not runs.is_dir():
             raise ConfigError(f"--runs: no such folder: {runs}")
     elif not args.quick:
@@ -179,6 +213,18 @@ def _table(args, out: Path, settings) -> dict:
     return result
 
 
+def _samples(text: str) -> int:
+    """An argparse type: a sample count >= 1, also written as 5e6."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not (value >= 1 and value == int(value)):
+        raise argparse.ArgumentTypeError(f"expected a whole sample count >= 1 (e.g. 5e6), "
+                                         f"got {text!r}")
+    return int(value)
+
+
 def register(sub) -> None:
     p = sub.add_parser("experiment", help="reproduce one of the paper's results (tables, "
                        "figures, markdown beside the paper's numbers)",
@@ -193,13 +239,21 @@ def register(sub) -> None:
     p.add_argument("--quick", action="store_true",
                    help="train nothing, few short episodes: a check of the pipeline (< 60 s)")
     p.add_argument("--out", metavar="DIR", help="output folder (default out/experiments/NAME)")
-    p.add_argument("--runs", metavar="DIR",
-                   help="tables: the sweep folder to read (default runs/<sweep name>)")
+    p.add_argument("--runs", nargs="+", metavar="DIR",
+                   help="tables: the sweep folder to read (default runs/<sweep name>); "
+                   "transition: NAME=FOLDER of each run to judge (default: issue 34's runs "
+                   "under training/runs/ that hold a policy)")
+    p.add_argument("--checkpoints", type=_samples, metavar="EVERY",
+                   help="transition: also judge the checkpoint nearest every multiple of EVERY "
+                   "samples (e.g. 5e6)")
+    p.add_argument("--doc", metavar="FILE",
+                   help="transition: also write the document (docs/results/transition.md), its "
+                   "figure links pointing into --out")
     p.add_argument("--episodes", type=positive_int, metavar="N",
                    help="seeded episodes per test set / per speed (default: the experiment's)")
-    p.add_argument("--seed", type=int, default=REPORT_SEED,
-                   help=f"seed of the first episode ({REPORT_SEED}: checkpoints are chosen on "
-                   "1000-1019)")
+    p.add_argument("--seed", type=int,
+                   help=f"seed of the first episode (default {REPORT_SEED}, transition 3000: "
+                   "checkpoints are chosen on 1000-1019)")
     p.add_argument("--time-step", dest="time_step", type=float, metavar="S",
                    help="physics step, s (default 0.001; --quick: 0.005, cot-speed the "
                    "policy's training step)")

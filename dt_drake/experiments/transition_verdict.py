@@ -1,0 +1,119 @@
+"""Issue 34's rules on judged runs: does a policy transition, does the viability premise hold in a
+setting, and the overall verdict.  Plain functions of the numbers `transition.py` measures (each
+judged policy as a dict), so that the rules are tested on made-up numbers.
+
+A judged policy: {"run", "setting" ("a" | "b"), "coupling" ("none", "trot", ...), "samples",
+"success": {"4 gaps": {"crossed", "met", ...}, ...}, "transition_rate"} (the transition rate on the
+course of the "4 gaps" row).
+"""
+
+from __future__ import annotations
+
+SETTING_NAMES = {"a": "(a) the paper's PyBullet geometry",
+                 "b": "(b) the authors' Isaac terrain"}
+
+# A policy transitions (issue 34, Acceptance): >= 80 % of the episodes trot on the run-up and then
+# pronk or bound over the gaps, and it crosses >= 95 % of the 4-gap course's gaps.
+TRANSITION_RATE = 0.80
+TRANSITION_SUCCESS = 0.95
+# The premise (paper Fig. 5: trot coupling 13 % against the uncoupled case among the highest): the
+# uncoupled policy crosses (>= CROSSES of its 4-gap gaps) and the trot-coupled one fails where it
+# does not (at most FAILS_SHARE of the uncoupled policy's success).
+CROSSES = 0.75
+FAILS_SHARE = 0.5
+RULE_TEXT = (f"the premise holds in a setting when its uncoupled policy crosses at least "
+             f"{CROSSES:.0%} of the 4-gap course's gaps and its trot-coupled policy at most "
+             f"{FAILS_SHARE:.0%} of what the uncoupled one crosses, the two judged at about the "
+             "same sample count (the trot-coupled run's last judged policy against the uncoupled "
+             f"policy judged nearest to it); it does not hold when the trot-coupled policy "
+             f"crosses more; it cannot be decided while the uncoupled policy crosses less than "
+             f"{CROSSES:.0%} (a failing trot then shows nothing). A policy transitions when at "
+             f"least {TRANSITION_RATE:.0%} of its episodes trot on the run-up and pronk or bound "
+             f"over the gaps and it crosses at least {TRANSITION_SUCCESS:.0%} of the 4-gap "
+             "course's gaps")
+
+
+def pooled(judged: dict, row: str = "4 gaps") -> float | None:
+    """Gaps crossed / gaps met of a success row, None without gaps."""
+    s = (judged.get("success") or {}).get(row)
+    return s["crossed"] / s["met"] if s and s.get("met") else None
+
+
+def transitions(judged: dict) -> bool:
+    """Whether an uncoupled policy's trot -> pronk / bound emerged (issue 34's criterion); a coupled
+    one's gait is imposed, never emerged."""
+    rate, success = judged.get("transition_rate"), pooled(judged)
+    return (judged["coupling"] == "none" and rate is not None and success is not None
+            and rate >= TRANSITION_RATE and success >= TRANSITION_SUCCESS)
+
+
+def premise(judged: list[dict], setting: str) -> dict:
+    """The premise in one setting: {"setting", "outcome" ("holds" | "does not hold" | "undecided"
+    | "not judged"), "uncoupled", "trot" (the two policies compared, or None), "statement"}."""
+    mine = [j for j in judged if j["setting"] == setting]
+    trot_runs = [j for j in mine if j["coupling"] == "trot"]
+    none = [j for j in mine if j["coupling"] == "none" and pooled(j) is not None]
+    name = SETTING_NAMES[setting]
+    if not trot_runs or not none:
+        missing = " and ".join(k for k, v in (("an uncoupled", none), ("a trot-coupled", trot_runs))
+                               if not v)
+        return {"setting": setting, "outcome": "not judged", "uncoupled": None, "trot": None,
+                "statement": f"Premise in {name}: not judged ({missing} policy not judged yet)."}
+    trot = max(trot_runs, key=lambda j: j["samples"])
+    uncoupled = min(none, key=lambda j: (abs(j["samples"] - trot["samples"]), -j["samples"]))
+    u, t = pooled(uncoupled), pooled(trot)
+    if u < CROSSES:
+        outcome = "undecided"
+    elif t is not None and t <= FAILS_SHARE * u:
+        outcome = "holds"
+    else:
+        outcome = "does not hold"
+    numbers = (f"uncoupled `{uncoupled['run']}` at {uncoupled['samples']:,} samples crosses "
+               f"{_share(u)} of the 4-gap course's gaps, trot-coupled `{trot['run']}` at "
+               f"{trot['samples']:,} samples {_share(t)}")
+    why = {"holds": "the trot-coupled policy fails where the uncoupled one does not",
+           "does not hold": "the trot-coupled policy crosses too: the trot is viable here",
+           "undecided": f"the uncoupled policy does not cross yet (below {CROSSES:.0%})"}[outcome]
+    return {"setting": setting, "outcome": outcome, "uncoupled": _ref(uncoupled),
+            "trot": _ref(trot),
+            "statement": f"Premise in {name}: {outcome}: {why} ({numbers})."}
+
+
+def verdict(judged: list[dict]) -> dict:
+    """The overall line ("Verdict: ...") from every judged policy, and what it rests on."""
+    premises = {s: premise(judged, s) for s in SETTING_NAMES}
+    found = {s: [_ref(j) for j in judged if j["setting"] == s and transitions(j)]
+             for s in SETTING_NAMES}
+    uncoupled = [j for j in judged if j["coupling"] == "none"]
+    if not judged:
+        outcome, line = "no run judged", "Verdict: no run judged yet."
+    elif found["a"]:
+        outcome = "reproduced"
+        line = ("Verdict: reproduced: the trot -> pronk / bound transition emerges on the paper's "
+                f"geometry ({_refs(found['a'])})")
+        line += f", and in the authors' setting ({_refs(found['b'])})." if found["b"] else "."
+    elif found["b"]:
+        outcome = "reproduced in the authors' setting only"
+        line = (f"Verdict: reproduced in the authors' setting only ({_refs(found['b'])}); not on "
+                "the paper's PyBullet geometry.")
+    else:
+        outcome = "not reproduced at this budget"
+        budget = ", ".join(
+            f"{max(j['samples'] for j in uncoupled if j['setting'] == s):,} in ({s})"
+            for s in SETTING_NAMES if any(j["setting"] == s for j in uncoupled)) or "none"
+        line = ("Verdict: not reproduced at this budget: no uncoupled policy transitions "
+                f"(the most samples judged of an uncoupled run: {budget}).")
+    return {"outcome": outcome, "line": line, "transitioning": found, "premise": premises}
+
+
+def _ref(judged: dict) -> dict:
+    return {"run": judged["run"], "samples": judged["samples"],
+            "success_4_gaps": pooled(judged), "transition_rate": judged.get("transition_rate")}
+
+
+def _refs(refs: list[dict]) -> str:
+    return ", ".join(f"`{r['run']}` at {r['samples']:,} samples" for r in refs)
+
+
+def _share(value) -> str:
+    return "–" if value is None else f"{value:.2f}"

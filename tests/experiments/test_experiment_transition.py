@@ -1,0 +1,166 @@
+"""`dt-drake experiment transition` (issue 34's report): the --quick run on untrained stand-ins and
+its labels, the premise / verdict rules on made-up numbers, the choice of checkpoints, success over
+the first gaps of a course, the learning-curve figure, and bad --runs input."""
+
+import json
+import zipfile
+
+import pytest
+
+from dt_drake.cli import main
+from dt_drake.experiments import common, transition
+from dt_drake.experiments import transition_verdict as v
+from tests.experiments.helpers_experiments import assert_png, run_quick
+
+
+def test_transition_quick_judges_two_stand_ins_and_says_so(tmp_path):
+    out = tmp_path / "transition"
+    r, wall = run_quick("transition", out)
+    assert r["stand_in_label"] == common.STAND_IN_UNTRAINED
+    assert r["seeds"] == [transition.SEED, transition.SEED + common.QUICK_EPISODES - 1]
+    assert [(e["run"], e["setting"], e["coupling"]) for e in r["runs"]] == [
+        ("untrained_none", "a", "none"), ("untrained_trot", "a", "trot")]
+    for e in r["runs"]:
+        (j,) = e["judged"]
+        assert j["samples"] == 0 and e["planned_samples"] is None
+        for n in (4, 8):
+            course = j["courses"][f"{n} gaps"]
+            eps = course["per_episode"]
+            assert len(eps) == common.QUICK_EPISODES and all(x["gaps_total"] == n for x in eps)
+            row = j["success"][f"{n} gaps"]
+            assert (row["crossed"], row["met"]) == (course["gaps_crossed"], course["gaps_total"])
+            assert row["rate"]["mean"] == pytest.approx(course["success_rate"]["mean"])
+        course = j["courses"]["4 gaps"]
+        trot_then = [x["run_up_gait"] == "trot" and x["gaps_gait"] in ("pronk", "bound")
+                     for x in course["per_episode"]]
+        assert j["transition_rate"] == pytest.approx(sum(trot_then) / len(trot_then))
+        figure_course = j["courses"]["8 gaps"]
+        assert j["table1"] == figure_course["table1"]
+        for segment, counts in figure_course["stride_labels"].items():
+            shares = figure_course["gait_shares"][segment]
+            assert shares == pytest.approx({k: n / sum(counts.values())
+                                            for k, n in counts.items()})
+        assert e["figures"]["learning_curve"] is None  # untrained: no curve
+        for name in ("footfall.png", "course.png"):
+            assert_png(out / "judged" / e["run"] / "episode" / name)
+    # the premise is fed by the measured 4-gap numbers
+    none_row = r["runs"][0]["judged"][0]["success"]["4 gaps"]
+    premise = r["verdict"]["premise"]["a"]
+    assert premise["uncoupled"]["success_4_gaps"] == none_row["crossed"] / none_row["met"]
+    assert premise["outcome"] in ("holds", "does not hold", "undecided")
+    assert r["verdict"]["premise"]["b"]["outcome"] == "not judged"
+    assert r["lines"][-1] == r["verdict"]["line"] and r["lines"][-1].startswith("Verdict: ")
+    md = (out / "results.md").read_text()
+    assert common.STAND_IN_UNTRAINED in md and r["verdict"]["line"] in md
+    assert "0.38 -> 0.31" in md and "0.84 -> 0.93" in md  # the paper's Table 1 beside ours
+    assert "![footfall.png of untrained_none](judged/untrained_none/episode/footfall.png)" in md
+    print(f"transition --quick: {wall:.1f} s")
+
+
+def judged(run, setting, coupling, samples, crossed, met=200, rate=0.0):
+    return {"run": run, "setting": setting, "coupling": coupling, "samples": samples,
+            "success": {"4 gaps": {"crossed": crossed, "met": met}}, "transition_rate": rate}
+
+
+def test_verdict_and_premise_rules_on_made_up_numbers():
+    assert v.verdict([])["line"] == "Verdict: no run judged yet."
+    # the paper's picture on (a): the uncoupled policy crosses and transitions, the trot fails
+    paper = [judged("none", "a", "none", 5_000_000, 196, rate=0.9),
+             judged("trot", "a", "trot", 5_000_000, 26)]
+    r = v.verdict(paper)
+    assert r["outcome"] == "reproduced" and r["line"].startswith("Verdict: reproduced: ")
+    assert r["premise"]["a"]["outcome"] == "holds" and r["premise"]["b"]["outcome"] == "not judged"
+    assert "0.98" in r["premise"]["a"]["statement"] and "0.13" in r["premise"]["a"]["statement"]
+    # the issue's forced trot (13 of 20 gaps) beside an uncoupled policy crossing all: no premise
+    assert v.premise([judged("none", "a", "none", 1, 20, 20), judged("trot", "a", "trot", 1, 13,
+                                                                      20)], "a")["outcome"] \
+        == "does not hold"
+    # at most half of the uncoupled success is a failing trot; under CROSSES nothing is decided
+    assert v.premise([judged("n", "a", "none", 1, 160), judged("t", "a", "trot", 1, 80)],
+                     "a")["outcome"] == "holds"
+    assert v.premise([judged("n", "a", "none", 1, 160), judged("t", "a", "trot", 1, 81)],
+                     "a")["outcome"] == "does not hold"
+    assert v.premise([judged("n", "a", "none", 1, 149), judged("t", "a", "trot", 1, 0)],
+                     "a")["outcome"] == "undecided"
+    # the trot run is compared with the uncoupled policy judged nearest its sample count
+    two = [judged("n", "a", "none", 1_000_000, 40), judged("n", "a", "none", 5_000_000, 190)]
+    assert v.premise(two + [judged("t", "a", "trot", 5_100_000, 10)], "a")["outcome"] == "holds"
+    assert v.premise(two + [judged("t", "a", "trot", 1_200_000, 10)], "a")["outcome"] \
+        == "undecided"
+    # a transition needs both the rate and the 4-gap success, and an uncoupled drive
+    assert not v.transitions(judged("n", "a", "none", 1, 189, rate=1.0))  # 0.945 < 0.95
+    assert not v.transitions(judged("n", "a", "none", 1, 200, rate=0.79))
+    assert not v.transitions(judged("t", "a", "trot", 1, 200, rate=1.0))
+    only_b = [judged("n", "a", "none", 7, 200, rate=0.2), judged("o", "b", "none", 9, 190,
+                                                                  rate=0.8)]
+    assert v.verdict(only_b)["outcome"] == "reproduced in the authors' setting only"
+    r = v.verdict(only_b[:1] + [judged("o", "b", "none", 35_000_000, 190, rate=0.5)])
+    assert r["outcome"] == "not reproduced at this budget"
+    assert "7 in (a), 35,000,000 in (b)" in r["line"]
+
+
+def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    for steps in (100_000, 4_900_000, 5_300_000, 9_600_000, 10_400_000):
+        (run / "checkpoints" / f"ppo_{steps}_steps.zip").write_bytes(b"")
+    with zipfile.ZipFile(run / "policy.zip", "w") as z:  # SB3's data entry holds the count
+        z.writestr("data", json.dumps({"num_timesteps": 10_400_000}))
+    found = transition.trained_policies(run)
+    assert sorted(found) == [100_000, 4_900_000, 5_300_000, 9_600_000, 10_400_000]
+    assert found[10_400_000] == run / "policy.zip"  # the final policy wins the tie
+    assert transition.choose(found, None) == [(10_400_000, run / "policy.zip")]
+    assert [s for s, _ in transition.choose(found, 5_000_000)] == [4_900_000, 9_600_000,
+                                                                    10_400_000]
+    # 2e6 and 8e6 have none within 1e6; 1e7 lies halfway between two (the earlier one)
+    assert [s for s, _ in transition.choose(found, 2_000_000)] == [
+        4_900_000, 5_300_000, 9_600_000, 10_400_000]
+
+    # (b): success over the first n gaps of a 30-gap course (gaps are crossed in order)
+    course = {"per_episode": [{"gaps_crossed": 5, "gaps_total": 30},
+                              {"gaps_crossed": 2, "gaps_total": 30}]}
+    row = transition.success_row(course, 4)
+    assert (row["crossed"], row["met"], row["rate"]["mean"]) == (6, 8, 0.75)
+    assert transition.success_row(course, None)["met"] == 60
+
+    (run / "learning_curve.csv").write_text(
+        "timesteps,episodes,mean_return,wall_s,gap_success\n4096,15,-17.3,53.4,0.0\n"
+        "8192,47,-18.5,114.3,0.25\n12288,60,-12.0,170.0,\n")
+    assert transition.wall_time(run, 8191) == 53.4 and transition.wall_time(run, 10_000) == 114.3
+    assert transition.wall_time(run, 100) is None
+    png = tmp_path / "curve.png"
+    transition.learning_curve_figure(run / "learning_curve.csv", [judged("r", "a", "none", 8192,
+                                                                         100)], png, "t")
+    assert_png(png)
+
+
+def test_bad_runs_input_is_named(tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "policy.zip").write_text("not a zip")
+
+    def error(*argv):
+        assert main(["experiment", "transition", "--out", str(tmp_path / "out"), *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("error: ") and "Traceback" not in err, err
+        return err
+
+    assert "error: --runs: 'gap_premise_none': expected NAME=FOLDER" in error(
+        "--runs", "gap_premise_none")
+    assert "error: --runs: x: no such folder: /nonexistent" in error("--runs", "x=/nonexistent")
+    assert "error: --runs: 'x' is named twice" in error("--runs", f"x={empty}", f"x={empty}")
+    assert f"error: --runs: x: {empty} has no policy.zip" in error("--runs", f"x={empty}")
+    assert "cannot read the sample count" in error("--runs", f"x={broken}")
+    assert "not a gap course" in error("--runs", f"flat={common.FLAT_POLICIES['trot']}")
+    assert "--checkpoints: the --quick stand-ins have no checkpoints" in error(
+        "--quick", "--checkpoints", "5e6")
+    assert "--doc: the document reports measurements" in error("--quick", "--doc",
+                                                               str(tmp_path / "t.md"))
+    with pytest.raises(SystemExit) as exit_:
+        main(["experiment", "transition", "--checkpoints", "0.5"])
+    assert exit_.value.code == 2 and "expected a whole sample count" in capsys.readouterr().err
+    assert main(["experiment", "table1", "--checkpoints", "5e6"]) == 2
+    assert "--checkpoints (only transition)" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()  # refused before anything ran or was written
