@@ -58,7 +58,6 @@ FIGURE_COURSE = {"a": "8 gaps", "b": "its own course"}
 ROWS = {"a": {"4 gaps": ("4 gaps", None), "8 gaps": ("8 gaps", None)},
         "b": {"4 gaps": ("its own course", 4), "8 gaps": ("its own course", 8),
               "all gaps": ("its own course", None)}}
-SEGMENTS = ("run_up", "gaps", "after")
 
 
 def courses(setting: str, untrained: bool) -> dict[str, list[str]]:
@@ -161,8 +160,8 @@ def default_runs(every: int | None) -> tuple[list[Run], list[dict]]:
         if not folder.is_dir() or not trained_policies(folder):
             rows = _curve_rows(folder / rf.LEARNING_CURVE)
             why = "no such folder" if not folder.is_dir() else "no policy yet" + (
-                f" (training: its learning curve is at {rows[-1]['timesteps']:,} samples, no "
-                "checkpoint saved yet)" if rows else "")
+                f" (its learning curve is at {rows[-1]['timesteps']:,} samples, no checkpoint "
+                "saved yet)" if rows else "")
             absent.append({"run": name, "folder": c.rel(folder), "setting": setting,
                            "coupling": coupling, "why": why})
             continue
@@ -372,7 +371,7 @@ def learning_curve_figure(path: Path, judged: list[dict], png: Path, title: str)
     marks = [(j["samples"], v.pooled(j)) for j in judged if v.pooled(j) is not None]
     if marks:
         bottom.plot(*zip(*marks), "o", color="tab:red",
-                    label="judged: 4 gaps crossed (1 ms, unseen seeds)")
+                    label="judged: share of the 4-gap course's gaps crossed")
     bottom.set_ylim(0, 1.05)
     bottom.set_ylabel("share of gaps crossed")
     bottom.set_xlabel("samples")
@@ -386,10 +385,11 @@ def summary_lines(result: dict) -> list[str]:
     for e in result["runs"]:
         for j in e["judged"]:
             rows = ", ".join(f"{row} {s['crossed']}/{s['met']}" for row, s in j["success"].items())
-            falls = sum(k["falls"] for k in j["courses"].values())
+            falls = ", ".join(f"{k['falls']}/{k['episodes']} ({name})"
+                              for name, k in j["courses"].items())
             rate = j["transition_rate"]
             lines.append(f"{e['run']} ({e['setting']}, coupling {e['coupling']}, "
-                         f"{j['samples']:,} samples): gaps crossed {rows}, falls {falls}, "
+                         f"{j['samples']:,} samples): gaps crossed {rows}; falls {falls}; "
                          f"trot -> pronk/bound {'–' if rate is None else f'{rate:.0%}'}")
     for absent in result["not_judged"]:
         lines.append(f"{absent['run']}: not judged ({absent['why']})")
