@@ -12,8 +12,9 @@ plant state, oscillator state and lane are set in the context; time runs on for 
 Terrain: a pool of lanes built once (`dt_drake.builders.fleet`); a reset puts the robot on a free
 lane of the current width level drawn from its terrain stream.  `set_gap_width_range` (the
 curriculum) moves later resets to the level of those widths: the pool holds `lanes_per_level`
-lanes of each level in `width_levels`.  A robot that leaves its lane (|y - lane centre| above
-half the lane spacing) ends its episode as truncated, reason "left_lane".
+lanes of each level in `width_levels`.  On gap terrain a robot that leaves its lane (|y - lane
+centre| above half the lane spacing) ends its episode as truncated, reason "left_lane"; on flat
+ground robots wander freely (they cannot touch each other), as the single env's robot does.
 
 Differences from `LocomotionEnv`, refused with a ConfigError naming the setting rather than
 run differently: no lidar / height-scan observation groups, no DCM metrics, no PD-gain, latency
@@ -134,7 +135,9 @@ class BatchedVecEnv(VecEnv):
             first = terrain.seed + seed * per * len(self._levels)
             lanes = lane_pool(terrain, per, self._levels, first)
         self.fleet = fleet = build_fleet(cfg.scenario, N, lanes)
-        self._half_lane = lane_spacing(cfg.scenario) / 2
+        # Robots never touch each other (their contact is filtered out), so on flat ground a lane
+        # is only where a robot starts; on gaps its observations are its lane's terrain.
+        self._half_lane = math.inf if self._flat else lane_spacing(cfg.scenario) / 2
         self.simulator = Simulator(fleet.diagram)
         ApplySimulatorConfig(cfg.scenario.simulator_config, self.simulator)
         self.context = self.simulator.get_mutable_context()

@@ -187,3 +187,19 @@ def test_what_the_batched_engine_does_not_run_is_refused_by_name():
         venv.set_gap_width_range(0.10, 0.12)
     with pytest.raises(ConfigError, match="set_start_x_range"):
         venv.env_method("set_start_x_range", 0.0, 1.0)
+
+
+def test_on_flat_ground_a_robot_may_wander_off_its_lane():
+    """Robots cannot touch each other: on flat ground nothing ends an episode for drifting
+    sideways (the single env's robot drifts freely too)."""
+    from dt_drake.task.config import FlatTerrainEnvConfig
+
+    venv = BatchedVecEnv(load_env_config(FlatTerrainEnvConfig), 2)
+    venv.seed(0)
+    venv.reset()
+    x = venv._robot_state()[1].copy()
+    x[5] += 10.0
+    venv.fleet.set_robot_state(venv.context, 1, x)
+    venv.step_async(np.zeros((2, 8), np.float32))
+    _, _, dones, _ = venv.step_wait()
+    assert not dones.any()
