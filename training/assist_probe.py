@@ -5,7 +5,7 @@ segment of the course, and the share of control steps past the line in which the
 all four oscillators still (every omega below FROZEN_OMEGA rad/s).  A bang-bang drive places its
 phases by holding legs at omega = 0; if it holds all four while coupled, only the coupling moves
 the phases, and a coupling whose pattern the phases already fit (or can settle into at rest)
-locks them: the base stalls (docs/training.md, session 22).
+locks them: the base stalls (docs/journal/training-sessions.md, session 22).
 
     python training/assist_probe.py POLICY --strengths 0,1.5,3 [--gait pronk] [--engage 0.6 |
         --release 0.5] [--seeds 1000,1001] [--time-step 0.0025] [--set key=value ...]

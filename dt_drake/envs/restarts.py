@@ -1,17 +1,18 @@
 """Run-up restarts: a training aid that starts episodes from states the policy itself reached on
 the run-up or among the gaps (not in the paper; evaluation always starts from a standstill).
 From a standstill the robot needs about 1 s of run-up before its front feet meet the first gap,
-so most of a gap episode's samples are spent on flat ground (docs/training.md, session 6).  With
-restarts, each standard episode saves one snapshot -- the whole Diagram context plus the env's
-own episode state -- when its base first passes a save line drawn in `save_x`, and a later reset
-starts, with probability `probability`, from one of the last `capacity` snapshots instead: on the
-same built terrain (the snapshot belongs to its Diagram), at the saved time, mid-stride and at
-speed.  The snapshots are the policy's own recent states, so the restarted episodes stay on its
-state distribution; they only skip the part of the course the policy already ran.  A save line
-among the gaps puts the restarts where the policy fails (the shipped policy crosses the first
-gap and falls at the second or third, docs/training.md, session 7); with `confirm_steps` a
-snapshot is kept only once its episode has survived that many control steps past the line, so
-a restart does not begin in a fall already under way.
+so most of a gap episode's samples are spent on flat ground (docs/journal/training-sessions.md,
+session 6).  With restarts, each standard episode saves one snapshot -- the whole Diagram context
+plus the env's own episode state -- when its base first passes a save line drawn in `save_x`,
+and a later reset starts, with probability `probability`, from one of the last `capacity`
+snapshots instead: on the same built terrain (the snapshot belongs to its Diagram), at the saved
+time, mid-stride and at speed.  The snapshots are the policy's own recent states, so the
+restarted episodes stay on its state distribution; they only skip the part of the course the
+policy already ran.  A save line among the gaps puts the restarts where the policy fails (the
+shipped policy crosses the first gap and falls at the second or third,
+docs/journal/training-sessions.md, session 7); with `confirm_steps` a snapshot is kept only once
+its episode has survived that many control steps past the line, so a restart does not begin in
+a fall already under way.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """A VecEnv that steps its envs in a few processes which talk through shared memory.
 
 Why: on the 2-vCPU machines this project trains on, a blocking pipe round trip between two
-processes costs 0.6-1.6 ms (measured in `docs/performance.md`, session 11), about as much as the
-physics of a 2.5 ms control step.  SB3's SubprocVecEnv pays it twice per env step, so one
+processes costs 0.6-1.6 ms (measured in `docs/journal/performance-sessions.md`, session 11),
+about as much as the physics of a 2.5 ms control step.  SB3's SubprocVecEnv pays it twice per env step, so one
 SubprocVecEnv worker ran 194 env steps/s where the same env in-process ran 370.  Here the envs
 are split into `processes` contiguous blocks: the first block runs in this (the learner's)
 process, every other block in a worker process of its own.  An env step writes the actions into

@@ -25,7 +25,6 @@ FLAT_POLICIES = {"walk": POLICIES / "flat_walk", "trot": POLICIES / "flat_trot"}
 GAP_TRAIN_CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 SWEEPS = REPO / "training" / "sweeps"
 HARDWARE_SCENARIO = REPO / "diagrams" / "gaps_hardware.yaml"
-GAP_RUN_README = REPO / "training" / "runs" / "gap_crossing" / "README.md"
 
 # --quick: the physics step and the episode length of every evaluated episode (the gap env at 5 ms
 # steps about 1000 control steps a second on one core), and the run-up, short enough for a slow
@@ -116,13 +115,10 @@ def require_policy(path, what: str, default: Path) -> Path:
         return path
     if default.exists():
         return default
-    hint = ""
     if default == GAP_POLICY:
-        hint = (" (training in progress, see " + rel(GAP_RUN_README) + ")"
-                if GAP_RUN_README.is_file() else "")
-        raise ConfigError(f"{what}: the gap-crossing policy {rel(default)} is not shipped yet"
-                          f"{hint}; pass --policy RUN_DIR (a trained run folder) or --quick "
-                          "(an untrained stand-in, to try the pipeline)")
+        raise ConfigError(f"{what}: the gap-crossing policy {rel(default)} is not shipped yet "
+                          "(live runs: training/runs/INDEX.md); pass --policy RUN_DIR (a trained "
+                          "run folder) or --quick (an untrained stand-in, to try the pipeline)")
     raise ConfigError(f"{what}: policy {rel(default)} not found; pass --policy RUN_DIR")
 
 

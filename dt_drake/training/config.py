@@ -159,7 +159,8 @@ class TrainConfig:
     # Torch threads of the learner's PPO update (its rollouts always use one).  One by default:
     # on an idle 2-core machine two made the update 1.37 x faster, but with one busy process
     # beside it (an evaluation, a second run) 3.4 x slower, as OpenMP's threads spin on a shared
-    # core (`python -m dt_drake.training.bench_update`, docs/performance.md, session 14).
+    # core (`python -m dt_drake.training.bench_update`; docs/journal/performance-sessions.md,
+    # session 14).
     update_threads: int = 1
     seed: int = 0
     # Checkpoint (policy + normalisation) at the first rollout end past every this many
