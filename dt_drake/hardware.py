@@ -1,6 +1,6 @@
 """The hardware bridge: the locomotion controller Diagram talking to a Unitree A1 over LCM.
 
-    LCM_Low_State ──> LcmSubscriberSystem(ReceivedLowState) ──> LowStateDecoder ──measurement──>
+    LCM_Low_State ──> LcmSubscriberSystem(received_low_state) ──> LowStateDecoder ──measurement──>
         StateEstimator ──robot_state──> (GapSensor, policy) ─┐
     drive (open loop | external | PolicySystem) ──mu, omega, x_offset──> DriveGate ──>
         OscillatorNetwork ──cpg_state──> PatternFormation ──joint_targets──> SafetyLayer
@@ -168,7 +168,7 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
     from dt_drake.systems.drive_gate import DriveGate
     from dt_drake.systems.gap_sensor import GapSensor
     from dt_drake.systems.low_cmd_encoder import LowCmdEncoder
-    from dt_drake.systems.low_state_decoder import ReceivedLowState
+    from dt_drake.systems.low_state_decoder import received_low_state
     from dt_drake.systems.safety_layer import GuardedSafetyCmd, SafetyLayer
     from dt_drake.terrain import TerrainMap
 
@@ -188,8 +188,8 @@ def add_hardware_controller(builder: DiagramBuilder, scenario: HardwareScenario,
     def add(n, system):
         return builder.AddNamedSystem(name(n), system)
 
-    state_sub = add("low_state_subscriber",
-                    LcmSubscriberSystem.Make(CHANNEL_LOW_STATE, ReceivedLowState, lcm))
+    state_sub = add("low_state_subscriber", LcmSubscriberSystem.Make(
+        CHANNEL_LOW_STATE, received_low_state(hw.check_state_crc), lcm))
     decoder, estimator = add_state_estimation(builder, state_sub.get_output_port(), hw,
                                               prefix=prefix)
     rs = estimator.GetOutputPort("robot_state")
@@ -317,11 +317,17 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     on the way out (not in a dry run) it sends damping commands for 0.2 s.  Returns a summary."""
     from pydrake.systems.analysis import Simulator
 
+    from dt_drake.lcm.checks import checked_low_state
+    from dt_drake.lcm.monitor import ChannelMonitor
+
     lcm = make_lcm(lcm_url)
     hw = scenario.hardware
     log = BridgeLog(log_path) if log_path else None
     if log is not None:
         log.record(lcm, (CHANNEL_LOW_STATE, hw.safety_channel))
+    # Every LowState payload, counted with the subscriber's own checks (which see only the newest
+    # payload at each update).
+    states = ChannelMonitor(lcm, CHANNEL_LOW_STATE, checked_low_state(hw.check_state_crc))
     d = build_hardware_diagram(scenario, lcm, log=log, dry_run=dry_run, keepalive=keepalive)
     sim = Simulator(d.diagram)
     sim.set_target_realtime_rate(realtime_rate)
@@ -378,6 +384,8 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
         "states_rejected": int(dstat[1]),
         "states_stale": int(dstat[2]),
         "tick_gaps": int(dstat[3]),
+        "state_payloads": (s := states.snapshot())["received"],
+        "state_payloads_rejected": s["rejected_by_reason"],
         **{f"safety_{k}": v for k, v in status.items()},
         "log": str(log_path) if log_path else None,
     }

@@ -1,5 +1,5 @@
-"""`dt-drake bridge | sim-robot | estop | log-metrics`: the LCM bridge to a Unitree A1 and its
-tools.
+"""`dt-drake bridge | sim-robot | estop | log-metrics | soak`: the LCM bridge to a Unitree A1
+and its tools.
 
 Registered into `dt_drake.cli` through `register(subparsers)`.  Every bad argument or config is a
 ConfigError (`error: ...`, exit status 2), never a traceback.
@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import sys
 import time
 from pathlib import Path
@@ -74,13 +75,13 @@ def cmd_sim_robot(args) -> int:
 
     scenario = _scenario(args)
     url = _url(args, scenario)
-    log, js = _output(args.log), _output(args.json)
+    log, js, record = _output(args.log), _output(args.json), _output(args.record)
     _logging(not args.quiet)
     if not args.quiet:
         print(f"simulated A1 on {url} (LCM_Low_Cmd in, LCM_Low_State out at "
               f"{scenario.sim_robot.state_rate:g} Hz); Ctrl-C stops", file=sys.stderr)
     summary = run_sim_robot(scenario, url, duration=args.duration, log_path=log,
-                            realtime_rate=args.realtime_rate)
+                            realtime_rate=args.realtime_rate, record_path=record)
     _report(summary, js, args.quiet)
     return 0
 
@@ -119,6 +120,28 @@ def cmd_log_metrics(args) -> int:
     return 0
 
 
+def cmd_soak(args) -> int:
+    from dt_drake import soak
+    from dt_drake.soak_config import load_soak_config
+
+    overrides = list(args.set or [])
+    for key in ("duration", "realtime_rate", "seed"):
+        if getattr(args, key) is not None:
+            overrides.append(f"{key}={getattr(args, key)}")
+    config = load_soak_config(args.config, overrides)  # every error before anything starts
+    out = Path(args.out)
+    if not out.parent.is_dir():
+        raise ConfigError(f"--out: folder does not exist: {out.parent}")
+    if os.environ.get(soak.NAMESPACE_ENV) != "1":
+        argv = ["soak", *(["--config", args.config] if args.config else []),
+                *[a for s in overrides for a in ("--set", s)], "--out", str(out)]
+        return soak.rerun_in_namespace(argv)
+    report = soak.run(config, out)
+    print("\n".join(soak.summary_lines(report)))
+    print(f"report: {out / 'report.json'}, figure: {out / 'torque.png'}")
+    return 0 if report["passed"] else 1
+
+
 def register(sub) -> None:
     """Add the hardware subcommands to the `dt-drake` parser's subparsers."""
     b = sub.add_parser("bridge", help="run the controller on a Unitree A1 (or sim-robot) over LCM")
@@ -151,6 +174,9 @@ def register(sub) -> None:
     s.add_argument("--duration", type=_positive, help="stop after this many seconds (default: "
                                                        "until Ctrl-C)")
     s.add_argument("--log", help="write an LCM log of LowState / LowCmd")
+    s.add_argument("--record", metavar="FILE.npz",
+                   help="write the robot side's check of every plant step (demanded and applied "
+                        "torque, damping, base position; needs --duration)")
     s.add_argument("--realtime-rate", type=_positive, default=1.0,
                    help="simulated seconds per wall second (default 1)")
     s.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
@@ -168,6 +194,21 @@ def register(sub) -> None:
     e.add_argument("--repeat", type=positive_int, default=5,
                    help=f"copies sent, {ESTOP_REPEAT_INTERVAL * 1e3:g} ms apart (default 5)")
     e.set_defaults(func=cmd_estop)
+
+    k = sub.add_parser("soak", help="sim-robot and bridge over multicast in a network namespace "
+                                    "of their own, with faults on the link, measured")
+    k.add_argument("--config", help="soak config YAML (default: dt_drake.soak_config's "
+                                    "defaults)")
+    k.add_argument("--set", action="append", metavar="KEY.PATH=VALUE",
+                   help="override a soak config value, e.g. mild.drop=0.1 or "
+                        "'scenario_overrides=[hardware.soft_start_duration=0.5]'")
+    k.add_argument("--duration", type=_positive, help="simulated seconds (default 60)")
+    k.add_argument("--realtime-rate", dest="realtime_rate", type=_positive,
+                   help="simulated seconds per wall second (default 0.25)")
+    k.add_argument("--seed", type=int, help="faults' seed (default 0)")
+    k.add_argument("--out", default="soak", help="folder of the report, figure, logs "
+                                                 "(default ./soak)")
+    k.set_defaults(func=cmd_soak)
 
     m = sub.add_parser("log-metrics", help="locomotion metrics from a bridge / sim-robot LCM log")
     m.add_argument("log", help="LCM log file written with --log")

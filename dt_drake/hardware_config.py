@@ -146,6 +146,11 @@ class HardwareConfig:
     foot_force_offset: float = 0.0
     # Foot contact when that force exceeds this, N.
     contact_force_threshold: float = 20.0
+    # Refuse a LowState without the simulated robot's CRC-32 seal (dt_drake.lcm.checks): for
+    # `dt-drake sim-robot` (as `dt-drake soak` runs it), never for a real A1, whose crc field
+    # holds Unitree's own CRC.  Impossible values (dt_drake.lcm.checks.range_error) are always
+    # refused.
+    check_state_crc: bool = False
     # "complementary" (leg kinematics + accelerometer) or "kinematic" (legs only).
     estimator: str = "complementary"
     velocity_time_constant: float = 0.05

@@ -33,13 +33,14 @@ import time
 
 import numpy as np
 
-from dt_drake import robot_state
+from dt_drake import atomic_file, robot_state
 from dt_drake.builders.plant import (add_a1_plant, initial_robot_state as standing_pose,
                                      set_default_pose)
 from dt_drake.config import ConfigError
 from dt_drake.hardware import BridgeLog, add_hardware_controller, make_lcm
 from dt_drake.hardware_config import SimRobotConfig
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE
+from dt_drake.systems.command_monitor import LIMITS, RECORD, RECORD_JOINT, CommandMonitor
 from dt_drake.systems.contact_sensor import ContactSensor
 from dt_drake.systems.low_state_sender import LowStateSender
 from dt_drake.systems.unitree_motors import ReceivedLowCmd, UnitreeMotors
@@ -170,22 +171,59 @@ def build_closed_loop(scenario, lcm, *, sim_config: SimRobotConfig | None = None
 
 
 NO_COMMAND_WARNING = 1.0  # s without a LowCmd before `dt-drake sim-robot` warns
+# Any message on this channel sets the simulated robot back on its feet where it is (an operator
+# lifting a fallen robot; `dt-drake soak` uses it), at the next 50 ms of the run.
+LIFT_CHANNEL = "DT_SIM_ROBOT_LIFT"
+
+
+def lift(robot: SimRobot, root_context) -> None:
+    """Stand `robot` in its initial pose at its current x, y (heading +x, at rest)."""
+    x = initial_robot_state(robot.scenario, robot.config)
+    x[robot_state.POS][:2] = robot.base_position(root_context)[:2]
+    robot.set_robot_state(root_context, x)
+
+
+def add_command_monitor(builder, robot: SimRobot, record_rows: int = 0) -> CommandMonitor:
+    """A CommandMonitor on `robot`'s command subscriber, true state and motors, every plant
+    step (record_rows: its record's preallocated rows)."""
+    c = robot.config
+    monitor = builder.AddNamedSystem("robot_command_monitor", CommandMonitor(
+        robot.scenario.plant_config.time_step, c.torque_limit, c.damping_kd, record_rows))
+    builder.Connect(robot.command_subscriber.get_output_port(), monitor.GetInputPort("low_cmd"))
+    builder.Connect(robot.robot_state_port, monitor.GetInputPort("robot_state"))
+    builder.Connect(robot.motors.GetOutputPort("actuation"), monitor.GetInputPort("actuation"))
+    builder.Connect(robot.motors.GetOutputPort("motor_status"),
+                    monitor.GetInputPort("motor_status"))
+    return monitor
 
 
 def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_path=None,
-                  realtime_rate: float = 1.0) -> dict:
-    """`dt-drake sim-robot`: the simulated A1 alone on `lcm_url`, in real time."""
+                  realtime_rate: float = 1.0, record_path=None) -> dict:
+    """`dt-drake sim-robot`: the simulated A1 alone on `lcm_url`, in real time.  Every applied
+    command is checked against the A1's limits (`CommandMonitor`, in the summary); with
+    `record_path` (needs `duration`) its per-step record goes to that .npz file."""
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.lcm import LcmInterfaceSystem
 
+    from dt_drake.lcm.checks import SealedLowCmd
+    from dt_drake.lcm.monitor import ChannelMonitor
+
+    if record_path is not None and duration is None:
+        raise ConfigError("--record needs --duration (its rows are allocated at the start)")
     lcm = make_lcm(lcm_url)
     log = BridgeLog(log_path) if log_path else None
     if log is not None:
         log.record(lcm, (CHANNEL_LOW_STATE, CHANNEL_LOW_CMD))
+    commands = ChannelMonitor(lcm, CHANNEL_LOW_CMD, SealedLowCmd)  # every payload, counted
+    lifts = []
+    lcm.Subscribe(LIFT_CHANNEL, lambda data: lifts.append(None))
     builder = DiagramBuilder()
     builder.AddNamedSystem("lcm_interface", LcmInterfaceSystem(lcm))
     robot = SimRobot.add_to_builder(builder, lcm, scenario)
+    step = scenario.plant_config.time_step
+    monitor = add_command_monitor(
+        builder, robot, int(math.ceil(duration / step)) + 2 if record_path is not None else 0)
     diagram = builder.Build()
     sim = Simulator(diagram)
     sim.set_target_realtime_rate(realtime_rate)
@@ -193,11 +231,15 @@ def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_
     interrupted = False
     start = time.perf_counter()
     silent_warned = False
+    lifted = 0
     try:
         sim.Initialize()
         end = math.inf if duration is None else float(duration)
         while ctx.get_time() < end - 1e-9:
             sim.AdvanceTo(min(ctx.get_time() + 0.05, end))
+            if len(lifts) > lifted:
+                lifted = len(lifts)
+                lift(robot, ctx)
             status = robot.motor_status(ctx)
             silent = ctx.get_time() - (status[5] if status[0] else 0.0)
             if silent >= NO_COMMAND_WARNING and not silent_warned:
@@ -214,6 +256,10 @@ def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_
     finally:
         if log is not None:
             log.close()
+        if record_path is not None:
+            with atomic_file.replacing(record_path, "wb") as f:
+                np.savez(f, t=monitor.times[:monitor.rows], joint=RECORD_JOINT,
+                         **{k: monitor.record[:monitor.rows, i] for i, k in enumerate(RECORD)})
     ms = robot.motor_status(ctx)
     ss = robot.sender.GetOutputPort("sender_status").Eval(robot.sender.GetMyContextFromRoot(ctx))
     return {
@@ -225,5 +271,13 @@ def run_sim_robot(scenario, lcm_url: str, *, duration: float | None = None, log_
         "commands_rejected": int(ms[1]),
         "command_lost_at_end": bool(ms[4]),
         "states_published": int(ss[1]),
+        "command_payloads": (c := commands.snapshot())["received"],
+        "command_payloads_rejected": c["rejected_by_reason"],
+        "limit_violations": {k: monitor.counts[k] for k in LIMITS},
+        "commands_checked": monitor.counts["commands"],
+        "lifted": lifted,
+        "saturated_ticks": monitor.saturated_ticks,
+        "max_demanded_torque": monitor.max_demand,
         "log": str(log_path) if log_path else None,
+        "record": str(record_path) if record_path else None,
     }

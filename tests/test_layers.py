@@ -44,10 +44,13 @@ LAYERS = {
     "dt_drake.hardware_config": 0,
     "dt_drake.run_folder": 0,
     "dt_drake.atomic_file": 0,
+    "dt_drake.soak_config": 0,
+    "dt_drake.link_faults": 0,
     "dt_drake.task.*": 0,
     "dt_drake.lcm": 0,
     "dt_drake.lcm.unitree": 0,
     "dt_drake.lcm.monitor": 0,
+    "dt_drake.lcm.checks": 0,
     "dt_drake.lcm.regen": 0,
     "dt_drake.lcm.dt_lcm.*": 0,
     "dt_drake.analysis": 0,
@@ -76,6 +79,7 @@ LAYERS = {
     "dt_drake.cli": 4,
     "dt_drake.cli_args": 4,
     "dt_drake.hardware_cli": 4,
+    "dt_drake.soak": 4,
     "dt_drake.plot_cli": 4,
 }
 

@@ -8,12 +8,14 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake.lcm.unitree import DAMPING_KD, LOW_LEVEL, MODE_SERVO, LowCmd
+from dt_drake.lcm.checks import SealedLowCmd
+from dt_drake.lcm.unitree import DAMPING_KD, LOW_LEVEL, MODE_SERVO
 from dt_drake.systems.safety_layer import CMD_DQ, CMD_KD, CMD_KP, CMD_Q, CMD_SIZE, CMD_TAU
 from dt_drake.systems.shared_value import shared_copies
 
-#: LowCmd whose Drake copies (output cache, publisher) share the instance.
-SentLowCmd = shared_copies(LowCmd)
+#: LowCmd sealed with a CRC-32 (dt_drake.lcm.checks; lcm_server overwrites the field with its own)
+#: whose Drake copies (output cache, publisher) share the instance.
+SentLowCmd = shared_copies(SealedLowCmd)
 
 _log = logging.getLogger(__name__)
 
@@ -29,8 +31,9 @@ class LowCmdEncoder(LeafSystem):
     - low_cmd (abstract LowCmd, for LcmPublisherSystem)
     @endsystem
 
-    lcm_server copies the payload over its LowCmd and its UDP sender computes the CRC, so `crc`
-    stays 0.  Defence in depth: a non-finite command (the SafetyLayer never produces one) becomes
+    The payload is sealed with a CRC-32 in its `crc` field (`dt_drake.lcm.checks`), which the
+    simulated robot checks; lcm_server copies the payload over its LowCmd and its UDP sender
+    computes its own CRC into that field.  Defence in depth: a non-finite command (the SafetyLayer never produces one) becomes
     the damping command instead of an exception in the publisher.
     """
 

@@ -10,11 +10,18 @@ from pydrake.systems.framework import LeafSystem
 
 from dt_drake import a1
 from dt_drake.hardware_config import HardwareConfig
-from dt_drake.lcm.unitree import NO_MESSAGE, NUM_USED_MOTORS, GuardedLowState
+from dt_drake.lcm.checks import checked_low_state
+from dt_drake.lcm.unitree import NO_MESSAGE, NUM_USED_MOTORS, GuardedLowState, guarded
 from dt_drake.systems.shared_value import Shared, shared_copies
 
-#: The subscriber type to use: a GuardedLowState whose Drake copies share the instance.
+#: A subscriber type: a GuardedLowState whose Drake copies share the instance.
 ReceivedLowState = shared_copies(GuardedLowState)
+
+
+def received_low_state(seal: bool):
+    """The bridge's subscriber type: as ReceivedLowState, and it also refuses impossible values
+    and, with `seal`, a LowState without the simulated robot's seal (`dt_drake.lcm.checks`)."""
+    return shared_copies(guarded(checked_low_state(seal)))
 
 # `measurement` layout (54 values).
 MEAS_SIZE = 54

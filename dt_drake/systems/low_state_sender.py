@@ -2,8 +2,9 @@
 
 IMU quaternion (w, x, y, z), gyro in the body frame, accelerometer = specific force in the body
 frame (at rest +g on z), rpy, motor q / dq / tauEst (the applied torque), foot normal forces in
-newtons (int16), tick = simulated microseconds; optional latency, drops and IMU / encoder errors,
-seeded and deterministic.  Part of the simulated robot (`dt_drake.sim_robot`) and of the
+newtons (int16), tick = simulated microseconds, the payload sealed with a CRC-32
+(`dt_drake.lcm.checks`); optional latency, drops and IMU / encoder errors, seeded and
+deterministic.  Part of the simulated robot (`dt_drake.sim_robot`) and of the
 simulation's estimated-state path (`dt_drake.builders.sensing.add_estimated_state`).
 """
 
@@ -15,11 +16,12 @@ from pydrake.systems.framework import LeafSystem
 
 from dt_drake import a1, robot_state
 from dt_drake.hardware_config import SimRobotConfig
+from dt_drake.lcm.checks import SealedLowState
 from dt_drake.lcm.unitree import CHANNEL_LOW_STATE, LowState, guarded
 from dt_drake.systems.shared_value import Shared, shared_copies
 from dt_drake.systems.unitree_motors import MASK_SIZE, drop_mask
 
-SentLowState = shared_copies(LowState)
+SentLowState = shared_copies(SealedLowState)  # sealed with a CRC-32 (dt_drake.lcm.checks)
 _NoState = shared_copies(guarded(LowState))  # default-constructed: valid False, NO_MESSAGE
 
 _NOISE_ROWS = 1 << 14  # the sensor noise repeats after this many LowStates (16 s at 1 kHz)

@@ -16,12 +16,14 @@ from pydrake.systems.framework import LeafSystem
 
 from dt_drake import robot_state
 from dt_drake.hardware_config import SimRobotConfig
+from dt_drake.lcm.checks import SealedLowCmd
 from dt_drake.lcm.unitree import (LOW_LEVEL, MODE_SERVO, NO_MESSAGE, NUM_USED_MOTORS, POS_STOP_F,
-                                  VEL_STOP_F, GuardedLowCmd, LowCmd)
+                                  VEL_STOP_F, GuardedLowCmd, LowCmd, guarded)
 from dt_drake.systems.shared_value import Shared, shared_copies
 
-#: Message classes whose Drake copies share the instance (they are never modified).
-ReceivedLowCmd = shared_copies(GuardedLowCmd)
+#: The subscriber's message class: a LowCmd with a broken seal is refused (`dt_drake.lcm.checks`;
+#: an unsealed one passes), and Drake's copies share the instance (it is never modified).
+ReceivedLowCmd = shared_copies(guarded(SealedLowCmd))
 
 MASK_SIZE = 1 << 16
 
@@ -33,17 +35,30 @@ def drop_mask(rate: float, seed: int, stream: int) -> np.ndarray:
     return np.random.default_rng([seed, stream]).random(MASK_SIZE) < rate
 
 
-def motor_law(cmd: LowCmd, q: np.ndarray, dq: np.ndarray, damping_kd: float,
-              torque_limit: float) -> np.ndarray:
-    """The A1 motors' torque for one LowCmd (motors 0..11), clamped."""
+def position_targets(cmd: LowCmd) -> np.ndarray:
+    """Which of motors 0..11 have a position target (q_cmd is not PosStopF)."""
+    return np.abs(cmd.floats[0, :NUM_USED_MOTORS]) < 0.5 * POS_STOP_F
+
+
+def velocity_targets(cmd: LowCmd) -> np.ndarray:
+    """Which of motors 0..11 have a velocity target (dq_cmd is not VelStopF)."""
+    return np.abs(cmd.floats[1, :NUM_USED_MOTORS]) < 0.5 * VEL_STOP_F
+
+
+def motor_demand(cmd: LowCmd, q: np.ndarray, dq: np.ndarray, damping_kd: float) -> np.ndarray:
+    """The torque one LowCmd asks of the A1 motors 0..11 at (q, dq), before the motors' clamp."""
     n = NUM_USED_MOTORS
     f = cmd.floats[:, :n]
     q_cmd, dq_cmd, tau, kp, kd = f[0], f[1], f[2], f[3], f[4]
-    pos = np.abs(q_cmd) < 0.5 * POS_STOP_F
-    vel = np.abs(dq_cmd) < 0.5 * VEL_STOP_F
-    out = tau + np.where(pos, kp * (q_cmd - q), 0.0) + np.where(vel, kd * (dq_cmd - dq), 0.0)
-    out = np.where(cmd.mode[:n] == MODE_SERVO, out, -damping_kd * dq)
-    return np.clip(out, -torque_limit, torque_limit)
+    out = tau + np.where(position_targets(cmd), kp * (q_cmd - q), 0.0) + \
+        np.where(velocity_targets(cmd), kd * (dq_cmd - dq), 0.0)
+    return np.where(cmd.mode[:n] == MODE_SERVO, out, -damping_kd * dq)
+
+
+def motor_law(cmd: LowCmd, q: np.ndarray, dq: np.ndarray, damping_kd: float,
+              torque_limit: float) -> np.ndarray:
+    """The A1 motors' torque for one LowCmd (motors 0..11), clamped."""
+    return np.clip(motor_demand(cmd, q, dq, damping_kd), -torque_limit, torque_limit)
 
 
 class UnitreeMotors(LeafSystem):
