@@ -123,6 +123,7 @@ def cmd_log_metrics(args) -> int:
 def cmd_soak(args) -> int:
     from dt_drake import soak
     from dt_drake.soak_config import load_soak_config
+    from dt_drake.soak_report import summary_lines
 
     overrides = list(args.set or [])
     for key in ("duration", "realtime_rate", "seed"):
@@ -137,7 +138,7 @@ def cmd_soak(args) -> int:
                 *[a for s in overrides for a in ("--set", s)], "--out", str(out)]
         return soak.rerun_in_namespace(argv)
     report = soak.run(config, out)
-    print("\n".join(soak.summary_lines(report)))
+    print("\n".join(summary_lines(report)))
     print(f"report: {out / 'report.json'}, figure: {out / 'torque.png'}")
     return 0 if report["passed"] else 1
 

@@ -14,6 +14,14 @@ import dataclasses as dc
 from dt_drake.config import require, require_finite
 from dt_drake.scenario import load_scenario
 
+# The fault classes: per-datagram ones (FaultRates), events of the program, and the segments.
+RATE_FAULTS = ("drop", "delay", "reorder", "duplicate", "truncate", "bit_flip", "bad_field")
+EVENT_FAULTS = ("frozen_state", "state_stop", "command_stop", "stale_burst")
+FAULTS = ("mild", *RATE_FAULTS, *EVENT_FAULTS, "mixed")
+# A stream silent for this long in simulated time (its wall-clock gap times the rate), or a
+# datagram delivered this late, is the host stalling a process, not the link (s).
+STALL = 0.010
+
 
 @dc.dataclass
 class FaultRates:

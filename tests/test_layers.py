@@ -80,6 +80,7 @@ LAYERS = {
     "dt_drake.cli_args": 4,
     "dt_drake.hardware_cli": 4,
     "dt_drake.soak": 4,
+    "dt_drake.soak_report": 4,
     "dt_drake.plot_cli": 4,
 }
 

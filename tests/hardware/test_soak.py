@@ -9,10 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from dt_drake import link_faults, soak
+from dt_drake import link_faults
 from dt_drake.lcm import checks
 from dt_drake.lcm.unitree import LowCmd, LowState, PayloadError
-from dt_drake.soak_config import FaultRates, load_soak_config
+from dt_drake.soak_config import FAULTS, RATE_FAULTS, FaultRates, load_soak_config
 from tests.conftest import REPO
 
 
@@ -38,8 +38,8 @@ def test_a_soak_over_every_fault_class_keeps_the_limits_and_recovers(tmp_path):
     report = json.loads((out / "report.json").read_text())
     print(done.stdout)
     assert done.returncode == 0 and report["passed"], (done.stdout, done.stderr[-3000:])
-    assert set(report["faults"]) == set(soak.FAULTS)  # every class, one cycle
-    for fault in soak.RATE_FAULTS:
+    assert set(report["faults"]) == set(FAULTS)  # every class, one cycle
+    for fault in RATE_FAULTS:
         injected = report["faults"][fault]["injected"]
         assert injected["state"][fault] > 0, fault
         assert fault == "bad_field" or injected["command"][fault] > 0, fault
