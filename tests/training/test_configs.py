@@ -417,3 +417,21 @@ def test_official_config_is_the_authors_isaac_setting():
         assert single.action_space.high.tolist() == [4.0] * 12
     finally:
         single.close()
+
+
+def test_the_official_setting_has_a_trot_coupled_twin_that_differs_only_by_the_coupling():
+    """Issue 34 step 1 (b): the authors' Isaac setting, uncoupled and trot-coupled."""
+    import dataclasses
+
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from dt_drake.training.train import resolved_env_config
+
+    none = load_train_config(CONFIGS / "gap_crossing_official.yaml")
+    trot = load_train_config(CONFIGS / "gap_crossing_official_trot.yaml")
+    envs = [resolved_env_config(c) for c in (none, trot)]
+    assert [e.scenario.cpg.gait for e in envs] == ["none", "trot"]
+    envs[1].scenario.cpg.gait = "none"
+    assert yaml_dump_typed(envs[0]) == yaml_dump_typed(envs[1])
+    assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
+        dataclasses.replace(none, run_name="")

@@ -94,4 +94,6 @@ robots_per_worker: 16
 lanes_per_level: 16
 n_envs: 32
 seed: 0
+# The name issue 34's report (dt-drake experiment transition) looks for under training/runs/.
+run_name: gap_official_none
 checkpoint_every: 100000
