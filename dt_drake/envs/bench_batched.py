@@ -171,6 +171,7 @@ def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
     one PPO update of Table S.1's layout."""
     from dt_drake.training.bench_update import time_updates
     from dt_drake.training.config import load_train_config
+    from dt_drake.training.train import batched_block_sizes
 
     train = load_train_config(config)
     with tempfile.TemporaryDirectory() as root:
@@ -179,7 +180,7 @@ def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
                         "--total-timesteps", str(samples), "--run-root", root, "--no-progress"],
                        check=True, stdout=subprocess.DEVNULL)
         wall = time.perf_counter() - start
-    robots = train.robots_per_worker if train.engine == "batched" else 1
+    robots = max(batched_block_sizes(train)) if train.engine == "batched" else 1
     plant_us = per_robot(robots, time_step, 100, 3)["plant_us"]
     update_s = statistics.median(time_updates(3))
     batch = train.ppo.batch_size

@@ -152,7 +152,8 @@ class TrainConfig:
     # (dt_drake.envs.batched_vec_env; n_envs / robots_per_worker processes, shared memory).
     # Every n_envs index is one robot either way, so the PPO batch layout is the same.
     engine: str = "single"
-    robots_per_worker: int = 16
+    # 0: the n_envs robots split as evenly as they go over `processes` (0: one per core).
+    robots_per_worker: int = 0
     # batched, gap terrain: lanes of each gap-width level per process; 0 = twice the robots,
     # or episode.terrain_pool if that is more.
     lanes_per_level: int = 0
@@ -213,9 +214,10 @@ class TrainConfig:
         require(self.engine in ENGINES, "engine",
                 f"unknown {self.engine!r}; expected one of {', '.join(ENGINES)}")
         if self.engine == "batched":
-            require(self.robots_per_worker >= 1 and self.n_envs % self.robots_per_worker == 0,
-                    "robots_per_worker", f"must be >= 1 and divide n_envs ({self.n_envs}), got "
-                    f"{self.robots_per_worker}")
+            require(self.robots_per_worker == 0 or (self.robots_per_worker >= 1 and
+                                                    self.n_envs % self.robots_per_worker == 0),
+                    "robots_per_worker", f"must be 0 (split n_envs over the processes) or divide "
+                    f"n_envs ({self.n_envs}), got {self.robots_per_worker}")
             require(self.lanes_per_level >= 0, "lanes_per_level", "must be >= 0")
             aids = [name for name, on in (
                 ("start_x_range", self.start_x_range),

@@ -51,11 +51,20 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
     return build
 
 
-def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels):
-    """A factory of one process's BatchedVecEnv (robots_per_worker robots; worker `worker`'s own
-    lanes), built in whichever process calls it."""
-    env_id, env_config, robots, lanes = (config.env_id, config.env_config,
-                                         config.robots_per_worker, config.lanes_per_level)
+def batched_block_sizes(config: TrainConfig) -> list[int]:
+    """Robots per process of the batched engine: robots_per_worker each, or (0) the n_envs
+    robots split as evenly as they go over `processes` (0: one per core)."""
+    if config.robots_per_worker:
+        return [config.robots_per_worker] * (config.n_envs // config.robots_per_worker)
+    workers = min(config.processes or os.cpu_count() or 1, config.n_envs)
+    return [len(part) for part in np.array_split(np.arange(config.n_envs), workers)]
+
+
+def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels,
+                       robots: int):
+    """A factory of one process's BatchedVecEnv (`robots` robots; worker `worker`'s own lanes),
+    built in whichever process calls it."""
+    env_id, env_config, lanes = config.env_id, config.env_config, config.lanes_per_level
 
     def build():
         import torch
@@ -71,23 +80,23 @@ def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels
 
 
 def batched_venv(config: TrainConfig, env_config):
-    """The batched engine: n_envs / robots_per_worker processes of one BatchedVecEnv each,
-    in lockstep through shared memory, with SB3's episode records (VecMonitor)."""
+    """The batched engine: one BatchedVecEnv per process (`batched_block_sizes`), in lockstep
+    through shared memory, with SB3's episode records (VecMonitor)."""
     from stable_baselines3.common.vec_env import VecMonitor
 
     from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
 
-    workers = config.n_envs // config.robots_per_worker
+    sizes = batched_block_sizes(config)
     levels = config.curriculum.gap_widths or None
     blocks = [make_batched_block(config, [*config.env_overrides,
                                           *worker_overrides(config, env_config, w, batched=True)],
-                                 w, levels)
-              for w in range(workers)]
-    if workers > 1:
+                                 w, levels, robots)
+              for w, robots in enumerate(sizes)]
+    if len(sizes) > 1:
         pin_worker_threads()
-    venv = SharedMemoryVecEnv(blocks, block_sizes=[config.robots_per_worker] * workers)
-    return VecMonitor(venv), (f"batched: {workers} process(es) of {config.robots_per_worker} "
-                              "robots in one plant")
+    venv = SharedMemoryVecEnv(blocks, block_sizes=sizes)
+    return VecMonitor(venv), (f"batched: {len(sizes)} process(es) of "
+                              f"{'/'.join(str(n) for n in sorted(set(sizes)))} robots in one plant")
 
 
 def apply_training_aids(venv_or_env, config: TrainConfig) -> None:

@@ -435,3 +435,16 @@ def test_the_official_setting_has_a_trot_coupled_twin_that_differs_only_by_the_c
     assert yaml_dump_typed(envs[0]) == yaml_dump_typed(envs[1])
     assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
         dataclasses.replace(none, run_name="")
+
+
+def test_batched_robots_split_over_the_processes_unless_the_config_fixes_them():
+    from dt_drake.training.train import batched_block_sizes
+
+    def sizes(*overrides):
+        return batched_block_sizes(load_train_config(CONFIGS / "flat_trot.yaml",
+                                                     ["engine=batched", *overrides]))
+
+    assert sizes("n_envs=32", "processes=2") == [16, 16]
+    assert sizes("n_envs=1", "processes=2") == [1]
+    assert sizes("n_envs=4", "robots_per_worker=1") == [1, 1, 1, 1]
+    assert sizes("n_envs=64", "processes=3") == [22, 21, 21]  # 4096 / 64 steps each
