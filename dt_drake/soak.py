@@ -1,8 +1,8 @@
 """`dt-drake soak`: the simulated A1 and the bridge as two processes over LCM UDP multicast, a
 fault injector on the link between them, and what comes out of it, measured.
 
-    dt-drake sim-robot ──LCM_Low_State──> udpm://...:7667 ──> injector ──> udpm://...:7668 ──> dt-drake bridge
-                       <──LCM_Low_Cmd──── (robot side)    <── faults  <── (bridge side)   <──
+    sim-robot ──LCM_Low_State──> :7667 ──> injector, faults ──> :7668 ──> bridge
+              <──LCM_Low_Cmd────       <──                  <──       <──
 
 The command first re-runs itself in a network namespace of its own (`unshare -n`, then
 `ip link set lo up` and a 239.0.0.0/8 route on lo), where only loopback exists, so no datagram
@@ -19,12 +19,12 @@ s; a latched damping is reset by the operator (this process, on DT_SAFETY_CMD) `
 after the faults cleared, so the bridge soft-starts again.  Timing is the robot's simulated clock
 (its LowState ticks); wall-clock delays are divided by the real-time rate.
 
-Measured (`dt_drake.soak_report.analyse`): the robot side's check of every applied command (CommandMonitor: joint,
-velocity, feed-forward and applied-torque limits), damping latencies after each stopped or
-frozen stream, the first command after each recovery (soft-start gains, no jump), rejected
-payloads against the bad ones injected, RSS of both processes, their exit codes, and the mild
-segments' progress.  The report: JSON, a one-screen summary and a figure of the torque the
-commands ask for beside the torque the motors apply around each fault.
+Measured (`dt_drake.soak_report.analyse`): the robot side's check of every applied command
+(CommandMonitor: joint, velocity, feed-forward and applied-torque limits), damping latencies
+after each stopped or frozen stream, the first command after each recovery (soft-start gains,
+no jump), rejected payloads against the bad ones injected, RSS of both processes, their exit
+codes, and the mild segments' progress.  The report: JSON, a one-screen summary and a figure of
+the torque the commands ask for beside the torque the motors apply around each fault.
 """
 
 from __future__ import annotations

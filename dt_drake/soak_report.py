@@ -173,7 +173,8 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
     return {
         "duration_s": config.duration, "realtime_rate": config.realtime_rate,
         "seed": config.seed, "scenario": config.scenario,
-        "scenario_overrides": config.scenario_overrides, "checks": checks,
+        "scenario_overrides": config.scenario_overrides,
+        "checks": {k: bool(v) for k, v in checks.items()},
         "passed": all(checks.values()), "faults": faults,
         "limit_violations": violations, "commands_checked": (rr or {}).get("commands_checked"),
         "saturated_ticks": (rr or {}).get("saturated_ticks"),

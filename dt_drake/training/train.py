@@ -463,11 +463,12 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     first); without it an existing run folder with checkpoints, a policy or a learning curve is
     refused.  Every file of the run folder is replaced whole (`dt_drake.atomic_file`), and
     checkpoints come at rollout ends (`Checkpoints`), so a run killed at any instant resumes
-    from its newest complete checkpoint with its learning curve whole.  `action_std` (a number or a list, `set_action_std`) sets the
-    policy's exploration std before training (a one-off: the learning curve's action_std column
-    records it).  The end of a run is saved as a checkpoint too, so every run can be resumed
-    (e.g. to a larger total_timesteps); a resumed run reseeds its workers from its step count,
-    so it meets new terrains rather than replaying the first sitting's."""
+    from its newest complete checkpoint with its learning curve whole.  `action_std` (a number
+    or a list, `set_action_std`) sets the policy's exploration std before training (a one-off:
+    the learning curve's action_std column records it).  The end of a run is saved as a
+    checkpoint too, so every run can be resumed (e.g. to a larger total_timesteps); a resumed run
+    reseeds its workers from its step count, so it meets new terrains rather than replaying the
+    first sitting's."""
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
     from pydrake.common.yaml import yaml_dump_typed

@@ -70,7 +70,8 @@ class Sitting:
             self.proc = subprocess.Popen(train_command(root, chain, resume=k > 0), stdout=sink,
                                          stderr=subprocess.STDOUT, start_new_session=True,
                                          cwd=REPO, env=env)
-        self.spawned, self.started, self.trained, self.killed_at = time.monotonic(), None, None, None
+        self.spawned = time.monotonic()
+        self.started = self.trained = self.killed_at = None
 
     def output(self) -> str:
         return self.log.read_text()
@@ -95,7 +96,8 @@ class Sitting:
         elif when == "training":
             due = self.trained is not None and now - self.trained >= arg
         else:  # inside the paused write of `pause` (an append: after the sitting has started)
-            due = self.started is not None and any(self.run.rglob(f".{self.pause}*{PARTIAL_SUFFIX}"))
+            partials = self.run.rglob(f".{self.pause}*{PARTIAL_SUFFIX}")
+            due = self.started is not None and any(partials)
         if due:
             self.killed_at = when
             os.killpg(self.proc.pid, signal.SIGKILL)
