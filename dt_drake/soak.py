@@ -138,15 +138,16 @@ class Link:
     """Forwards LowState robot -> bridge and LowCmd bridge -> robot through the faults of the
     current segment; plays the operator (resets) and follows the bridge's status."""
 
-    def __init__(self, config: SoakConfig, reset_channel: str, status_channel: str):
+    def __init__(self, config: SoakConfig, hardware):
         import lcm
 
         self.config, self.rate = config, config.realtime_rate
         self.robot, self.bridge = lcm.LCM(ROBOT_URL), lcm.LCM(BRIDGE_URL)
-        self.reset_channel = reset_channel
-        period = 0.002
-        self.states = Direction(config.seed, 1, 1.5 * period, states=True)
-        self.commands = Direction(config.seed, 2, 1.5 * period, states=False)
+        self.reset_channel = hardware.safety_channel
+        # A reordered datagram waits 1.5 state periods: the next one overtakes it.
+        lag = 1.5 * hardware.state_period
+        self.states = Direction(config.seed, 1, lag, states=True)
+        self.commands = Direction(config.seed, 2, lag, states=False)
         self.lock = threading.Condition()
         self.queue: list = []  # (due wall time, seq, lcm, channel, payload)
         self.seq = 0
@@ -164,7 +165,7 @@ class Link:
         self.stop = threading.Event()
         for lc, channel, handler in ((self.robot, LOW_STATE, self._on_state),
                                      (self.bridge, LOW_CMD, self._on_command),
-                                     (self.bridge, status_channel, self._on_status)):
+                                     (self.bridge, hardware.status_channel, self._on_status)):
             lc.subscribe(channel, handler).set_queue_capacity(0)  # 0: no limit (LCM's is 30)
         self.threads = [threading.Thread(target=self._pump, args=(lc,), daemon=True)
                         for lc in (self.robot, self.bridge)]
@@ -356,7 +357,7 @@ def run(config: SoakConfig, out: Path, print_fn=print) -> dict:
     sets = [a for s in [*config.scenario_overrides, "hardware.check_state_crc=true"]
             for a in ("--set", s)]
     rate = ["--realtime-rate", config.realtime_rate, "--quiet"]
-    link = Link(config, hw.safety_channel, hw.status_channel)
+    link = Link(config, hw)
     start_wall = time.monotonic()
     # The bridge first (it waits, damping, for a state), then the robot, so the robot stands up
     # under the bridge's soft start instead of sagging while the bridge loads.
