@@ -165,7 +165,7 @@ def per_robot(robots: int, time_step: float, steps: int, runs: int) -> dict:
             "replay_error_m": error}
 
 
-def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
+def train_end_to_end(config: str, samples: int, time_step: float, sets=()) -> dict:
     """`dt-drake train config --total-timesteps samples` wall clock (start-up included) and the
     ceiling of the same machine: the bare batched plant at the config's robots per worker and
     one PPO update of Table S.1's layout."""
@@ -173,11 +173,12 @@ def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
     from dt_drake.training.config import load_train_config
     from dt_drake.training.train import batched_block_sizes
 
-    train = load_train_config(config)
+    train = load_train_config(config, list(sets))
     with tempfile.TemporaryDirectory() as root:
         start = time.perf_counter()
         subprocess.run([sys.executable, "-m", "dt_drake.cli", "train", config,
-                        "--total-timesteps", str(samples), "--run-root", root, "--no-progress"],
+                        "--total-timesteps", str(samples), "--run-root", root, "--no-progress",
+                        *[a for s in sets for a in ("--set", s)]],
                        check=True, stdout=subprocess.DEVNULL)
         wall = time.perf_counter() - start
     robots = max(batched_block_sizes(train)) if train.engine == "batched" else 1
@@ -186,7 +187,7 @@ def train_end_to_end(config: str, samples: int, time_step: float) -> dict:
     batch = train.ppo.batch_size
     ceiling = batch / (batch * plant_us * 1e-6 / (os.cpu_count() or 1) + update_s)
     rate = samples / wall
-    return {"config": config, "engine": train.engine, "samples": samples, "wall_s": round(wall, 1),
+    return {"config": config, "sets": list(sets), "engine": train.engine, "samples": samples, "wall_s": round(wall, 1),
             "samples_per_s": round(rate, 1), "plant_us_per_robot_step": plant_us,
             "update_s": round(update_s, 3), "ceiling_samples_per_s": round(ceiling, 1),
             "fraction_of_ceiling": round(rate / ceiling, 3)}
@@ -202,6 +203,8 @@ def main(argv=None) -> int:
     p.add_argument("--train", action="store_true", help="also the end-to-end training rate")
     p.add_argument("--config", default=str(Path("training/configs/gap_crossing.yaml")),
                    help="the training config of --train")
+    p.add_argument("--set", dest="sets", action="append", default=[], metavar="KEY=VALUE",
+                   help="a training config override for --train (repeatable), e.g. engine=batched")
     p.add_argument("--json", help="write the results here")
     args = p.parse_args(argv)
     try:
@@ -219,7 +222,7 @@ def main(argv=None) -> int:
         print(f"{n:>6} {row['env_us']:>9.1f} {row['plant_us']:>9.1f} {row['ratio']:>6.3f}",
               flush=True)
     if args.train:
-        t = results["train"] = train_end_to_end(args.config, 131072, args.time_step)
+        t = results["train"] = train_end_to_end(args.config, 131072, args.time_step, args.sets)
         print(f"train ({t['engine']}): {t['samples_per_s']:.0f} samples/s end to end, ceiling "
               f"{t['ceiling_samples_per_s']:.0f} (plant {t['plant_us_per_robot_step']:.0f} us per "
               f"robot-step, update {t['update_s']:.2f} s): {t['fraction_of_ceiling']:.2f}")
