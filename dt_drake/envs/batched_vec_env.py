@@ -150,12 +150,11 @@ class BatchedVecEnv(VecEnv):
         n_act = cfg.action.size
         n_obs = obs_mod.observation_size(self.groups, n_act)
         self._slices = obs_mod.group_slices(self.groups, n_act)
-        self._noise_std = np.zeros(n_obs)
-        for name, std in cfg.randomisation.observation_noise.items():
-            if name not in self._slices:
-                raise ConfigError(f"randomisation.observation_noise.{name}: not an observation "
-                                  f"group of this env ({', '.join(self._slices)})")
-            self._noise_std[self._slices[name]] = std
+        try:
+            self._noise_std = obs_mod.noise_std(cfg.randomisation.observation_noise,
+                                                self._slices, n_obs)
+        except ValueError as e:
+            raise ConfigError(f"randomisation.observation_noise.{e}") from None
         ports = {"robot_state", "cpg_state", "applied_torques", "contact_forces",
                  "trunk_contact_force"} | set(obs_mod.required_ports(self.groups))
         self._ports = {name: fleet.port(name) for name in sorted(ports)}

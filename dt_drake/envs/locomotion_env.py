@@ -242,12 +242,11 @@ class LocomotionEnv(gym.Env):
                                        np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self._slices = obs_mod.group_slices(self.groups, n_act, self._feature_sizes)
-        self._noise_std = np.zeros(n_obs)
-        for name, std in cfg.randomisation.observation_noise.items():
-            if name not in self._slices:
-                raise ConfigError(f"randomisation.observation_noise.{name}: not an observation "
-                                  f"group of this env ({', '.join(self._slices)})")
-            self._noise_std[self._slices[name]] = std
+        try:
+            self._noise_std = obs_mod.noise_std(cfg.randomisation.observation_noise,
+                                                self._slices, n_obs)
+        except ValueError as e:
+            raise ConfigError(f"randomisation.observation_noise.{e}") from None
         self._has_noise = bool(self._noise_std.any())
         self._n_steps = int(round(cfg.episode.duration / CONTROL_DT))
         self._phases = gaits.gait_phases("trot" if cfg.scenario.cpg.gait == "none"

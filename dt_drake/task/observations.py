@@ -272,6 +272,18 @@ def assemble_observation(groups: Sequence[str], signals: Mapping[str, np.ndarray
     return np.concatenate(parts).astype(np.float32)
 
 
+def noise_std(noise: Mapping[str, float], slices: Mapping[str, slice], size: int) -> np.ndarray:
+    """Per-entry std of the observation noise {group: std} (randomisation.observation_noise) on
+    an observation laid out by `slices`; ValueError naming a group the observation lacks."""
+    std = np.zeros(size)
+    for name, value in noise.items():
+        if name not in slices:
+            raise ValueError(f"{name}: not an observation group of this env "
+                             f"({', '.join(slices)})")
+        std[slices[name]] = value
+    return std
+
+
 def assemble_observations(groups: Sequence[str], signals: Mapping[str, np.ndarray],
                           previous_actions: np.ndarray, v_des: np.ndarray) -> np.ndarray:
     """`assemble_observation` for N robots at once: `signals` maps port names to (N, size)
@@ -290,4 +302,4 @@ def assemble_observations(groups: Sequence[str], signals: Mapping[str, np.ndarra
 
 __all__ = ["GROUPS", "MACROS", "EXTEROCEPTIVE", "Group", "DEFAULT_FEATURE_SIZES", "resolve_groups",
            "group_slices", "observation_size", "required_ports", "assemble_observation",
-           "assemble_observations"]
+           "assemble_observations", "noise_std"]
