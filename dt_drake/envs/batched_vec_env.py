@@ -230,7 +230,6 @@ class BatchedVecEnv(VecEnv):
         fleet.set_robot_state(self.context, k, x0)
         fleet.set_lane(self.context, k, lane)
         self._drawn[k] = self._randomise(k, rng["dynamics"])
-        self._set_drive_rows(k, np.zeros(cfg.action.size))
         self._prev_action[k] = 0.0
         self._steps[k] = 0
         x = self._robot_state()[k]
@@ -293,15 +292,6 @@ class BatchedVecEnv(VecEnv):
         return self._observe_all(reset=np.ones(self.num_envs, dtype=bool))
 
     # --------------------------------------------------------------------------------- steps
-
-    def _set_drive_rows(self, k: int, a: np.ndarray) -> None:
-        u = self._low[k] + (self._actions.normalised(a) + 1.0) * self._half[k]
-        for name, part in (("mu", u[0:4]), ("omega", u[4:8]),
-                           ("x_offset", u[8:12] if u.size == 12 else np.zeros(4))):
-            value = self._inputs[name].GetMutableData().get_mutable_value()
-            row = np.array(value.get_value())
-            row[4 * k:4 * k + 4] = part
-            value.SetFromVector(row)
 
     def _sanitize(self, actions) -> tuple[np.ndarray, np.ndarray]:
         a = np.asarray(actions, dtype=float).reshape(self.num_envs, -1)
