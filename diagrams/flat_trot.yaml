@@ -5,7 +5,7 @@ duration: 10.0
 cpg:
   gait: trot
 drive:
-  # The open-loop trot, dt_drake.config.open_loop_trot (tests/test_scenario.py keeps it equal).
+  # The open-loop trot, dt_drake.core.config.open_loop_trot (tests/test_scenario.py keeps it equal).
   mu: [1.00, 1.00, 1.00, 1.00]
   # Stride frequency 2.5 Hz with duty factor 0.67: omega = pi f / (1 - duty) while a leg swings,
   # pi f / duty in stance (each half of the phase circle takes its share of the stride).

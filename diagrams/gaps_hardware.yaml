@@ -5,7 +5,7 @@ duration: 10.0
 cpg:
   gait: trot
 drive:
-  # The open-loop trot, dt_drake.config.open_loop_trot (tests/test_scenario.py keeps it equal).
+  # The open-loop trot, dt_drake.core.config.open_loop_trot (tests/test_scenario.py keeps it equal).
   mu: [1.00, 1.00, 1.00, 1.00]
   omega_swing: [23.80, 23.80, 23.80, 23.80]
   omega_stance: [11.72, 11.72, 11.72, 11.72]

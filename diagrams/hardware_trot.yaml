@@ -10,7 +10,7 @@ pd:
   kp: 100.0
   kd: 2.0
 drive:
-  # The open-loop trot, dt_drake.config.open_loop_trot (tests/test_scenario.py keeps it equal).
+  # The open-loop trot, dt_drake.core.config.open_loop_trot (tests/test_scenario.py keeps it equal).
   mu: [1.00, 1.00, 1.00, 1.00]
   # Stride frequency 2.5 Hz, duty factor 0.67 (as diagrams/flat_trot.yaml): omega = pi f / (1 - duty)
   # in swing, pi f / duty in stance.  Measured through the LCM loop against sim-robot with a 0.3 s

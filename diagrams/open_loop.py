@@ -8,9 +8,9 @@ from pathlib import Path
 
 from pydrake.systems.analysis import Simulator
 
-from dt_drake import robot_state
-from dt_drake.diagram import build_locomotion_diagram
-from dt_drake.scenario import load_scenario
+from dt_drake.core import robot_state
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
+from dt_drake.core.scenario import load_scenario
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
 parser.add_argument("scenario", nargs="?", default=Path(__file__).with_name("flat_trot.yaml"))

@@ -12,19 +12,19 @@ import sys
 from pathlib import Path
 
 from dt_drake import __version__
-from dt_drake.cli_args import load_scenario_args as _load, positive as _positive
-from dt_drake.cli_args import positive_int, writable as _writable
-from dt_drake.config import ConfigError
+from dt_drake.apps.cli_args import load_scenario_args as _load, positive as _positive
+from dt_drake.apps.cli_args import positive_int, writable as _writable
+from dt_drake.core.config import ConfigError
 
 
 def cmd_simulate(args) -> int:
     scenario = _load(args)
     outputs = {k: _writable(getattr(args, k)) for k in ("json", "html", "log", "graph")}
     if args.plot is not None:
-        from dt_drake.plot_cli import prepare_out_dir
+        from dt_drake.apps.plot_cli import prepare_out_dir
 
         prepare_out_dir(args.plot)
-    from dt_drake.simulate import run_simulation, save_logs
+    from dt_drake.diagrams.simulate import run_simulation, save_logs
 
     result = run_simulation(scenario, html=outputs["html"] is not None,
                             stop_at_fall=not args.continue_after_fall)
@@ -51,14 +51,14 @@ def cmd_simulate(args) -> int:
     if outputs["graph"]:
         outputs["graph"].write_text(result.diagram.diagram.GetGraphvizString(max_depth=1))
     if args.plot is not None:
-        from dt_drake.plot_cli import write_plots
+        from dt_drake.apps.plot_cli import write_plots
 
         write_plots(result.logs, args.plot, gaps=gaps, title=Path(args.scenario).name, fall=fall)
     return 1 if r.get("error") else 0
 
 
 def cmd_bench(args) -> int:
-    from dt_drake.bench import main as bench_main
+    from dt_drake.apps.bench import main as bench_main
 
     return bench_main(args)
 
@@ -109,7 +109,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _extra_commands():
     """Subcommands living beside their subsystems (training, hardware bridge, figures, sweeps)."""
-    from dt_drake import hardware_cli, plot_cli, sweep_cli
+    from dt_drake.apps import hardware_cli, plot_cli, sweep_cli
     from dt_drake.training import cli as training_cli
 
     return [training_cli.register, hardware_cli.register, plot_cli.register, sweep_cli.register,

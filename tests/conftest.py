@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from dt_drake.scenario import load_scenario
+from dt_drake.core.scenario import load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
 DIAGRAMS = REPO / "diagrams"

@@ -13,8 +13,8 @@ import pytest
 
 from dt_drake.analysis.plots import plot_run
 from dt_drake.cli import main
-from dt_drake.plot_cli import load_log
-from dt_drake.scenario import load_scenario
+from dt_drake.apps.plot_cli import load_log
+from dt_drake.core.scenario import load_scenario
 from tests.conftest import REPO, scenario_file
 
 REPORT_KEYS = {"duration_s", "distance_m", "mean_forward_speed_mps", "min_base_height_m", "fell",
@@ -130,7 +130,7 @@ def test_plot_bad_input_stops_with_exit_2(tmp_path, capsys):
 def test_gap_course_open_loop_falls_and_the_measurement_stops_there(tmp_path):
     """The open-loop trot falls into a gap; simulated on, its report still measures only the
     time before the fall: CoT and strides are those of the log cut there, the figures mark it."""
-    from dt_drake import a1
+    from dt_drake.core import a1
     from dt_drake.analysis import metrics
     from dt_drake.analysis.report import metrics_from_logs, signals_from_logs
 
@@ -217,12 +217,12 @@ def test_bad_counts_are_argument_errors(capsys, args, message):
 
 
 def test_play_checks_its_output_folder_before_simulating(capsys, monkeypatch):
-    import dt_drake.simulate
+    import dt_drake.diagrams.simulate
 
     def no_simulation(*args, **kwargs):
         raise AssertionError("play simulated before checking --html")
 
-    monkeypatch.setattr(dt_drake.simulate, "run_simulation", no_simulation)
+    monkeypatch.setattr(dt_drake.diagrams.simulate, "run_simulation", no_simulation)
     policy = str(REPO / "models/policies/flat_trot")
     assert main(["play", policy, "--html", "/nonexistent/replay.html"]) == 2
     assert "--html: output folder does not exist: /nonexistent" in capsys.readouterr().err
@@ -255,7 +255,7 @@ def test_every_option_has_help_and_the_readme_synopses_list_them():
 
 def test_simulate_takes_a_time_step_and_a_seed(capsys):
     from dt_drake.cli import build_parser
-    from dt_drake.cli_args import load_scenario_args
+    from dt_drake.apps.cli_args import load_scenario_args
 
     args = build_parser().parse_args(["simulate", str(scenario_file("gaps_open_loop.yaml")),
                                       "--time-step", "0.005", "--seed", "3"])

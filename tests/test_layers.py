@@ -4,18 +4,20 @@ Every `import` / `from ... import` of a dt_drake module is walked with `ast`, at
 inside functions alike (a function-level import is a dependency too).  Importing `a.b.c` also
 imports the packages `a` and `a.b`, so those count as well (except the importer's own packages).
 
-Layers, lowest first (README "Layout"):
+Layers, lowest first; the folder a module lives in is its layer (README "Layout"):
 
-    0 math      plain Python / numpy / typed configs: constants, kinematics, CPG, terrain,
-                features, metrics, LCM codecs, scenario and task configs, the run-folder layout
-    1 systems   one Drake LeafSystem per module (dt_drake.systems)
-    2 builders  parts of a Diagram added to a DiagramBuilder: plant, controller, sensing,
-                policy loading (and the DCM of recorded states, which builds a plant)
-    3 diagrams  the simulation and hardware Diagrams and what runs them
-    4 apps      gymnasium envs, training, experiments, sweeps, bench, the CLI
+    0 math      dt_drake.core (constants, kinematics, CPG, terrain, features, the typed configs,
+                the run-folder layout), dt_drake.task (observations, actions, rewards, the env
+                config), dt_drake.lcm (codecs), dt_drake.analysis (metrics, reports, plots)
+    1 systems   dt_drake.systems: one Drake LeafSystem per module
+    2 builders  dt_drake.builders: parts of a Diagram added to a DiagramBuilder (plant,
+                controller, sensing, policy loading, the DCM of recorded states)
+    3 diagrams  dt_drake.diagrams: the simulation and hardware Diagrams and what runs them
+    4 apps      dt_drake.envs, dt_drake.training, dt_drake.experiments, dt_drake.apps and the
+                CLI (dt_drake.cli)
 
-A module missing from LAYERS fails the test: give every new module its layer here.  A
-`package.*` entry covers every module of that package (and the package itself).
+A new folder fails the test until it is given its layer in FOLDERS.  The package root holds
+only `__init__` (layer 0: it imports nothing) and `cli` (at most ROOT_MODULES modules).
 """
 
 import ast
@@ -26,63 +28,15 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "dt_drake"
 NAMES = ("math", "systems", "builders", "diagrams", "apps")
 
-LAYERS = {
-    # 0 math
-    "dt_drake": 0,
-    "dt_drake.a1": 0,
-    "dt_drake.a1_urdf": 0,
-    "dt_drake.rates": 0,
-    "dt_drake.config": 0,
-    "dt_drake.robot_state": 0,
-    "dt_drake.kinematics": 0,
-    "dt_drake.cpg": 0,
-    "dt_drake.gaits": 0,
-    "dt_drake.lipm": 0,
-    "dt_drake.terrain": 0,
-    "dt_drake.gap_features": 0,
-    "dt_drake.scenario": 0,
-    "dt_drake.hardware_config": 0,
-    "dt_drake.run_folder": 0,
-    "dt_drake.atomic_file": 0,
-    "dt_drake.soak_config": 0,
-    "dt_drake.link_faults": 0,
-    "dt_drake.task.*": 0,
-    "dt_drake.lcm": 0,
-    "dt_drake.lcm.unitree": 0,
-    "dt_drake.lcm.monitor": 0,
-    "dt_drake.lcm.checks": 0,
-    "dt_drake.lcm.regen": 0,
-    "dt_drake.lcm.dt_lcm.*": 0,
-    "dt_drake.analysis": 0,
-    "dt_drake.analysis.metrics": 0,
-    "dt_drake.analysis.footholds": 0,
-    "dt_drake.analysis.report": 0,
-    "dt_drake.analysis.plots": 0,
-    # 1 systems
-    "dt_drake.systems.*": 1,
-    # 2 builders
-    "dt_drake.builders.*": 2,
-    "dt_drake.policy": 2,
-    "dt_drake.analysis.dcm": 2,
-    # 3 diagrams
-    "dt_drake.diagram": 3,
-    "dt_drake.hardware": 3,
-    "dt_drake.sim_robot": 3,
-    "dt_drake.simulate": 3,
-    # 4 apps
-    "dt_drake.envs.*": 4,
-    "dt_drake.training.*": 4,
-    "dt_drake.experiments.*": 4,
-    "dt_drake.sweep": 4,
-    "dt_drake.sweep_cli": 4,
-    "dt_drake.bench": 4,
-    "dt_drake.cli": 4,
-    "dt_drake.cli_args": 4,
-    "dt_drake.hardware_cli": 4,
-    "dt_drake.soak": 4,
-    "dt_drake.soak_report": 4,
-    "dt_drake.plot_cli": 4,
+FOLDERS = {
+    "core": 0, "task": 0, "lcm": 0, "analysis": 0,
+    "systems": 1,
+    "builders": 2,
+    "diagrams": 3,
+    "envs": 4, "training": 4, "experiments": 4, "apps": 4,
 }
+ROOT = {"dt_drake": 0, "dt_drake.cli": 4}
+ROOT_MODULES = 8  # issue 35: at most 8 modules at the package root, none of the math layer
 
 
 def _module_name(path: Path) -> str:
@@ -96,14 +50,11 @@ MODULES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py"))}
 
 
 def layer_of(module: str) -> int | None:
-    if module in LAYERS:
-        return LAYERS[module]
+    """The layer of `module`: its folder's, or ROOT's for the package root's own modules."""
+    if module in ROOT:
+        return ROOT[module]
     parts = module.split(".")
-    for k in range(len(parts), 0, -1):
-        key = ".".join(parts[:k]) + ".*"
-        if key in LAYERS:
-            return LAYERS[key]
-    return None
+    return FOLDERS.get(parts[1]) if len(parts) > 2 or parts[1] in FOLDERS else None
 
 
 def _is_package(module: str) -> bool:
@@ -147,12 +98,23 @@ GRAPH = {m: imports_of(m) for m in MODULES}
 
 def test_every_module_has_a_layer():
     missing = sorted(m for m in MODULES if layer_of(m) is None)
-    assert not missing, f"give these modules a layer in tests/test_layers.py LAYERS: {missing}"
+    assert not missing, ("these modules are in no layer: move them into a layer folder or give "
+                         f"their folder a layer in tests/test_layers.py FOLDERS: {missing}")
 
 
-def test_table_names_only_existing_modules():
-    stale = sorted(k for k in LAYERS if not k.endswith(".*") and k not in MODULES)
-    assert not stale, f"LAYERS names modules that do not exist: {stale}"
+def test_the_package_root_is_small_and_holds_no_math():
+    root = sorted(p.stem for p in PACKAGE.glob("*.py"))
+    assert len(root) <= ROOT_MODULES, root
+    assert set(root) == {"__init__", "cli"}, f"new root modules belong in a layer folder: {root}"
+    assert sorted(p.name for p in PACKAGE.iterdir() if p.is_dir() and (p / "__init__.py").exists()) \
+        == sorted(FOLDERS), "every subpackage is a layer folder (FOLDERS)"
+
+
+def test_layers_read_from_folders():
+    assert layer_of("dt_drake.core.cpg") == 0 and layer_of("dt_drake.lcm.dt_lcm.x") == 0
+    assert layer_of("dt_drake.systems.gap_sensor") == 1
+    assert layer_of("dt_drake.diagrams.locomotion") == 3 and layer_of("dt_drake.cli") == 4
+    assert layer_of("dt_drake.nowhere") is None
 
 
 @pytest.mark.parametrize("module", sorted(MODULES))
@@ -187,5 +149,5 @@ def test_no_import_cycle():
 
 def test_the_walk_sees_function_level_and_relative_imports():
     # A sanity check of the walker itself on modules known to do both.
-    assert "dt_drake.policy" in GRAPH["dt_drake.builders.controller"]  # inside a function
+    assert "dt_drake.builders.policy" in GRAPH["dt_drake.builders.controller"]  # inside a function
     assert "dt_drake.lcm.unitree" in GRAPH["dt_drake.lcm"]  # `from .unitree import ...`

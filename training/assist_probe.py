@@ -22,8 +22,8 @@ import sys
 import gymnasium as gym
 import numpy as np
 
-from dt_drake import robot_state
-from dt_drake.config import ConfigError
+from dt_drake.core import robot_state
+from dt_drake.core.config import ConfigError
 
 FROZEN_OMEGA = 1.0  # rad/s; the drive's omega range is [0, 40] (paper Methods, gap crossing)
 

@@ -19,7 +19,7 @@ import sys
 
 import numpy as np
 
-from dt_drake import gaits
+from dt_drake.core import gaits
 from dt_drake.analysis import metrics
 
 

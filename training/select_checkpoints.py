@@ -17,7 +17,7 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from dt_drake.run_folder import checkpoint_zip
+from dt_drake.core.run_folder import checkpoint_zip
 
 
 def share(summary, segment, gait):

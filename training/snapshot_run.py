@@ -21,8 +21,8 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_dump_typed
 
-from dt_drake import atomic_file
-from dt_drake.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
+from dt_drake.core import atomic_file
+from dt_drake.core.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
 from dt_drake.training.config import load_train_config, relative_to
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -45,7 +45,7 @@ else:
         sys.exit(f"error: no checkpoint in {args.run / 'checkpoints'}")
     policy, stats, steps = found
 args.dest.mkdir(parents=True, exist_ok=True)
-# Every file is replaced whole (dt_drake.atomic_file): a kill leaves each old or new, never torn.
+# Every file is replaced whole (dt_drake.core.atomic_file): a kill leaves each old or new, never torn.
 if stats is not None:  # before the policy, as a run's checkpoints are written
     atomic_file.copy_file(stats, args.dest / "vecnormalize.pkl")
 atomic_file.copy_file(policy, args.dest / "policy.zip")

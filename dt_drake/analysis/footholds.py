@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dt_drake import a1
+from dt_drake.core import a1
 
 # Touchdowns count as "on the gap series" from one platform length (the paper's 0.14 m) before
 # its first gap to one after its last.

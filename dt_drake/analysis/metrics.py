@@ -8,7 +8,7 @@ pronk transition, Table of CV / CoT before and after it) and Supplementary S.3 (
 
 Conventions
 -----------
-* Legs are in the `dt_drake.a1` order FR, FL, RR, RL (columns of every (N, 4) array).
+* Legs are in the `dt_drake.core.a1` order FR, FL, RR, RL (columns of every (N, 4) array).
 * A metric that is undefined for the data (no strides, fewer than two strides, zero mean, no forward
   progress, no gaps, no DCM signal, empty input) is ``None`` -- never NaN or inf -- so that
   `episode_metrics` output goes through ``json.dumps(..., allow_nan=False)``.
@@ -20,8 +20,8 @@ Conventions
   is filled (the foot stayed down), then a contact shorter than `min_stance` is a scuff and is
   dropped (the foot stayed up).  The low-level functions default to no debounce (every rising edge);
   `episode_metrics` uses this project's constants MIN_SWING_S and MIN_STANCE_S, the same for
-  simulation logs (`dt_drake.analysis.report`) and hardware logs (`dt_drake.hardware`).
-* Gait labels come from `dt_drake.gaits.GAIT_PHASES` (walk, trot, pace, bound, pronk), plus
+  simulation logs (`dt_drake.analysis.report`) and hardware logs (`dt_drake.diagrams.hardware`).
+* Gait labels come from `dt_drake.core.gaits.GAIT_PHASES` (walk, trot, pace, bound, pronk), plus
   ``"ambiguous"`` for a stride whose footfalls are near a library pattern but not clearly one
   (between two patterns, a foot touching down twice, feet not stepping at one rhythm) and
   ``"other"`` for strides that match none of them (a foot that skipped its step, or footfalls far
@@ -39,7 +39,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from dt_drake import a1, gaits
+from dt_drake.core import a1, gaits
 
 OTHER = "other"
 AMBIGUOUS = "ambiguous"

@@ -33,7 +33,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from dt_drake import a1, cpg, robot_state
+from dt_drake.core import a1, cpg, robot_state
 from dt_drake.analysis import metrics
 
 __all__ = ["PlotResult", "Stride", "plot_run"]

@@ -6,7 +6,7 @@ from collections import Counter
 
 import numpy as np
 
-from dt_drake import a1, gaits, robot_state
+from dt_drake.core import a1, gaits, robot_state
 from dt_drake.analysis import metrics
 
 
@@ -20,7 +20,7 @@ def body_angular_velocity(x: np.ndarray) -> np.ndarray:
 
 def signals_from_logs(logs: dict, mass: float) -> metrics.EpisodeSignals:
     x = logs["robot_state"]
-    from dt_drake import kinematics
+    from dt_drake.core import kinematics
 
     feet = np.stack([kinematics.feet_in_world(r[robot_state.POS], r[robot_state.QUAT],
                                               r[robot_state.JOINT_Q]) for r in x]) if len(x) else \

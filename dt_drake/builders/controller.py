@@ -4,9 +4,9 @@
         mu, omega ──> [gate] ──> OscillatorNetwork ──cpg_state──> PatternFormation ──joint_targets──>
         x_offset ───> [gate] ──────────────────────────────────────────┘
 
-`add_controller` builds it for the simulation Diagram (`dt_drake.diagram`: joint targets to the
+`add_controller` builds it for the simulation Diagram (`dt_drake.diagrams.locomotion`: joint targets to the
 plant's PD, the held-drive mode for drives that change every 10 ms) and for the hardware bridge
-(`dt_drake.hardware`: a DriveGate between drive and CPG, joint targets to the SafetyLayer).
+(`dt_drake.diagrams.hardware`: a DriveGate between drive and CPG, joint targets to the SafetyLayer).
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import dataclasses as dc
 
 from pydrake.systems.primitives import PassThrough
 
-from dt_drake import rates
-from dt_drake.config import ConfigError
-from dt_drake.scenario import Scenario
+from dt_drake.core import rates
+from dt_drake.core.config import ConfigError
+from dt_drake.core.scenario import Scenario
 from dt_drake.systems.drive_schedule import DriveSchedule
 from dt_drake.systems.open_loop_drive import OpenLoopDrive
 from dt_drake.systems.oscillator_network import OscillatorNetwork
@@ -45,7 +45,7 @@ def with_policy_cpg(scenario: Scenario, policy) -> Scenario:
 def load_scenario_policy(scenario: Scenario):
     """(the scenario with its policy's CPG, pattern and PD, the LoadedPolicy) of
     `scenario.policy` (a run folder or a policy .zip)."""
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     if not scenario.policy:
         raise ConfigError("policy: drive 'policy' needs scenario.policy (a run or a .zip)")

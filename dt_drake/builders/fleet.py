@@ -36,16 +36,16 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput
 
-from dt_drake import a1, rates, robot_state
+from dt_drake.core import a1, rates, robot_state
 from dt_drake.builders.plant import add_a1, add_terrain_to_plant, initial_robot_state, \
     robot_state_permutation
-from dt_drake.scenario import Scenario
+from dt_drake.core.scenario import Scenario
 from dt_drake.systems.contact_sensor import ContactSensor
 from dt_drake.systems.lane_gap_sensor import LaneGapSensor
 from dt_drake.systems.oscillator_network import OscillatorNetwork
 from dt_drake.systems.pattern_formation import PatternFormation
 from dt_drake.systems.robot_states import RobotStates
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 # Lanes of a flat fleet: far enough apart that a robot drifting sideways meets no other.
 FLAT_LANE_SPACING = 3.0

@@ -2,8 +2,8 @@
 
 `add_a1_plant` adds a MultibodyPlant (the scenario's plant config) with the A1 (`add_a1`: the
 scenario's model, in-plant PD gains or none) and the terrain (`add_terrain_to_plant`), finalised,
-plus a C++ MatrixGain that permutes the plant state into `dt_drake.robot_state`'s layout.  The
-simulation Diagram (`dt_drake.diagram`), the simulated robot (`dt_drake.sim_robot`) and the bench
+plus a C++ MatrixGain that permutes the plant state into `dt_drake.core.robot_state`'s layout.  The
+simulation Diagram (`dt_drake.diagrams.locomotion`), the simulated robot (`dt_drake.diagrams.sim_robot`) and the bench
 build their plants with it.
 """
 
@@ -18,10 +18,10 @@ from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
 from pydrake.multibody.tree import PdControllerGains
 from pydrake.systems.primitives import MatrixGain
 
-from dt_drake import a1, cpg, kinematics, robot_state
-from dt_drake.config import ConfigError
-from dt_drake.scenario import Scenario
-from dt_drake.terrain import TerrainMap
+from dt_drake.core import a1, cpg, kinematics, robot_state
+from dt_drake.core.config import ConfigError
+from dt_drake.core.scenario import Scenario
+from dt_drake.core.terrain import TerrainMap
 
 
 @dc.dataclass
@@ -33,7 +33,7 @@ class A1Plant:
     model: object  # the A1's model instance
     terrain: TerrainMap
     state_permutation: np.ndarray  # plant state index of each robot_state entry
-    robot_state: object  # the layout MatrixGain's output port (37, dt_drake.robot_state)
+    robot_state: object  # the layout MatrixGain's output port (37, dt_drake.core.robot_state)
 
 
 def add_a1_plant(builder, scenario, *, pd_gains: bool = True, plant_name: str | None = None,

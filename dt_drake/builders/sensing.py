@@ -9,15 +9,15 @@ import dataclasses as dc
 
 from pydrake.systems.framework import DiagramBuilder
 
-from dt_drake.hardware_config import HardwareConfig, SimRobotConfig
-from dt_drake.scenario import Scenario
+from dt_drake.core.hardware_config import HardwareConfig, SimRobotConfig
+from dt_drake.core.scenario import Scenario
 from dt_drake.systems.contact_sensor import ContactSensor
 from dt_drake.systems.dcm_estimator import DcmEstimator
 from dt_drake.systems.gap_sensor import GapSensor
 from dt_drake.systems.low_state_decoder import LowStateDecoder
 from dt_drake.systems.low_state_sender import LowStateSender
 from dt_drake.systems.state_estimator import EstimatorCore, StateEstimator
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 
 def add_sensors(builder, plant, robot_state_port, terrain_map) -> dict:

@@ -37,14 +37,14 @@ import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.vec_env import VecEnv
 
-from dt_drake import a1, cpg, gaits, robot_state
+from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.builders.plant import initial_robot_state
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import CONTROL_DT, omega_upper_bound
 from dt_drake.task.rewards import RewardSignals, compute_reward
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 # Same streams, same order as LocomotionEnv's: a robot's draws for a seed match the single env's
 # (its "terrain" stream picks a lane instead of a terrain seed).

@@ -66,8 +66,8 @@ def overhead(env_id: str, time_step: float, steps: int, runs: int) -> dict:
     from pydrake.systems.analysis import Simulator
     from pydrake.trajectories import PiecewisePolynomial
 
-    from dt_drake.bench import plant_alone
-    from dt_drake.diagram import build_locomotion_diagram
+    from dt_drake.apps.bench import plant_alone
+    from dt_drake.diagrams.locomotion import build_locomotion_diagram
 
     env = gym.make(env_id, scenario__plant_config__time_step=time_step, **_ENDLESS)
     inner = env.unwrapped

@@ -61,15 +61,15 @@ import numpy as np
 import yaml
 from gymnasium import spaces
 
-from dt_drake import a1, cpg, gaits, robot_state
-from dt_drake.config import ConfigError
+from dt_drake.core import a1, cpg, gaits, robot_state
+from dt_drake.core.config import ConfigError
 from dt_drake.envs.restarts import RunUpRestarts, Snapshot
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
                                   omega_upper_bound)
 from dt_drake.task.rewards import RewardSignals, compute_reward
-from dt_drake.scenario import load_scenario, load_typed
+from dt_drake.core.scenario import load_scenario, load_typed
 
 # Ports every step reads besides the observation's.
 _BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
@@ -122,7 +122,7 @@ class _Sim:
     def __init__(self, scenario, ports):
         from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-        from dt_drake.diagram import build_locomotion_diagram
+        from dt_drake.diagrams.locomotion import build_locomotion_diagram
 
         self.build = next(self._builds)
         self.locomotion = d = build_locomotion_diagram(scenario, drive="external")
@@ -270,7 +270,7 @@ class LocomotionEnv(gym.Env):
 
     @property
     def locomotion(self):
-        """The current episode's LocomotionDiagram (dt_drake.diagram)."""
+        """The current episode's LocomotionDiagram (dt_drake.diagrams.locomotion)."""
         return self._sim.locomotion
 
     @property
@@ -390,7 +390,7 @@ class LocomotionEnv(gym.Env):
         self._restarts = restarts
 
     def set_robot_state(self, x: np.ndarray) -> None:
-        """Overwrite the robot state (dt_drake.robot_state layout) mid-episode (tests, debugging).
+        """Overwrite the robot state (dt_drake.core.robot_state layout) mid-episode (tests, debugging).
         """
         self._sim.locomotion.set_robot_state(self._sim.context, np.asarray(x, dtype=float))
 

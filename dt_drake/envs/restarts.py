@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task.config import CONTROL_DT
 
 

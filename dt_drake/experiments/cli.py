@@ -30,8 +30,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from dt_drake.cli_args import positive_int
-from dt_drake.config import ConfigError
+from dt_drake.apps.cli_args import positive_int
+from dt_drake.core.config import ConfigError
 from dt_drake.experiments.common import REPORT_SEED
 
 GAP_EXPERIMENTS = ("table1", "gap-crossing", "hardware-course")
@@ -71,7 +71,7 @@ def _check(args) -> None:
     if wrong:
         raise ConfigError(f"experiment {name}: " + "; ".join(wrong) + " does not apply")
     if args.time_step is not None:
-        from dt_drake.rates import CONTROL_DT, divides
+        from dt_drake.core.rates import CONTROL_DT, divides
 
         if not (args.time_step > 0 and divides(args.time_step, CONTROL_DT)):
             raise ConfigError(f"--time-step: must divide the {CONTROL_DT} s control period "

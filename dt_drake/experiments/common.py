@@ -3,7 +3,7 @@ settings of a full and a --quick run, a stand-in untrained policy, evaluation ca
 the course figure (paper Fig. 3b) and JSON / markdown writing.
 
 Nothing here trains.  A pipeline judges a policy with `dt_drake.training.evaluate.evaluate` (its
-own env, seeded episodes) or `dt_drake.simulate.run_simulation` (a scenario with the policy in the
+own env, seeded episodes) or `dt_drake.diagrams.simulate.run_simulation` (a scenario with the policy in the
 Diagram) and writes `results.json`, `results.md` and PNG figures (matplotlib Agg) into one folder.
 """
 
@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 
 REPO = Path(__file__).resolve().parents[2]
 POLICIES = REPO / "models" / "policies"
@@ -179,7 +179,7 @@ def quick_sweep(sweep_name: str, variants, runs_root, settings: "Settings") -> P
     config, at QUICK_TIME_STEP) and its eval.json (the sweep's evaluation with QUICK_EPISODES
     short episodes on the QUICK_UNTRAINED_TERRAIN), as `dt-drake sweep` leaves them.  Returns
     runs_root/<sweep_name>."""
-    from dt_drake.sweep import EVAL_FILE, load_sweep
+    from dt_drake.apps.sweep import EVAL_FILE, load_sweep
 
     sweep = load_sweep(SWEEPS / f"{sweep_name}.yaml", ["seeds=[0]"], runs_root=runs_root)
     jobs = [j for j in sweep.jobs if j.variant in variants]
@@ -209,7 +209,7 @@ def gap_policy(policy, settings: Settings, tmp_dir, what: str) -> tuple[Path, bo
                             env_overrides=[f"scenario.plant_config.time_step={QUICK_TIME_STEP}"])
         return run, True
     path = require_policy(policy, what, GAP_POLICY)
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     load_policy(path)  # not a dt-drake run, a truncated zip: ConfigError before anything runs
     return path, False
@@ -268,7 +268,7 @@ def write_json(path, data) -> None:
 
 
 def prepare_out(out_dir) -> Path:
-    from dt_drake.plot_cli import prepare_out_dir
+    from dt_drake.apps.plot_cli import prepare_out_dir
 
     return prepare_out_dir(out_dir)
 
@@ -303,7 +303,7 @@ def episode_plots(logs: dict, out_dir, gaps, title: str, label: str | None = Non
 def plot_course(logs: dict, gaps, path, title: str = "") -> None:
     """Paper Fig. 3b: base and foot positions in the XZ plane over the terrain (platform tops at
     z = 0, the gaps drawn as open intervals)."""
-    from dt_drake import a1, kinematics, robot_state
+    from dt_drake.core import a1, kinematics, robot_state
 
     x = np.asarray(logs["robot_state"], dtype=float)
     base = x[:, robot_state.POS]

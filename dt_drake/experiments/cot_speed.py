@@ -38,7 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.experiments import common as c
 
 NAME = "cot-speed"
@@ -77,7 +77,7 @@ PAPER = {
 def resolve_policies(paths) -> dict:
     """{gait: Path or None (missing)} from the --policy list, or the shipped defaults."""
     from dt_drake.envs import FLAT_TERRAIN_ID
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     if not paths:
         return {g: (p if p.exists() else None) for g, p in c.FLAT_POLICIES.items()}
@@ -236,7 +236,7 @@ def _statements(gaits: dict, transition: dict, extended: dict | None) -> list[di
 def run(out_dir, policies=None, settings: c.Settings | None = None,
         extended: bool = False) -> dict:
     """results.json, results.md, fig2a.png, fig2b.png (and fig2c.png with `extended`)."""
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     settings = settings or c.Settings()
     out = c.prepare_out(out_dir)

@@ -114,7 +114,7 @@ def segment_speeds(logs: dict, gaps) -> dict:
     """Speeds of one logged episode by course segment (dt_drake.training.evaluate.segment_of):
     mean forward speed (dx / dt) on the run-up after the start-up (from SETTLE_S) and over the
     gap series, and the peak forward velocity over the gap series."""
-    from dt_drake import robot_state
+    from dt_drake.core import robot_state
     from dt_drake.training.evaluate import SETTLE_S, segment_of
 
     t = np.asarray(logs["t"], dtype=float)

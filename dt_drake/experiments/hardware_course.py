@@ -3,7 +3,7 @@
 
     dt-drake experiment hardware-course [--policy RUN] [--quick] [--out DIR]
 
-`diagrams/gaps_hardware.yaml` with the policy in the Diagram (`dt_drake.simulate.run_simulation`
+`diagrams/gaps_hardware.yaml` with the policy in the Diagram (`dt_drake.diagrams.simulate.run_simulation`
 with `policy` set: the CPG, pattern formation and PD come from the policy's run, the terrain and
 the 10 s duration from the scenario), at 1 ms physics, ground-truth state, the policy's own v_des.
 Reported: gaps crossed, mean forward speed over the run and over the gap series, the peak speed,
@@ -38,8 +38,8 @@ PAPER = {
 def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     """results.json, results.md, hardware_course.npz and the run's figures in out_dir."""
     from dt_drake.analysis.report import signals_from_logs
-    from dt_drake.scenario import load_scenario, with_time_step
-    from dt_drake.simulate import run_simulation, save_logs
+    from dt_drake.core.scenario import load_scenario, with_time_step
+    from dt_drake.diagrams.simulate import run_simulation, save_logs
     from dt_drake.training.evaluate import gait_report
 
     settings = settings or c.Settings()

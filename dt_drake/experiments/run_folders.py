@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dt_drake import run_folder as rf
+from dt_drake.core import run_folder as rf
 
 RUN_NAME = re.compile(r"^(?P<variant>.+)_seed(?P<seed>\d+)$")
 

@@ -38,8 +38,8 @@ import tempfile
 import zipfile
 from pathlib import Path
 
-from dt_drake import run_folder as rf
-from dt_drake.config import ConfigError
+from dt_drake.core import run_folder as rf
+from dt_drake.core.config import ConfigError
 from dt_drake.experiments import common as c
 from dt_drake.experiments import transition_verdict as v
 
@@ -132,7 +132,7 @@ def identify(name: str, folder: Path, every: int | None, expected=None) -> Run:
     """A Run from its folder: policies to judge, setting and coupling (from its env.yaml);
     ConfigError when it has no policy, is not a gap run, or is not the `expected` (setting,
     coupling) of DEFAULT_RUNS."""
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     found = trained_policies(folder)
     if not found:

@@ -27,7 +27,7 @@ import zlib
 
 import numpy as np
 
-from dt_drake import a1
+from dt_drake.core import a1
 from dt_drake.lcm.unitree import NUM_USED_MOTORS, LowCmd, LowState, PayloadError
 
 _CRC = struct.Struct("<I")

@@ -24,7 +24,7 @@ Every class is default-constructible, has ``encode() -> bytes`` and a ``decode(d
 the class, so it can serve as the ``lcm_type`` of Drake's ``LcmPublisherSystem.Make`` /
 ``LcmSubscriberSystem.Make``.  Floats are held as float64 numpy arrays (converted to float32 on
 the wire); the 20 motor slots are (20,) arrays, of which the A1 uses 0..11 in
-:data:`dt_drake.a1.JOINT_NAMES` order (FR, FL, RR, RL x hip, thigh, calf).
+:data:`dt_drake.core.a1.JOINT_NAMES` order (FR, FL, RR, RL x hip, thigh, calf).
 
 Strict path: ``X.decode(data)`` raises :class:`PayloadError` (a ``ValueError``) on a wrong length,
 a non-bytes argument or any non-finite float field (all 20 motor slots, IMU included);
@@ -56,7 +56,7 @@ from collections import Counter
 
 import numpy as np
 
-from dt_drake.a1 import GRAVITY
+from dt_drake.core.a1 import GRAVITY
 
 __all__ = [
     "LOW_LEVEL",

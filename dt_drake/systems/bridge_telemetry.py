@@ -7,7 +7,7 @@ import math
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake.hardware_config import HardwareConfig
+from dt_drake.core.hardware_config import HardwareConfig
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, LowCmd
 from dt_drake.systems import low_state_decoder as dec
 from dt_drake.systems import safety_layer as sl
@@ -34,7 +34,7 @@ class BridgeTelemetry(LeafSystem):
     `dt_lcm.bridge_status_t` on `status_channel` (published when `publish` is true, logged when a
     log is given); every `action_period` a `dt_lcm.policy_action_t` of the drive on
     `action_channel` (same rule).  `log` is any object with `write(channel, data)` (see
-    `dt_drake.hardware.BridgeLog`).  `sent` counts the commands published (it is telemetry, kept
+    `dt_drake.diagrams.hardware.BridgeLog`).  `sent` counts the commands published (it is telemetry, kept
     in the Python object, not in the Context).
     """
 

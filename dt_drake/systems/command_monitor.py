@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1, robot_state
+from dt_drake.core import a1, robot_state
 from dt_drake.lcm.unitree import LOW_LEVEL, MODE_SERVO, NUM_USED_MOTORS, GuardedLowCmd
 from dt_drake.systems.unitree_motors import (motor_demand, position_targets,
                                              velocity_targets)

@@ -6,7 +6,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1
+from dt_drake.core import a1
 from dt_drake.systems.packed_outputs import PackedOutputs
 
 

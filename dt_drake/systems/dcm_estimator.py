@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake import a1, lipm
+from dt_drake.core import a1, lipm
 from dt_drake.systems.packed_outputs import PackedOutputs
 
 
@@ -25,7 +25,7 @@ class DcmEstimator(PackedOutputs):
     - dcm_offset (2): xi - CoP, x and y
     @endsystem
 
-    dz is the CoM height above the CoP (see `dt_drake.lipm.dcm_state`).  Computed only when
+    dz is the CoM height above the CoP (see `dt_drake.core.lipm.dcm_state`).  Computed only when
     pulled; all outputs are slices of one evaluation.  The CoM comes from a model of the robot
     whose trunk mass and CoM offset are a parameter of this system (`set_trunk_offset`), so a
     randomised base mass reads as the plant's own CoM.
@@ -39,7 +39,7 @@ class DcmEstimator(PackedOutputs):
 
     def set_trunk_offset(self, context, added_mass: float, com_offset) -> None:
         """In this system's `context`: the trunk carries `added_mass` kg more, its CoM moved by
-        `com_offset` (m, trunk frame), as `dt_drake.a1.trunk_spatial_inertia` builds it."""
+        `com_offset` (m, trunk frame), as `dt_drake.core.a1.trunk_spatial_inertia` builds it."""
         inner = self.GetMutableSubsystemContext(self._estimate, context)
         inner.get_mutable_numeric_parameter(0).SetFromVector(
             [float(added_mass), *(float(v) for v in com_offset)])

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import cpg
-from dt_drake.hardware_config import HardwareConfig
+from dt_drake.core import cpg
+from dt_drake.core.hardware_config import HardwareConfig
 
 
 class DriveGate(LeafSystem):

@@ -1,5 +1,5 @@
 """DriveSchedule: the open-loop drive of a scenario with a `schedule:`, its values changed at set
-times or base positions (a gait transition scripted; dt_drake.config.ScheduledChange)."""
+times or base positions (a gait transition scripted; dt_drake.core.config.ScheduledChange)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake import cpg, gaits, rates, robot_state
-from dt_drake.config import PatternConfig
+from dt_drake.core import cpg, gaits, rates, robot_state
+from dt_drake.core.config import PatternConfig
 
 # The blended values: mu, omega_swing, omega_stance, x_offset (4 each), then the pattern's
 # step_length, height, ground_clearance, ground_penetration.
@@ -90,7 +90,7 @@ class DriveSchedule(LeafSystem):
     change once it is due and moves the blend on.  Drake applies it before the same tick's
     discrete updates (as PolicySystem's), so the oscillators and the pattern formation take the
     new values from that tick on and the drive holds until the next: the held-drive mode and
-    the per-tick Diagram run the same (tests/test_diagram.py).  The coupling and the pattern
+    the per-tick Diagram run the same (tests/diagrams/test_locomotion.py).  The coupling and the pattern
     are not inputs of those systems: the update sets them on them (`OscillatorNetwork.
     set_coupling`, `PatternFormation.config`) when they change, from this system's state alone,
     and an initialisation event puts the scenario's own back at the start of every simulation.

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake import gap_features as gf
-from dt_drake import kinematics, robot_state
+from dt_drake.core import gap_features as gf
+from dt_drake.core import kinematics, robot_state
 from dt_drake.systems.packed_outputs import PackedOutputs
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 # The front feet FR, FL (gf.FRONT_LEGS) are the first two (start, end) rows of the distances.
 _FRONT_ENTRIES = slice(0, 4)
@@ -18,8 +18,8 @@ assert gf.FRONT_LEGS == (0, 1)
 class GapSensor(PackedOutputs):
     """Gap distances, in-gap booleans, LiDAR depths and a height scan from the robot state.
 
-    The math lives in `dt_drake.gap_features`; this system unpacks `robot_state` (layout in
-    `dt_drake.robot_state`), computes the foot-sphere centres with `dt_drake.kinematics` and calls
+    The math lives in `dt_drake.core.gap_features`; this system unpacks `robot_state` (layout in
+    `dt_drake.core.robot_state`), computes the foot-sphere centres with `dt_drake.core.kinematics` and calls
     it.  The four distance and in-gap outputs are slices of one pass (cheap float queries once the
     feet are known); LiDAR and height scan are computed apart.  Every output depends on the
     `robot_state` input only (not on time, state or parameters), and nothing is computed unless

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem, NumericParameterIndex
 
-from dt_drake import a1, kinematics, robot_state
-from dt_drake import gap_features as gf
+from dt_drake.core import a1, kinematics, robot_state
+from dt_drake.core import gap_features as gf
 from dt_drake.systems.packed_outputs import PackedOutputs
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 
 class LaneArrays:

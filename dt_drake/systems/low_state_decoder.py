@@ -8,8 +8,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1
-from dt_drake.hardware_config import HardwareConfig
+from dt_drake.core import a1
+from dt_drake.core.hardware_config import HardwareConfig
 from dt_drake.lcm.checks import checked_low_state
 from dt_drake.lcm.unitree import NO_MESSAGE, NUM_USED_MOTORS, GuardedLowState, guarded
 from dt_drake.systems.shared_value import Shared, shared_copies

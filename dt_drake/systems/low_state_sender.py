@@ -4,7 +4,7 @@ IMU quaternion (w, x, y, z), gyro in the body frame, accelerometer = specific fo
 frame (at rest +g on z), rpy, motor q / dq / tauEst (the applied torque), foot normal forces in
 newtons (int16), tick = simulated microseconds, the payload sealed with a CRC-32
 (`dt_drake.lcm.checks`); optional latency, drops and IMU / encoder errors, seeded and
-deterministic.  Part of the simulated robot (`dt_drake.sim_robot`) and of the
+deterministic.  Part of the simulated robot (`dt_drake.diagrams.sim_robot`) and of the
 simulation's estimated-state path (`dt_drake.builders.sensing.add_estimated_state`).
 """
 
@@ -14,8 +14,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1, robot_state
-from dt_drake.hardware_config import SimRobotConfig
+from dt_drake.core import a1, robot_state
+from dt_drake.core.hardware_config import SimRobotConfig
 from dt_drake.lcm.checks import SealedLowState
 from dt_drake.lcm.unitree import CHANNEL_LOW_STATE, LowState, guarded
 from dt_drake.systems.shared_value import Shared, shared_copies
@@ -44,7 +44,7 @@ class LowStateSender(LeafSystem):
     @system
     name: LowStateSender
     input_ports:
-    - robot_state (37, true state, dt_drake.robot_state layout)
+    - robot_state (37, true state, dt_drake.core.robot_state layout)
     - contact_forces (4): foot normal forces, N
     - motor_torque (12): the applied joint torques (reported as tauEst)
     output_ports:

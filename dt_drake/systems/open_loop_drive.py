@@ -7,8 +7,8 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import cpg
-from dt_drake.config import DriveConfig
+from dt_drake.core import cpg
+from dt_drake.core.config import DriveConfig
 
 
 class OpenLoopDrive(LeafSystem):

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake import cpg, gaits, rates
-from dt_drake.config import CpgConfig
+from dt_drake.core import cpg, gaits, rates
+from dt_drake.core.config import CpgConfig
 
 
 class OscillatorNetwork(LeafSystem):
@@ -46,7 +46,7 @@ class OscillatorNetwork(LeafSystem):
 
     The output has no direct feedthrough from the drive, so a drive that reads `cpg_state`
     closes no algebraic loop.  Coupling weights w_ij and phase biases phi_ij come from the gait
-    library (`dt_drake.gaits`); `none` disables coupling.
+    library (`dt_drake.core.gaits`); `none` disables coupling.
     """
 
     def __init__(self, config: CpgConfig | None = None, drive_period: float | None = None,

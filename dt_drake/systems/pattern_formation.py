@@ -9,8 +9,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from dt_drake import cpg, kinematics, rates
-from dt_drake.config import PatternConfig
+from dt_drake.core import cpg, kinematics, rates
+from dt_drake.core.config import PatternConfig
 
 
 _ZERO_VELOCITY = np.zeros(12)

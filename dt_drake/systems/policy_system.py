@@ -3,10 +3,10 @@
 import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task import observations
 from dt_drake.task.actions import ActionMap
-from dt_drake.rates import CONTROL_DT
+from dt_drake.core.rates import CONTROL_DT
 from dt_drake.task.config import omega_upper_bound
 
 
@@ -82,12 +82,12 @@ class PolicySystem(LeafSystem):
 
 def add_policy_system(builder, loaded, observations: dict, *, name: str = "policy",
                       v_des: float | None = None) -> dict:
-    """Add a PolicySystem for `loaded` (dt_drake.policy.LoadedPolicy) fed from `observations`
+    """Add a PolicySystem for `loaded` (dt_drake.builders.policy.LoadedPolicy) fed from `observations`
     ({port name: output port}, the same names as the locomotion Diagram's), commanded `v_des`
     (m/s; None or 0: the middle of its trained range); returns
     {"mu", "omega", "x_offset": its output ports, "system": it}.  Shared by the simulation
     Diagram and the hardware bridge."""
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
 
     system = builder.AddNamedSystem(name, PolicySystem(
         loaded, {k: port.size() for k, port in observations.items()}, v_des or None))

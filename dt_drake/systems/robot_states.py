@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import robot_state
+from dt_drake.core import robot_state
 
 
 class RobotStates(LeafSystem):
@@ -16,7 +16,7 @@ class RobotStates(LeafSystem):
     input_ports:
     - plant_state (the plant's q and v)
     output_ports:
-    - robot_state (37 N): each robot's state in `dt_drake.robot_state`'s layout, robot after robot
+    - robot_state (37 N): each robot's state in `dt_drake.core.robot_state`'s layout, robot after robot
     @endsystem
 
     `index` (N, 37) holds the plant state index of each robot's entries.  The single-robot Diagram

@@ -10,11 +10,11 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from dt_drake import a1, robot_state
-from dt_drake.hardware_config import HardwareConfig
+from dt_drake.core import a1, robot_state
+from dt_drake.core.hardware_config import HardwareConfig
 from dt_drake.lcm.dt_lcm import bridge_status_t
 from dt_drake.lcm.unitree import NO_MESSAGE, POS_STOP_F
-from dt_drake.robot_state import roll_pitch
+from dt_drake.core.robot_state import roll_pitch
 from dt_drake.systems.shared_value import Shared
 
 _log = logging.getLogger("dt_drake.safety")
@@ -98,9 +98,9 @@ _HW = HardwareConfig()  # the `hardware:` section's defaults are the limits' def
 
 @dc.dataclass
 class SafetyLimits:
-    """The numbers the SafetyLayer enforces; `dt_drake.hardware.safety_limits` fills them from a
+    """The numbers the SafetyLayer enforces; `dt_drake.diagrams.hardware.safety_limits` fills them from a
     scenario's `hardware:` section and PD, and the defaults are that section's
-    (`dt_drake.hardware_config.HardwareConfig`) with the A1's PD."""
+    (`dt_drake.core.hardware_config.HardwareConfig`) with the A1's PD."""
 
     period: float = _HW.command_period  # update / command period, s
     watchdog_timeout: float = _HW.watchdog_timeout  # s without a fresh LowState -> damping

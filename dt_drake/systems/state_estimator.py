@@ -8,9 +8,9 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import a1, kinematics, robot_state
-from dt_drake.hardware_config import ESTIMATORS, HardwareConfig
-from dt_drake.robot_state import rotation, yaw
+from dt_drake.core import a1, kinematics, robot_state
+from dt_drake.core.hardware_config import ESTIMATORS, HardwareConfig
+from dt_drake.core.robot_state import rotation, yaw
 from dt_drake.systems import low_state_decoder as meas
 
 _DEFAULTS = HardwareConfig()  # the `hardware:` section's defaults are the estimator's
@@ -29,7 +29,7 @@ def leg_motion(R: tuple, gyro, q, dq):
     over that foot's sphere centre, from joints q, dq (12 floats each) and the body gyro.
 
     v = -R (gyro x p + J(q) dq), with p the foot centre in the base frame and J dq its velocity
-    (`dt_drake.kinematics.foot_motion_in_base`); height = -(R p)_z.
+    (`dt_drake.core.kinematics.foot_motion_in_base`); height = -(R p)_z.
     """
     wx, wy, wz = gyro
     r00, r01, r02, r10, r11, r12, r20, r21, r22 = R
@@ -150,7 +150,7 @@ class EstimatorCore:
         return np.array(new)
 
     def robot_state(self, xs: np.ndarray, m: np.ndarray) -> np.ndarray:
-        """The 37-vector in `dt_drake.robot_state` layout."""
+        """The 37-vector in `dt_drake.core.robot_state` layout."""
         x = np.empty(robot_state.SIZE)
         quat = self.orientation(float(xs[EST_YAW0]), m[0:4].tolist())
         R = rotation(*quat)
@@ -173,7 +173,7 @@ class StateEstimator(LeafSystem):
     input_ports:
     - measurement (54, `dt_drake.systems.low_state_decoder` layout)
     output_ports:
-    - robot_state (37, dt_drake.robot_state layout; base pose by odometry)
+    - robot_state (37, dt_drake.core.robot_state layout; base pose by odometry)
     - contact_forces (4): foot normal forces, N (calibrated footForce, see EstimatorCore)
     - foot_contact (4): 1 where the force exceeds the contact threshold
     - estimator_state (9): position, velocity, initial yaw, initialised flag, stance count

@@ -5,7 +5,7 @@
 per motor in servo mode 0x0A (q_cmd = PosStopF drops the position term, dq_cmd = VelStopF the
 velocity term); mode 0x00 and a lost command stream (no LowCmd for `command_timeout`, 20 ms, as
 the robot side does) give damping, tau = -damping_kd dq.  Part of the simulated robot
-(`dt_drake.sim_robot`).
+(`dt_drake.diagrams.sim_robot`).
 """
 
 import math
@@ -14,8 +14,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from dt_drake import robot_state
-from dt_drake.hardware_config import SimRobotConfig
+from dt_drake.core import robot_state
+from dt_drake.core.hardware_config import SimRobotConfig
 from dt_drake.lcm.checks import SealedLowCmd
 from dt_drake.lcm.unitree import (LOW_LEVEL, MODE_SERVO, NO_MESSAGE, NUM_USED_MOTORS, POS_STOP_F,
                                   VEL_STOP_F, GuardedLowCmd, LowCmd, guarded)
@@ -68,7 +68,7 @@ class UnitreeMotors(LeafSystem):
     name: UnitreeMotors
     input_ports:
     - low_cmd (abstract GuardedLowCmd, from LcmSubscriberSystem)
-    - robot_state (37, the plant's true state in dt_drake.robot_state layout)
+    - robot_state (37, the plant's true state in dt_drake.core.robot_state layout)
     output_ports:
     - actuation (12): joint torques, A1 order (to the plant's actuation input)
     - motor_status (6): received, rejected, dropped, ignored (levelFlag not 0xFF),

@@ -1,9 +1,9 @@
 """`EnvConfig`: the typed configuration of the gymnasium environments
 (paper Methods, Supplementary S.1-S.2).
 
-One YAML file (loaded with `dt_drake.scenario.load_scenario(path, overrides, schema=...)`) holds
+One YAML file (loaded with `dt_drake.core.scenario.load_scenario(path, overrides, schema=...)`) holds
 
-    scenario:      the embedded `dt_drake.scenario.Scenario` (plant, CPG, pattern, PD, terrain)
+    scenario:      the embedded `dt_drake.core.scenario.Scenario` (plant, CPG, pattern, PD, terrain)
     action:        ranges of mu, omega, x_off and the flat-terrain omega upper bound f(v_des)
     observation:   the feature groups (dt_drake.task.observations)
     reward:        term weights (dt_drake.task.rewards) and term options
@@ -22,12 +22,12 @@ changes only the keys it names; a weight of 0 disables a term.
 
 import dataclasses as dc
 
-from dt_drake import a1
-from dt_drake.config import ConfigError, CpgConfig, PatternConfig, require, require_finite
-from dt_drake.scenario import Scenario
-from dt_drake.terrain import TerrainConfig
+from dt_drake.core import a1
+from dt_drake.core.config import ConfigError, CpgConfig, PatternConfig, require, require_finite
+from dt_drake.core.scenario import Scenario
+from dt_drake.core.terrain import TerrainConfig
 
-from dt_drake.rates import CONTROL_DT  # policy at 100 Hz (Supplementary S.1)
+from dt_drake.core.rates import CONTROL_DT  # policy at 100 Hz (Supplementary S.1)
 NONFINITE_MODES = ("zero", "raise")
 POWER_MODES = ("power", "abs_power", "paper_formula")
 

@@ -4,7 +4,7 @@ Shared by the gymnasium envs and by anything that runs a trained policy elsewher
 `PolicySystem` inside the Diagram, the hardware bridge): give it the same group list, the same
 signals and it builds the same vector.
 
-    signals  = {port name: np.ndarray}   # the locomotion Diagram's output ports (dt_drake.diagram)
+    signals  = {port name: np.ndarray}   # the locomotion Diagram's output ports (dt_drake.diagrams.locomotion)
     obs      = assemble_observation(groups, signals, previous_action, v_des)   # float32
     size     = observation_size(groups, action_size)
     ports    = required_ports(groups)      # which Diagram output ports to read
@@ -56,8 +56,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from dt_drake import a1, robot_state
-from dt_drake.gap_features import GapFeaturesConfig
+from dt_drake.core import a1, robot_state
+from dt_drake.core.gap_features import GapFeaturesConfig
 
 _DEFAULT_FEATURES = GapFeaturesConfig()
 DEFAULT_FEATURE_SIZES = {"lidar": _DEFAULT_FEATURES.lidar.num_rays,

@@ -6,9 +6,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dt_drake.cli_args import positive, positive_int, positive_list
-from dt_drake.config import ConfigError
-from dt_drake.rates import PHYSICS_DT
+from dt_drake.apps.cli_args import positive, positive_int, positive_list
+from dt_drake.core.config import ConfigError
+from dt_drake.core.rates import PHYSICS_DT
 
 
 def _milliseconds(seconds) -> str:
@@ -39,7 +39,7 @@ def cmd_evaluate(args) -> int:
         print(episode_line(k, args.episodes, episode), flush=True)
 
     if args.plot is not None:
-        from dt_drake.plot_cli import prepare_out_dir
+        from dt_drake.apps.plot_cli import prepare_out_dir
 
         prepare_out_dir(args.plot)
     with _episode_log(args.log, args.plot) as log:
@@ -48,7 +48,7 @@ def cmd_evaluate(args) -> int:
                           log=log, stochastic=args.stochastic,
                           random_phases=args.random_phases)
         if args.plot is not None:
-            from dt_drake.plot_cli import load_log, write_plots
+            from dt_drake.apps.plot_cli import load_log, write_plots
 
             logs = load_log(log)
             write_plots(logs, args.plot, gaps=logs.get("gaps"),
@@ -171,9 +171,9 @@ def _episode_log(log, plot):
 def cmd_play(args) -> int:
     import dataclasses as dc
 
-    from dt_drake.policy import load_policy
-    from dt_drake.scenario import with_time_step
-    from dt_drake.simulate import run_simulation
+    from dt_drake.builders.policy import load_policy
+    from dt_drake.core.scenario import with_time_step
+    from dt_drake.diagrams.simulate import run_simulation
 
     html = Path(args.html)
     if not html.parent.is_dir():  # before minutes of simulation, not after
@@ -185,13 +185,13 @@ def cmd_play(args) -> int:
     if args.terrain_seed is not None:
         scenario.terrain = dc.replace(scenario.terrain, seed=args.terrain_seed)
     if args.plot is not None:
-        from dt_drake.plot_cli import prepare_out_dir
+        from dt_drake.apps.plot_cli import prepare_out_dir
 
         prepare_out_dir(args.plot)
     result = run_simulation(scenario, html=True)
     Path(args.html).write_text(result.html)
     if args.plot is not None:
-        from dt_drake.plot_cli import write_plots
+        from dt_drake.apps.plot_cli import write_plots
 
         write_plots(result.logs, args.plot, gaps=result.diagram.terrain.gaps,
                     title=Path(str(args.policy)).name)

@@ -5,8 +5,8 @@ import os
 import typing
 from pathlib import Path
 
-from dt_drake import gaits, rates
-from dt_drake.config import ConfigError, require, require_finite
+from dt_drake.core import gaits, rates
+from dt_drake.core.config import ConfigError, require, require_finite
 
 
 @dc.dataclass
@@ -258,7 +258,7 @@ class TrainConfig:
 
 
 def load_train_config(path, overrides=()) -> TrainConfig:
-    from dt_drake.scenario import load_scenario
+    from dt_drake.core.scenario import load_scenario
 
     if path is not None and not Path(path).is_file():
         raise ConfigError(f"training config not found: {path}")

@@ -42,13 +42,13 @@ from collections import Counter
 import gymnasium as gym
 import numpy as np
 
-from dt_drake import a1
+from dt_drake.core import a1
 from dt_drake.analysis import footholds, metrics
 # Table 1's quantities, and where its "before" window and the run-up's dominant gait start (the
 # strides from a standstill are the start-up, not the run-up's gait).
 from dt_drake.analysis.report import SETTLE_S, TABLE1_KEYS, window_metrics
-from dt_drake.policy import LoadedPolicy, load_policy
-from dt_drake.rates import PHYSICS_DT
+from dt_drake.builders.policy import LoadedPolicy, load_policy
+from dt_drake.core.rates import PHYSICS_DT
 
 # Metrics averaged over episodes (mean and std); the gap counts are summed instead.
 AVERAGED = ("distance_m", "mean_forward_speed_mps", "cot", "cv_stride_duration", "cv_stride_length",
@@ -404,7 +404,7 @@ def save_logs(path, logs: dict) -> None:
 
 def write_json(path, data) -> None:
     """`data` as JSON at `path`, replaced whole (a kill leaves the old file or the new one)."""
-    from dt_drake import atomic_file
+    from dt_drake.core import atomic_file
 
     with atomic_file.replacing(path) as f:
         json.dump(data, f, indent=2, allow_nan=False, default=float)

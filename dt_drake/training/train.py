@@ -1,5 +1,5 @@
 """PPO training over parallel envs (SharedMemoryVecEnv by default), resumable, with the run
-folder as the record (its layout: `dt_drake.run_folder`)."""
+folder as the record (its layout: `dt_drake.core.run_folder`)."""
 
 import collections
 import csv
@@ -14,10 +14,10 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from dt_drake import atomic_file
-from dt_drake import run_folder as rf
-from dt_drake.config import ConfigError
-from dt_drake.run_folder import latest_checkpoint
+from dt_drake.core import atomic_file
+from dt_drake.core import run_folder as rf
+from dt_drake.core.config import ConfigError
+from dt_drake.core.run_folder import latest_checkpoint
 from dt_drake.training.config import TrainConfig, relative_to
 from dt_drake.training.warm_start import NORM_CLIP, warm_start
 
@@ -461,7 +461,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     checkpoint (same network and batch layout; the config's RESUMABLE_PPO settings replace the
     saved ones), or starts afresh, saying so, when there is none (a sitting killed before its
     first); without it an existing run folder with checkpoints, a policy or a learning curve is
-    refused.  Every file of the run folder is replaced whole (`dt_drake.atomic_file`), and
+    refused.  Every file of the run folder is replaced whole (`dt_drake.core.atomic_file`), and
     checkpoints come at rollout ends (`Checkpoints`), so a run killed at any instant resumes
     from its newest complete checkpoint with its learning curve whole.  `action_std` (a number
     or a list, `set_action_std`) sets the policy's exploration std before training (a one-off:

@@ -34,7 +34,7 @@ import pickle
 
 import numpy as np
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task import observations
 from dt_drake.task.config import omega_upper_bound
 
@@ -202,8 +202,8 @@ def warm_start(model, venv, source_dir, target_env) -> str:
     import torch
     from stable_baselines3 import PPO
 
-    from dt_drake import run_folder
-    from dt_drake.policy import load_env_config
+    from dt_drake.core import run_folder
+    from dt_drake.builders.policy import load_env_config
 
     policy_zip, stats_path, run = run_folder.policy_files(source_dir)
     source_env = load_env_config(run_folder.read_env_id(run), run / run_folder.ENV_CONFIG)

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from dt_drake import a1, gaits
+from dt_drake.core import a1, gaits
 from dt_drake.analysis import metrics as m
 
 DT = 0.001

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from matplotlib.image import imread
 
-from dt_drake import cpg, robot_state
+from dt_drake.core import cpg, robot_state
 from dt_drake.analysis.plots import plot_run
 
 DT, N = 0.01, 401  # 4 s at 100 Hz

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task.actions import ActionMap, scale
 from dt_drake.task.config import ActionConfig, EnvConfig, FlatTerrainEnvConfig, omega_upper_bound
 

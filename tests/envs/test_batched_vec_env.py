@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from dt_drake import cpg, gaits
+from dt_drake.core import cpg, gaits
 from dt_drake.builders.fleet import build_fleet
-from dt_drake.config import ConfigError
-from dt_drake.diagram import build_locomotion_diagram
+from dt_drake.core.config import ConfigError
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
 from dt_drake.envs.batched_vec_env import BatchedVecEnv
 from dt_drake.envs.locomotion_env import GapCrossingEnv, load_env_config
 from dt_drake.task.config import EnvConfig
-from dt_drake.terrain import TerrainMap
+from dt_drake.core.terrain import TerrainMap
 
 
 def _gap_scenario(time_step):

@@ -6,7 +6,7 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig
 from dt_drake.envs.locomotion_env import load_env_config
 from tests.conftest import training_script

@@ -5,8 +5,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dt_drake import cpg, gaits, robot_state
-from dt_drake.config import ConfigError
+from dt_drake.core import cpg, gaits, robot_state
+from dt_drake.core.config import ConfigError
 
 
 def fallen_state(env):

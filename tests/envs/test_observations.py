@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dt_drake import a1, robot_state
+from dt_drake.core import a1, robot_state
 from dt_drake.task import observations as om
 from dt_drake.task.config import EnvConfig
 from dt_drake.envs.locomotion_env import load_env_config

@@ -4,7 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dt_drake import a1
+from dt_drake.core import a1
 
 
 def make(**settings):
@@ -73,7 +73,7 @@ def test_push_and_noise():
 
 
 def test_unknown_noise_group():
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
 
     with pytest.raises(ConfigError, match="observation_noise.lidar"):
         make(randomisation__observation_noise={"lidar": 0.1})

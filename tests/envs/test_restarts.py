@@ -5,7 +5,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 
 GAP = "dt_drake/GapCrossing-v0"
 

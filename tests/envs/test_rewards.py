@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.task import rewards
 from dt_drake.task.config import EnvConfig, FlatTerrainEnvConfig, RewardConfig
 
@@ -157,7 +157,7 @@ def test_gravity_terms_are_the_projected_gravity_of_the_base_rotation():
     frame (g = R^T (0, 0, -1)), from the roll and pitch alone: yaw changes neither."""
     from pydrake.math import RollPitchYaw
 
-    from dt_drake import robot_state
+    from dt_drake.core import robot_state
 
     for rpy in ((0.3, -0.2, 0.0), (0.3, -0.2, 2.5), (-0.7, 0.5, -1.0), (0.0, 0.0, 1.0)):
         R = RollPitchYaw(*rpy).ToRotationMatrix().matrix()

@@ -10,7 +10,7 @@ import pytest
 from dt_drake.cli import main
 from dt_drake.experiments import common, cot_speed
 from dt_drake.experiments.cli import QUICK_VARIANTS
-from dt_drake.policy import load_policy
+from dt_drake.builders.policy import load_policy
 from tests.experiments.helpers_experiments import assert_png, run_quick
 
 

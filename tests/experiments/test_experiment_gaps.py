@@ -5,7 +5,7 @@ per-episode values and logs they come from, and Table 1 against a fresh evaluati
 import numpy as np
 import pytest
 
-from dt_drake import robot_state
+from dt_drake.core import robot_state
 from dt_drake.experiments import common, gap_crossing
 from dt_drake.training import evaluate as ev
 from tests.experiments.helpers_experiments import assert_png, run_quick

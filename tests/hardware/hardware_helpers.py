@@ -23,8 +23,8 @@ class Loop:
     """A built closed loop with its Simulator; `raw` records (channel, bytes) in delivery order."""
 
     def __init__(self, overrides=(), drive="open_loop", log=None, record=(), policy=None):
-        from dt_drake.hardware_config import load_hardware_scenario
-        from dt_drake.sim_robot import build_closed_loop
+        from dt_drake.core.hardware_config import load_hardware_scenario
+        from dt_drake.diagrams.sim_robot import build_closed_loop
 
         self.scenario = load_hardware_scenario(HARDWARE_TROT, list(overrides))
         self.lcm = DrakeLcm("memq://")
@@ -32,7 +32,7 @@ class Loop:
         for ch in record:
             self.lcm.Subscribe(ch, lambda data, ch=ch: self.raw.append((ch, bytes(data))))
         if log is not None:
-            from dt_drake.hardware import BridgeLog
+            from dt_drake.diagrams.hardware import BridgeLog
             from dt_drake.lcm.unitree import CHANNEL_LOW_STATE
 
             self.log = BridgeLog(log)

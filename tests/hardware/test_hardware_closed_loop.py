@@ -4,9 +4,9 @@
 import numpy as np
 
 from hardware_helpers import SHORT_SOFT_START
-from dt_drake import robot_state
+from dt_drake.core import robot_state
 from dt_drake.analysis import metrics
-from dt_drake.hardware import metrics_from_lcm_log, read_lcm_log
+from dt_drake.diagrams.hardware import metrics_from_lcm_log, read_lcm_log
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd
 
 
@@ -90,7 +90,7 @@ def test_a_policy_system_drives_the_cpg_on_the_estimated_state(make_loop, tmp_pa
     from dt_drake.task.config import EnvConfig
     from dt_drake.systems.policy_system import add_policy_system
     from dt_drake.lcm.dt_lcm import policy_action_t
-    from dt_drake.policy import LoadedPolicy
+    from dt_drake.builders.policy import LoadedPolicy
 
     made = {}
 

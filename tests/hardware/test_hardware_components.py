@@ -13,14 +13,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.lcm import LcmInterfaceSystem, LcmSubscriberSystem
 from pydrake.systems.primitives import ConstantValueSource
 
-from dt_drake import a1, robot_state
+from dt_drake.core import a1, robot_state
 from dt_drake.builders.sensing import add_state_estimation
 from dt_drake.cli import main as cli_main
-from dt_drake.config import ConfigError
-from dt_drake.hardware import read_lcm_log
-from dt_drake.hardware_config import HardwareConfig, check_lcm_url, load_hardware_scenario
+from dt_drake.core.config import ConfigError
+from dt_drake.diagrams.hardware import read_lcm_log
+from dt_drake.core.hardware_config import HardwareConfig, check_lcm_url, load_hardware_scenario
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd, LowState
-from dt_drake.sim_robot import SimRobot
+from dt_drake.diagrams.sim_robot import SimRobot
 from dt_drake.systems import low_state_decoder as dec
 from dt_drake.systems.low_state_decoder import ReceivedLowState
 from dt_drake.systems.unitree_motors import motor_law
@@ -271,8 +271,8 @@ def test_cli_dry_run_logs_what_it_would_send_and_sim_robot_runs(tmp_path, capsys
 
 
 def test_policy_drive_needs_a_policy():
-    from dt_drake.config import ConfigError
-    from dt_drake.hardware import add_hardware_controller
+    from dt_drake.core.config import ConfigError
+    from dt_drake.diagrams.hardware import add_hardware_controller
 
     scenario = load_hardware_scenario(HARDWARE_TROT)
     with pytest.raises(ConfigError, match="needs scenario.policy"):

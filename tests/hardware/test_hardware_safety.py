@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from hardware_helpers import SHORT_SOFT_START
-from dt_drake import a1, robot_state
-from dt_drake.hardware import send_safety_cmd
+from dt_drake.core import a1, robot_state
+from dt_drake.diagrams.hardware import send_safety_cmd
 from dt_drake.lcm.unitree import CHANNEL_LOW_CMD, CHANNEL_LOW_STATE, LowCmd, LowState
 from dt_drake.systems import safety_layer as sl
 

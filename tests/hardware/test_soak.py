@@ -9,10 +9,10 @@ import sys
 import numpy as np
 import pytest
 
-from dt_drake import link_faults
+from dt_drake.core import link_faults
 from dt_drake.lcm import checks
 from dt_drake.lcm.unitree import LowCmd, LowState, PayloadError
-from dt_drake.soak_config import FAULTS, RATE_FAULTS, FaultRates, load_soak_config
+from dt_drake.core.soak_config import FAULTS, RATE_FAULTS, FaultRates, load_soak_config
 from tests.conftest import REPO
 
 
@@ -112,7 +112,7 @@ def test_a_direction_counts_what_it_did_and_what_must_be_refused():
 
 
 def test_soak_config_errors_name_the_key():
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
 
     with pytest.raises(ConfigError, match="mild.drop"):
         load_soak_config(None, ["mild.drop=1.5"])

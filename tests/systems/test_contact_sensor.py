@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from dt_drake.diagram import build_locomotion_diagram
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
 from dt_drake.systems.contact_sensor import readings
 
 

@@ -3,7 +3,7 @@
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from dt_drake.diagram import build_locomotion_diagram
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
 
 
 def test_standing_still_has_near_zero_dcm_offset(standing_scenario):

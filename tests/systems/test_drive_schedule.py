@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from dt_drake import gaits
-from dt_drake.diagram import build_locomotion_diagram
-from dt_drake.scenario import load_scenario
+from dt_drake.core import gaits
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
+from dt_drake.core.scenario import load_scenario
 from dt_drake.systems import drive_schedule as ds
 from tests.conftest import scenario_file
 
@@ -80,7 +80,7 @@ def test_changes_reach_the_drive_the_coupling_and_the_pattern_in_the_diagram():
 
 
 def test_a_schedule_needs_the_open_loop_drive():
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
 
     scenario = load_scenario(scenario_file("flat_trot.yaml"), [f"schedule=[{{time: 1.0, "
                                                                f"{PRONK[1:-1]}}}]"])

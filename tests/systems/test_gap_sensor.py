@@ -2,11 +2,11 @@
 
 import numpy as np
 
-from dt_drake import a1, kinematics, robot_state
-from dt_drake import gap_features as gf
+from dt_drake.core import a1, kinematics, robot_state
+from dt_drake.core import gap_features as gf
 from dt_drake.systems import gap_sensor as gap_sensor_module
 from dt_drake.systems.gap_sensor import GapSensor
-from dt_drake.terrain import TerrainConfig, TerrainMap
+from dt_drake.core.terrain import TerrainConfig, TerrainMap
 
 TM = TerrainMap(TerrainConfig(widths=[0.30, 0.21, 0.18, 0.14]))
 PORTS = {

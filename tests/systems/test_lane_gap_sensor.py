@@ -5,7 +5,7 @@ import pytest
 
 from dt_drake.systems.gap_sensor import GapSensor
 from dt_drake.systems.lane_gap_sensor import LaneGapSensor
-from dt_drake.terrain import TerrainConfig, TerrainMap
+from dt_drake.core.terrain import TerrainConfig, TerrainMap
 from tests.systems.test_gap_sensor import a_state
 
 LANES = [TerrainMap(TerrainConfig(num_gaps=g), seed) for seed, g in enumerate((4, 8, 1))]

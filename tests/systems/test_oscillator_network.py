@@ -6,8 +6,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from dt_drake import cpg, gaits
-from dt_drake.config import ConfigError, CpgConfig
+from dt_drake.core import cpg, gaits
+from dt_drake.core.config import ConfigError, CpgConfig
 from dt_drake.systems.oscillator_network import OscillatorNetwork
 
 

@@ -1,8 +1,8 @@
 """PatternFormation: eqs. 3-4 in hip frames, then IK to joint targets for the plant's PD."""
 
 import numpy as np
-from dt_drake import cpg, kinematics
-from dt_drake.config import PatternConfig
+from dt_drake.core import cpg, kinematics
+from dt_drake.core.config import PatternConfig
 from dt_drake.systems.pattern_formation import PatternFormation
 
 
@@ -71,7 +71,7 @@ def test_held_drive_pattern_reads_as_the_per_tick_one_at_any_time():
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
-    from dt_drake.config import CpgConfig
+    from dt_drake.core.config import CpgConfig
     from dt_drake.systems.oscillator_network import OscillatorNetwork
 
     builder = DiagramBuilder()

@@ -7,9 +7,9 @@ import numpy as np
 from pydrake.systems.analysis import Simulator
 
 import dt_drake.envs  # noqa: F401  (registers the env ids)
-from dt_drake import robot_state
-from dt_drake.diagram import build_locomotion_diagram
-from dt_drake.policy import load_policy
+from dt_drake.core import robot_state
+from dt_drake.diagrams.locomotion import build_locomotion_diagram
+from dt_drake.builders.policy import load_policy
 from tests.conftest import REPO
 
 RUN = REPO / "models" / "policies" / "flat_trot"

@@ -42,7 +42,7 @@ def test_env_of_each_config(name, gait, n_act, omega_max):
 
 
 def test_bad_training_config_names_the_key(tmp_path):
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
 
     with pytest.raises(ConfigError, match="env_id"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["env_id=Humanoid-v5"])
@@ -111,7 +111,7 @@ def test_phase_config_is_the_wider_task_from_a_gap_policy_within_the_sample_budg
 
 
 def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
     from dt_drake.training.config import CouplingAssistConfig
 
     assist = CouplingAssistConfig(gait="pronk", strength=[1.0, 0.2], until=1000)
@@ -375,7 +375,7 @@ def test_official_config_is_the_authors_isaac_setting():
     public code, with legged_gym's reward scales times the 0.01 s policy period."""
     import numpy as np
 
-    from dt_drake.terrain import TerrainMap
+    from dt_drake.core.terrain import TerrainMap
     from dt_drake.training.train import resolved_env_config
 
     config = load_train_config(CONFIGS / "gap_crossing_official.yaml")

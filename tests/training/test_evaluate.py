@@ -11,11 +11,11 @@ import json
 import numpy as np
 import pytest
 
-from dt_drake import a1, gaits
+from dt_drake.core import a1, gaits
 from dt_drake.analysis import metrics as m
 from dt_drake.analysis.report import metrics_from_logs
 from dt_drake.cli import main
-from dt_drake.config import ConfigError
+from dt_drake.core.config import ConfigError
 from dt_drake.training import evaluate as ev
 from tests.conftest import REPO
 
@@ -325,8 +325,8 @@ def test_evaluate_tiny_run_reports_gaps_dcm_strides_and_writes_the_log(tiny_run,
 def test_evaluate_draws_fresh_courses_not_the_training_pool(tiny_run, tmp_path):
     """The run trained on terrain seeds 0..199 (two workers, pools of 100): evaluate's courses
     come from each episode's own seed, so none of its episodes repeats a training terrain."""
-    from dt_drake.policy import load_policy
-    from dt_drake.terrain import TerrainMap
+    from dt_drake.builders.policy import load_policy
+    from dt_drake.core.terrain import TerrainMap
 
     terrain = load_policy(tiny_run).env_config.scenario.terrain
     assert load_policy(tiny_run).env_config.episode.terrain_pool == 100
@@ -347,7 +347,7 @@ def test_evaluate_draws_fresh_courses_not_the_training_pool(tiny_run, tmp_path):
 def test_stochastic_evaluation_samples_with_the_training_std(tiny_run, tmp_path):
     """--stochastic draws mean + std N(0, 1) from a generator seeded with each episode's seed:
     repeatable, and not the deterministic episode."""
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     policy = load_policy(tiny_run)
     obs = np.linspace(-1.0, 1.0, policy.observation_size)
@@ -376,7 +376,7 @@ def test_a_mixed_step_run_reports_the_steps_its_workers_trained_at(tiny_run, tmp
     evaluate says so (not env.yaml's step)."""
     import shutil
 
-    from dt_drake.policy import load_policy
+    from dt_drake.builders.policy import load_policy
 
     assert load_policy(tiny_run).trained_step_record == 0.005  # SMOKE's one step
     mixed = tmp_path / "mixed"
@@ -423,7 +423,7 @@ def test_evaluate_committed_trot_policy_labels_its_strides_trot(tmp_path, capsys
 def test_random_phases_start_each_episode_at_its_own_recorded_phases(tiny_run, tmp_path):
     """--random-phases: each episode records the phases it started at, the log's first CPG state
     holds them, and a plain evaluation starts at the trot's and records none."""
-    from dt_drake import cpg, gaits
+    from dt_drake.core import cpg, gaits
 
     out, log = tmp_path / "eval.json", tmp_path / "ep.npz"
     assert main(["evaluate", str(tiny_run), "--episodes", "2", "--seed", "5", "--random-phases",

@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from dt_drake import gaits
+from dt_drake.core import gaits
 from dt_drake.analysis import metrics
 from tests.conftest import training_script
 

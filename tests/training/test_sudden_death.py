@@ -18,8 +18,8 @@ from pathlib import Path
 
 import yaml
 
-from dt_drake.atomic_file import PARTIAL_SUFFIX, PAUSE_ENV
-from dt_drake.run_folder import latest_checkpoint
+from dt_drake.core.atomic_file import PARTIAL_SUFFIX, PAUSE_ENV
+from dt_drake.core.run_folder import latest_checkpoint
 from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO
 

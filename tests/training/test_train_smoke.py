@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from dt_drake.cli import main
-from dt_drake.policy import load_policy
-from dt_drake.run_folder import latest_checkpoint
+from dt_drake.builders.policy import load_policy
+from dt_drake.core.run_folder import latest_checkpoint
 from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO, scenario_file
 
@@ -202,7 +202,7 @@ def test_each_worker_trains_on_its_own_terrain_pool():
 
 
 def test_worker_time_steps_cycle_over_the_workers_and_are_checked():
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
     from dt_drake.training.config import load_train_config
     from dt_drake.training.train import (make_env, resolved_env_config, worker_overrides,
                                          worker_terrain_overrides)
@@ -327,7 +327,7 @@ def test_a_snapshot_resumes_from_its_policy_with_its_own_train_yaml(run_dir, tmp
 def test_action_std_per_block_and_bad_counts(run_dir):
     from stable_baselines3 import PPO
 
-    from dt_drake.config import ConfigError
+    from dt_drake.core.config import ConfigError
     from dt_drake.training.train import set_action_std
 
     model = PPO.load(str(run_dir / "policy.zip"), device="cpu")

@@ -1,7 +1,7 @@
 """The shipped flat-trot and gap policies (models/policies/, trained at 2.5 ms) in the Diagram."""
 
-from dt_drake.scenario import load_scenario
-from dt_drake.simulate import run_simulation
+from dt_drake.core.scenario import load_scenario
+from dt_drake.diagrams.simulate import run_simulation
 from tests.conftest import REPO, scenario_file
 
 RUN = REPO / "models" / "policies" / "flat_trot"

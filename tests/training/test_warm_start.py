@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dt_drake.cli import main
-from dt_drake.policy import load_env_config, load_policy
+from dt_drake.builders.policy import load_env_config, load_policy
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import omega_upper_bound
 from dt_drake.training import warm_start as ws
