@@ -34,7 +34,7 @@ from pathlib import Path
 
 from dt_drake.core import run_folder as rf
 from dt_drake.core.config import ConfigError, require
-from dt_drake.core.rates import CONTROL_DT, PHYSICS_DT, divides
+from dt_drake.core.rates import PHYSICS_DT, check_physics_step
 
 # Experiment tables a sweep can end with (dt_drake.experiments.<name>.run(runs_dir, out_dir)).
 TABLES = ("observation_cases", "couplings", "reward_cases")
@@ -60,8 +60,7 @@ class EvaluationSettings:
 
     def validate(self, prefix: str = "evaluation") -> None:
         require(self.episodes >= 1, f"{prefix}.episodes", f"must be >= 1, got {self.episodes}")
-        require(self.time_step > 0 and divides(self.time_step, CONTROL_DT), f"{prefix}.time_step",
-                f"must divide the {CONTROL_DT} s control period (e.g. 0.001), got {self.time_step}")
+        check_physics_step(self.time_step, f"{prefix}.time_step")
 
 
 @dc.dataclass

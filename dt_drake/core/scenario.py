@@ -20,7 +20,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from dt_drake.core.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig,
                              ScheduledChange, require, require_finite, validate_schedule)
-from dt_drake.core.rates import CONTROL_DT, PHYSICS_DT, divides
+from dt_drake.core.rates import PHYSICS_DT, check_physics_step
 from dt_drake.core.terrain import TerrainConfig
 
 CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
@@ -73,11 +73,7 @@ class Scenario:
         require_finite(self.duration, "duration")
         require(self.duration > 0, "duration", f"must be > 0 s, got {self.duration}")
         pc = self.plant_config
-        require(pc.time_step > 0, "plant_config.time_step",
-                f"must be > 0 (a discrete plant), got {pc.time_step}")
-        require(divides(pc.time_step, CONTROL_DT), "plant_config.time_step",
-                f"must divide the {CONTROL_DT} s drive period (e.g. 0.001, 0.002, 0.0025, "
-                f"0.005), got {pc.time_step}")
+        check_physics_step(pc.time_step, "plant_config.time_step")  # > 0: a discrete plant
         require(pc.discrete_contact_approximation in CONTACT_APPROXIMATIONS,
                 "plant_config.discrete_contact_approximation",
                 f"expected one of {CONTACT_APPROXIMATIONS} (in-plant PD needs them), got "

@@ -36,6 +36,7 @@ import gymnasium as gym
 import numpy as np
 
 import dt_drake.envs  # noqa: F401  (registers the ids)
+from dt_drake.core.rates import check_physics_step
 from dt_drake.envs import ENV_IDS
 from dt_drake.envs.shm_vec_env import SPINS_PER_YIELD
 
@@ -108,7 +109,7 @@ def overhead(env_id: str, time_step: float, steps: int, runs: int) -> dict:
     final = logged.port("robot_state").Eval(simulator.get_context())
     log = logged.extra["loggers"]["joint_targets"].FindLog(simulator.get_context())
     data = log.data().copy()
-    per_tick = round(0.01 / time_step)
+    per_tick = check_physics_step(time_step)
     data[:, 0:per_tick * steps:per_tick] = np.array(ticks).T
     targets = PiecewisePolynomial.ZeroOrderHold(log.sample_times(), data)
     bare = build_locomotion_diagram(scenario, drive="external", sensors=False)
@@ -144,7 +145,7 @@ def overhead(env_id: str, time_step: float, steps: int, runs: int) -> dict:
     env.close()
     us = {k: statistics.median(v) / steps * 1e6 for k, v in samples.items()}
     plant = us["plant_replay"]
-    return {"time_step": time_step, "physics_steps_per_control_step": round(0.01 / time_step),
+    return {"time_step": time_step, "physics_steps_per_control_step": check_physics_step(time_step),
             "us_per_control_step": us, "env_over_plant": us["env"] / plant,
             "diagram_over_plant": us["diagram"] / plant, "runs": runs, "steps": steps,
             # The replay is the same physics: its final state is the Diagram's (to rounding).

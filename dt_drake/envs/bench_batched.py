@@ -31,6 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dt_drake.core.rates import check_physics_step
 from dt_drake.task.config import CONTROL_DT
 
 # No termination: one episode covers every measured step.
@@ -88,7 +89,7 @@ def _logged_targets(venv, start, drive: np.ndarray):
         sim.AdvanceTo((i + 1) * CONTROL_DT)
     log = logged.loggers["joint_targets"].FindLog(ctx)
     times, targets = log.sample_times(), log.data().copy()
-    per_period = round(CONTROL_DT / h)
+    per_period = check_physics_step(h)
     for i, value in enumerate(at_ticks):
         targets[:, i * per_period] = value
     states = logged.loggers["robot_state"].FindLog(ctx)

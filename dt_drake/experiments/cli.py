@@ -71,11 +71,9 @@ def _check(args) -> None:
     if wrong:
         raise ConfigError(f"experiment {name}: " + "; ".join(wrong) + " does not apply")
     if args.time_step is not None:
-        from dt_drake.core.rates import CONTROL_DT, divides
+        from dt_drake.core.rates import check_physics_step
 
-        if not (args.time_step > 0 and divides(args.time_step, CONTROL_DT)):
-            raise ConfigError(f"--time-step: must divide the {CONTROL_DT} s control period "
-                              f"(e.g. 0.001), got {args.time_step}")
+        check_physics_step(args.time_step, "--time-step")
 
 
 def cmd_experiment(args) -> int:

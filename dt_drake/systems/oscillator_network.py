@@ -76,10 +76,9 @@ class OscillatorNetwork(LeafSystem):
             self.DeclarePeriodicDiscreteUpdateEvent(dt, 0.0, self._update)
             self.DeclareStateOutputPort("cpg_state", state)
             return
-        if not rates.divides(dt, drive_period):
-            raise ValueError(f"drive_period {drive_period} s is not a whole number of "
-                             f"{dt} s oscillator steps")
-        self.substeps = round(drive_period / dt)
+        # The oscillators' 1 ms sub-step must divide the drive period.
+        self.substeps = rates.steps_per_period(dt, drive_period, "oscillator sub-step",
+                                               "drive_period")
         self._omega_stance = self.DeclareVectorInputPort("omega_stance", 4) if phase_omega \
             else None
         state = self.DeclareDiscreteState(BasicVector(self._packed(

@@ -62,11 +62,8 @@ class PatternFormation(LeafSystem):
         self._x_offset = self.DeclareVectorInputPort("x_offset", 4 * N)
         inputs = {self.all_input_ports_ticket()}
         if held:
-            if not rates.divides(time_step, oscillators.drive_period):
-                raise ValueError(f"time_step {time_step} s does not divide the drive period "
-                                 f"{oscillators.drive_period} s")
             self._period = oscillators.drive_period
-            steps = round(self._period / time_step)
+            steps = rates.steps_per_period(time_step, self._period, "time_step", "drive period")
             dt, n = oscillators.time_step, oscillators.substeps
             # Sub-step index holding at each physics step of a period: ceil(j h / dt).
             indices = sorted({cpg.sample_index(j * time_step, 0.0, dt, n)

@@ -249,10 +249,8 @@ class TrainConfig:
         require(0 <= self.random_phase_share <= 1, "random_phase_share",
                 f"must be in [0, 1], got {self.random_phase_share}")
         self.coupling_assist.validate("coupling_assist")
-        for h in self.worker_time_steps:
-            require(isinstance(h, (int, float)) and h > 0 and rates.divides(h, rates.CONTROL_DT),
-                    "worker_time_steps", f"each step must divide the 10 ms control period, "
-                    f"got {h!r}")
+        for i, h in enumerate(self.worker_time_steps):
+            rates.check_physics_step(h, f"worker_time_steps[{i}]")
         require(not self.run_up_restarts.probability or self.env_id == envs.GAP_CROSSING_ID,
                 "run_up_restarts", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
 

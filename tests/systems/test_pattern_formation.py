@@ -102,5 +102,5 @@ def test_held_drive_pattern_reads_as_the_per_tick_one_at_any_time():
                 b = held_pf.GetOutputPort(name).Eval(held_pf.GetMyContextFromRoot(context))
                 worst = max(worst, np.abs(a - b).max())
     assert worst < 1e-12
-    with pytest.raises(ValueError, match="does not divide"):
+    with pytest.raises(ValueError, match="time_step: must divide the 0.01 s drive period"):
         PatternFormation(config, held_osc, time_step=0.003)

@@ -220,7 +220,7 @@ def test_worker_time_steps_cycle_over_the_workers_and_are_checked():
     plain = load_train_config(CONFIG)  # no worker steps: only the worker's terrain pool
     plain_env = resolved_env_config(plain)
     assert worker_overrides(plain, plain_env, 1) == worker_terrain_overrides(plain_env, 1)
-    with pytest.raises(ConfigError, match="worker_time_steps: each step must divide the 10 ms"):
+    with pytest.raises(ConfigError, match=r"worker_time_steps\[0\]: must divide the 0.01 s control"):
         load_train_config(CONFIG, ["worker_time_steps=[0.003]"])
 
 
