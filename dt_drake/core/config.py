@@ -5,6 +5,7 @@ the section cited.  Each has `validate(prefix)` raising `ConfigError` that names
 """
 
 
+import copy
 import dataclasses as dc
 import math
 import typing
@@ -26,6 +27,30 @@ def require_finite(value, key: str) -> None:
     for v in values:
         require(isinstance(v, (int, float)) and math.isfinite(v), key,
                 f"must be finite, got {value!r}")
+
+
+def replace_path(obj, path: str, value):
+    """A copy of the typed config `obj` with the field at the dotted `path` (e.g.
+    "scenario.plant_config.time_step") set to `value`: `dataclasses.replace` along the path, for
+    dataclasses and pydrake's config structs alike; the objects off the path are shared, and
+    nothing is validated (the caller validates the whole).  The code's way to change a typed
+    config; `key=value` strings are for what a user writes (`--set`, `env_overrides`)."""
+    def replaced(node, names: list[str]):
+        name = names[0]
+        require(hasattr(node, name) and not callable(getattr(node, name)), path,
+                f"{type(node).__name__} has no field {name!r}")
+        out = copy.copy(node)
+        setattr(out, name, replaced(getattr(node, name), names[1:]) if names[1:] else value)
+        return out
+
+    return replaced(obj, path.split("."))
+
+
+def replace_paths(obj, changes: typing.Mapping[str, object]):
+    """`replace_path` for each (path, value) of `changes`, in order."""
+    for path, value in changes.items():
+        obj = replace_path(obj, path, value)
+    return obj
 
 
 def require_four(values, key: str) -> None:

@@ -19,11 +19,14 @@ from pydrake.multibody.plant import MultibodyPlantConfig
 from pydrake.systems.analysis import SimulatorConfig
 
 from dt_drake.core.config import (ConfigError, CpgConfig, DriveConfig, PatternConfig, PdConfig,
-                             ScheduledChange, require, require_finite, validate_schedule)
+                             ScheduledChange, replace_path, require, require_finite,
+                             validate_schedule)
 from dt_drake.core.rates import PHYSICS_DT, check_physics_step
 from dt_drake.core.terrain import TerrainConfig
 
 CONTACT_APPROXIMATIONS = ("lagged", "sap", "similar")
+# pydrake's config structs do not pickle: a pickled Scenario carries them as their fields.
+_STRUCTS = {"plant_config": MultibodyPlantConfig, "simulator_config": SimulatorConfig}
 STATE_SOURCES = ("ground_truth", "estimated")
 
 
@@ -98,21 +101,35 @@ class Scenario:
                     "scripts the open-loop drive; this scenario is driven by a policy")
             validate_schedule(self.schedule, self.cpg, self.drive, self.pattern)
 
+    # Pickling (so a typed config, a Scenario or an env config, travels to worker processes and
+    # Ray tasks as it is): the pydrake structs as their fields.
+    def __getstate__(self) -> dict:
+        return {k: {f.name: getattr(v, f.name) for f in type(v).__fields__} if k in _STRUCTS
+                else v for k, v in self.__dict__.items()}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update({k: _STRUCTS[k](**v) if k in _STRUCTS else v
+                              for k, v in state.items()})
+
 
 def with_time_step(scenario: Scenario, time_step: float) -> Scenario:
     """A copy of `scenario` stepping its physics at `time_step` (validated)."""
-    plant_config = copy.copy(scenario.plant_config)
-    plant_config.time_step = time_step
-    out = dc.replace(scenario, plant_config=plant_config)
+    out = replace_path(scenario, "plant_config.time_step", time_step)
     out.validate()
     return out
 
 
+
+# A dataclass field with this metadata is the code's, not the file's: not a YAML key.
+NOT_YAML = {"yaml": False}
+
+
 def _fields(schema):
-    """(name, type) pairs of a dataclass or a pydrake config struct."""
+    """(name, type) pairs of a dataclass (its YAML keys) or a pydrake config struct."""
     if dc.is_dataclass(schema):
         hints = typing.get_type_hints(schema)
-        return {f.name: hints[f.name] for f in dc.fields(schema)}
+        return {f.name: hints[f.name] for f in dc.fields(schema)
+                if f.metadata.get("yaml", True)}
     return {f.name: f.type for f in getattr(schema, "__fields__", ())}
 
 

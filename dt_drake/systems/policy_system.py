@@ -4,10 +4,8 @@ import numpy as np
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from dt_drake.core.config import ConfigError
-from dt_drake.task import observations
-from dt_drake.task.actions import ActionMap
 from dt_drake.core.rates import CONTROL_DT
-from dt_drake.task.config import omega_upper_bound
+from dt_drake.task.policy_io import PolicyIO
 
 
 class PolicySystem(LeafSystem):
@@ -30,28 +28,23 @@ class PolicySystem(LeafSystem):
     updates.  So the CPG steps with the new drive from that tick on, as in the gym env, which
     fixes its inputs before stepping: with float64 actions a Diagram rollout repeats the env's to
     the bit (tests/systems/test_policy_system.py).  A non-finite policy output is replaced by 0
-    (mid-range), as the env does.
+    (mid-range), as the env does: both go through one PolicyIO (dt_drake.task.policy_io).
     """
 
     def __init__(self, policy, port_sizes: dict[str, int], v_des: float | None = None):
         super().__init__()
-        cfg = policy.env_config
         self.policy = policy
-        self.groups = observations.resolve_groups(cfg.observation.groups)
-        self.actions = ActionMap(cfg.action)
-        lo, hi = cfg.episode.v_des_range
-        self.v_des = float((lo + hi) / 2 if v_des is None else v_des)
-        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des,
-                                                     cfg.episode.v_des_range))
-        n_a = self.actions.size
-        size = observations.observation_size(self.groups, n_a, port_sizes)
-        if size != policy.observation_size:
+        self.io = io = PolicyIO(policy.env_config, port_sizes)
+        lo, hi = policy.env_config.episode.v_des_range
+        io.command((lo + hi) / 2 if v_des is None else v_des)
+        if io.observation_size != policy.observation_size:
             raise ConfigError(f"policy: {policy.source} expects {policy.observation_size} "
-                              f"observations, the diagram's ports give {size}")
-        self.port_names = observations.required_ports(self.groups)
+                              f"observations, the diagram's ports give {io.observation_size}")
+        self.port_names = io.port_names
         self._inputs = {name: self.DeclareVectorInputPort(name, port_sizes[name])
                         for name in self.port_names}
-        mu, omega, x_off = self.actions.drive(np.zeros(n_a))
+        n_a = io.action_size
+        mu, omega, x_off = io.drive(np.zeros(n_a))
         self._n_a = n_a
         state = self.DeclareDiscreteState(
             BasicVector(np.concatenate([np.zeros(n_a), mu, omega, x_off])))
@@ -69,13 +62,19 @@ class PolicySystem(LeafSystem):
             prerequisites_of_calc={self.xd_ticket()})
         self._state_index = state
 
+    @property
+    def v_des(self) -> float:
+        return self.io.v_des
+
+    @property
+    def actions(self):
+        return self.io.actions
+
     def _update(self, context, state):
         previous = context.get_discrete_state_vector().value()[:self._n_a]
         signals = {name: port.Eval(context) for name, port in self._inputs.items()}
-        obs = observations.assemble_observation(self.groups, signals, previous, self.v_des)
-        action = self.policy.act(obs)
-        action, _ = self.actions.sanitize(action)
-        mu, omega, x_off = self.actions.drive(action)
+        obs = self.io.observe(signals, previous)
+        action, _, (mu, omega, x_off) = self.io.act(self.policy.act(obs))
         state.get_mutable_discrete_state().get_mutable_vector().SetFromVector(
             np.concatenate([action, mu, omega, x_off]))
 

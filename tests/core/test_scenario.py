@@ -78,3 +78,29 @@ def test_missing_and_malformed_files(tmp_path):
     wrong.write_text("cpg:\n  gait: trot\n  alpha: fast\n")
     with pytest.raises(ConfigError, match=r"cpg\.alpha: expected a finite number"):
         load_scenario(wrong)
+
+
+def test_replace_path_changes_one_typed_field_and_leaves_the_original():
+    import pickle
+
+    from dt_drake.core.config import replace_path, replace_paths
+    from dt_drake.core.scenario import with_time_step
+
+    s = load_scenario(scenario_file("gaps_open_loop.yaml"))
+    coarse = with_time_step(s, 0.005)
+    assert (coarse.plant_config.time_step, s.plant_config.time_step) == (0.005, 0.001)
+    assert coarse.plant_config.contact_model == s.plant_config.contact_model == "point"
+    assert coarse.terrain is s.terrain  # off the path: shared
+    moved = replace_paths(s, {"terrain.seed": 7, "pattern.height": 0.28})
+    assert (moved.terrain.seed, moved.pattern.height) == (7, 0.28)
+    assert (s.terrain.seed, s.pattern.height) == (load_scenario(
+        scenario_file("gaps_open_loop.yaml")).terrain.seed, 0.30)
+    with pytest.raises(ConfigError, match="^terrain.nope: TerrainConfig has no field 'nope'"):
+        replace_path(s, "terrain.nope", 1)
+    with pytest.raises(ConfigError, match="plant_config.time_step: must divide the 0.01 s"):
+        with_time_step(s, 0.003)
+    # A Scenario pickles (its pydrake structs as their fields): typed configs reach workers.
+    back = pickle.loads(pickle.dumps(coarse))
+    assert back.plant_config.time_step == 0.005
+    assert back.plant_config.discrete_contact_approximation == "sap"
+    assert back.terrain.widths == s.terrain.widths and back.drive.mu == s.drive.mu
