@@ -180,39 +180,47 @@ def load_sweep(path, overrides=(), *, runs_root=None) -> Sweep:
     return Sweep(config=config, path=path.resolve(), folder=folder, jobs=jobs)
 
 
+# The training-config keys a sweep sets itself (its own fields and the job's name and seed).
+SWEEP_KEYS = ("n_envs", "total_timesteps", "env_config", "seed", "run_root", "run_name")
+
+
 def _plan_job(config: SweepConfig, variant: Variant, seed: int, base: Path, folder: Path) -> Job:
-    from dt_drake.training.config import load_train_config
+    """The job's training config: the base with the sweep's and the variant's overrides (the
+    user's strings), then the sweep's own settings as typed values, then its env resolved with
+    the sweep's and the variant's env overrides; the evaluation's env is checked too."""
+    from dt_drake.training.config import env_config_path, load_train_config, with_env
 
     name = f"{variant.name}_seed{seed}"
-    overrides = [f"n_envs={config.n_envs}"]
+    user = [*config.overrides, *variant.overrides]
+    for assignment in user:
+        key = assignment.partition("=")[0].strip()
+        require(key not in SWEEP_KEYS, "overrides",
+                f"{key} is the sweep's to set (its own field, the variant's or the job's), "
+                f"got {assignment!r}")
+    train_config = load_train_config(base, user)
+    own = {"n_envs": config.n_envs, "seed": seed, "run_root": str(folder), "run_name": name,
+           "env_overrides": [*train_config.env_overrides, *config.env_overrides,
+                             *variant.env_overrides]}
     if config.total_timesteps:
-        overrides.append(f"total_timesteps={config.total_timesteps}")
-    overrides += [*config.overrides, *variant.overrides]
+        own["total_timesteps"] = config.total_timesteps
     if variant.env_config:
-        overrides.append(f"env_config={variant.env_config}")
-    overrides += [f"seed={seed}", f"run_root={folder}", f"run_name={name}"]
-    train_config = load_train_config(base, overrides)
-    train_config.env_overrides = [*train_config.env_overrides, *config.env_overrides,
-                                  *variant.env_overrides]
+        own["env_config"] = env_config_path(variant.env_config, base)
+    train_config = dc.replace(train_config, **own)
     train_config.validate()
-    from dt_drake.task.config import env_config_schema
-
-    env_schema = env_config_schema(train_config.env_id)
-    _load_env(env_schema, train_config.env_config, train_config.env_overrides, "env config")
-    ev = config.evaluation
-    _load_env(env_schema, train_config.env_config,
-              [*train_config.env_overrides, f"scenario.plant_config.time_step={ev.time_step}",
-               *ev.overrides], "evaluation.overrides")
-    return Job(name=name, variant=variant.name, seed=seed, config=train_config, evaluation=ev)
-
-
-def _load_env(schema, env_config: str, overrides, what: str) -> None:
-    from dt_drake.core.scenario import load_scenario
-
     try:
-        load_scenario(env_config or None, overrides, schema=schema)
+        train_config = with_env(train_config)
     except ConfigError as e:
-        raise ConfigError(f"{what}: {e}") from None
+        raise ConfigError(f"env config: {e}") from None
+    ev = config.evaluation
+    try:  # the evaluation's env: the trained one at the evaluation's step, its overrides on top
+        from dt_drake.core.config import replace_path
+        from dt_drake.core.scenario import with_overrides
+
+        with_overrides(replace_path(train_config.env, "scenario.plant_config.time_step",
+                                    ev.time_step), ev.overrides)
+    except ConfigError as e:
+        raise ConfigError(f"evaluation.overrides: {e}") from None
+    return Job(name=name, variant=variant.name, seed=seed, config=train_config, evaluation=ev)
 
 
 # ------------------------------------------------------------------------------------ jobs

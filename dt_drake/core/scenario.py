@@ -213,6 +213,15 @@ def load_scenario(path: str | Path | None = None, overrides: typing.Sequence[str
     return load_typed(data, overrides, schema, source=str(path or ""))
 
 
+def with_overrides(config, overrides: typing.Sequence[str]):
+    """A copy of the typed `config` with a user's `key.path=value` overrides (from `--set`, a
+    sweep file) applied through its YAML, checked and validated as a loaded file is."""
+    from pydrake.common.yaml import yaml_dump_typed
+
+    return load_typed(yaml.safe_load(yaml_dump_typed(config)), overrides, type(config),
+                      source=type(config).__name__)
+
+
 def load_typed(data: dict, overrides: typing.Sequence[str] = (), schema=Scenario, source: str = ""):
     """`data` (a raw YAML mapping, not modified) with `overrides` applied, checked against
     `schema`, loaded with yaml_load_typed over the schema's defaults, then validated."""

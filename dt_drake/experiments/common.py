@@ -100,9 +100,14 @@ class Settings:
     def physics_step(self, full: float = 0.001, quick: float = QUICK_TIME_STEP) -> float:
         return self.time_step if self.time_step is not None else (quick if self.quick else full)
 
+    def episode_changes(self) -> dict:
+        """The typed env changes that make a --quick episode short (evaluate's `changes`)."""
+        return {"episode.duration": QUICK_EPISODE_S} if self.quick else {}
+
     def episode_overrides(self) -> list[str]:
-        """Env overrides that make a --quick episode short and meet the gaps early."""
-        return [f"episode.duration={QUICK_EPISODE_S}"] if self.quick else []
+        """`episode_changes` as a user writes them: results.json's record of the run, which
+        `dt-drake evaluate --set` replays."""
+        return [f"{path}={value}" for path, value in self.episode_changes().items()]
 
 
 def require_policy(path, what: str, default: Path) -> Path:
@@ -125,19 +130,21 @@ def require_policy(path, what: str, default: Path) -> Path:
 # ------------------------------------------------------------------------ an untrained policy
 
 
-def untrained_run(run_dir, config=None, env_overrides=()) -> Path:
+def untrained_run(run_dir, config=None, env_overrides=(), time_step: float | None = None) -> Path:
     """A run folder (train.yaml, env.yaml, policy.zip) holding a freshly initialised SB3 PPO of a
     training config's env and network, trained on nothing: a stand-in policy for --quick.
 
     `config`: a TrainConfig (e.g. a sweep job's) or None for training/configs/gap_crossing.yaml;
-    `env_overrides` are appended to its env overrides.  The policy acts with the initial network
-    (action means near 0: the middle of the action box)."""
+    a user's `env_overrides` are appended to its env overrides; `time_step` (s) steps its env's
+    physics (env.yaml records it).  The policy acts with the initial network (action means near
+    0: the middle of the action box)."""
     import torch
     from pydrake.common.yaml import yaml_dump_typed
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from dt_drake.training.config import load_train_config
+    from dt_drake.core.scenario import with_time_step
+    from dt_drake.training.config import load_train_config, with_env
     from dt_drake.training.train import ACTIVATIONS, make_env
 
     run_dir = Path(run_dir)
@@ -146,11 +153,16 @@ def untrained_run(run_dir, config=None, env_overrides=()) -> Path:
     # It saw no observation, so it has no statistics to normalise them with: it acts on the raw
     # ones, and its train.yaml says so (a policy that trained with them is refused without them).
     config = dc.replace(config, run_root=str(run_dir.parent), run_name=run_dir.name, n_envs=1,
-                        env_overrides=[*config.env_overrides, *env_overrides],
                         normalize_observations=False)
+    if env_overrides:
+        config = with_env(dc.replace(config, env_overrides=[*config.env_overrides,
+                                                            *env_overrides]))
+    if time_step is not None:
+        config = dc.replace(config, env=dc.replace(
+            config.env, scenario=with_time_step(config.env.scenario, time_step)))
     config.validate()
     threads = torch.get_num_threads()
-    env = make_env(config.env_id, config.env_config, config.env_overrides, config.seed)()
+    env = make_env(config.env_id, config.env, (), config.seed)()
     try:
         p = config.ppo
         model = PPO("MlpPolicy", DummyVecEnv([lambda: env]), n_steps=p.batch_size,
@@ -162,7 +174,7 @@ def untrained_run(run_dir, config=None, env_overrides=()) -> Path:
                                        activation_fn=getattr(torch.nn, ACTIVATIONS[p.activation])),
                     seed=config.seed, device="cpu", verbose=0)
         run_dir.mkdir(parents=True, exist_ok=True)
-        (run_dir / "train.yaml").write_text(yaml_dump_typed(config))
+        (run_dir / "train.yaml").write_text(yaml_dump_typed(dc.replace(config, env=None)))
         (run_dir / "env.yaml").write_text(yaml_dump_typed(env.unwrapped.config))
         model.save(str(run_dir / "policy.zip"))
         (run_dir / "UNTRAINED").write_text(
@@ -184,8 +196,7 @@ def quick_sweep(sweep_name: str, variants, runs_root, settings: "Settings") -> P
     sweep = load_sweep(SWEEPS / f"{sweep_name}.yaml", ["seeds=[0]"], runs_root=runs_root)
     jobs = [j for j in sweep.jobs if j.variant in variants]
     for job in jobs:
-        run = untrained_run(job.run_dir, job.config,
-                            [f"scenario.plant_config.time_step={QUICK_TIME_STEP}"])
+        run = untrained_run(job.run_dir, job.config, time_step=QUICK_TIME_STEP)
         ev = evaluate(run, settings, settings.n_episodes(job.evaluation.episodes),
                       settings.physics_step(), [*job.evaluation.overrides,
                                                 *QUICK_UNTRAINED_TERRAIN])
@@ -205,8 +216,7 @@ def gap_policy(policy, settings: Settings, tmp_dir, what: str) -> tuple[Path, bo
     untrained GapCrossing-v0 PPO (training/configs/gap_crossing.yaml at 5 ms) saved under
     tmp_dir; else the shipped models/policies/gap_crossing (ConfigError while not shipped)."""
     if policy is None and settings.quick:
-        run = untrained_run(Path(tmp_dir) / "untrained_gap_policy",
-                            env_overrides=[f"scenario.plant_config.time_step={QUICK_TIME_STEP}"])
+        run = untrained_run(Path(tmp_dir) / "untrained_gap_policy", time_step=QUICK_TIME_STEP)
         return run, True
     path = require_policy(policy, what, GAP_POLICY)
     from dt_drake.builders.policy import load_policy
@@ -231,7 +241,7 @@ def evaluate(policy, settings: Settings, episodes: int, time_step: float, overri
     from dt_drake.training.evaluate import evaluate as run_evaluate
 
     return run_evaluate(policy, episodes=episodes, seed=settings.seed, time_step=time_step,
-                        overrides=[*settings.episode_overrides(), *overrides], log=log)
+                        changes=settings.episode_changes(), overrides=list(overrides), log=log)
 
 
 def stat(values) -> dict | None:

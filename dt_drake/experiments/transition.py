@@ -178,7 +178,7 @@ def stand_ins(tmp: Path) -> list[Run]:
         config = dc.replace(load_train_config(CONFIGS / f"gap_premise_{coupling}.yaml"),
                             engine="single")  # one untrained network: no batch to split
         folder = c.untrained_run(tmp / f"untrained_{coupling}", config,
-                                 [f"scenario.plant_config.time_step={c.QUICK_TIME_STEP}"])
+                                 time_step=c.QUICK_TIME_STEP)
         runs.append(Run(f"untrained_{coupling}", folder, "a", coupling,
                         [(0, folder / rf.POLICY)]))
     return runs

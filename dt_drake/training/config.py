@@ -7,6 +7,8 @@ from pathlib import Path
 
 from dt_drake.core import gaits, rates
 from dt_drake.core.config import ConfigError, require, require_finite
+from dt_drake.core.scenario import NOT_YAML
+from dt_drake.task.config import EnvConfig
 
 
 @dc.dataclass
@@ -199,6 +201,12 @@ class TrainConfig:
     # observations and actions mapped onto this task's (dt_drake.training.warm_start).  Only a
     # new run reads it; a resumed one continues its checkpoint.  Empty = a fresh network.
     warm_start: str = ""
+    # The env config the run trains on, typed: env_config with env_overrides, resolved once where
+    # the config is loaded (load_train_config, with_env) and passed on as this value; the code
+    # changes it typed (dt_drake.core.config.replace_path).  Not a YAML key: train.yaml records
+    # the file and the overrides, the run's env.yaml this value.
+    env: typing.Optional[EnvConfig] = dc.field(default=None, compare=False, repr=False,
+                                               metadata=NOT_YAML)
 
     def validate(self) -> None:
         import dt_drake.envs as envs
@@ -262,17 +270,34 @@ def load_train_config(path, overrides=()) -> TrainConfig:
         raise ConfigError(f"training config not found: {path}")
     config = load_scenario(path, overrides, schema=TrainConfig)
     if config.env_config:
-        env_path = Path(config.env_config)
-        if not env_path.is_absolute() and path is not None:
-            env_path = Path(path).parent / env_path
-        if not env_path.is_file():
-            raise ConfigError(f"env_config: env config file not found: {env_path}")
-        config.env_config = str(env_path.resolve())
+        config.env_config = env_config_path(config.env_config, path)
     if config.warm_start and path is not None and not Path(config.warm_start).is_absolute():
         config.warm_start = str((Path(path).parent / config.warm_start).resolve())
     if not config.run_name:
         config.run_name = Path(path).stem if path else "run"
-    return config
+    return with_env(config)
+
+
+def env_config_path(value: str, config_path=None) -> str:
+    """An env_config value as an absolute path: relative ones are read from the folder of the
+    training config at `config_path` (None: the working directory); ConfigError when no file."""
+    env_path = Path(value)
+    if not env_path.is_absolute() and config_path is not None:
+        env_path = Path(config_path).parent / env_path
+    if not env_path.is_file():
+        raise ConfigError(f"env_config: env config file not found: {env_path}")
+    return str(env_path.resolve())
+
+
+def with_env(config: TrainConfig) -> TrainConfig:
+    """`config` with `env` resolved from its env_config file (or the env id's defaults) and its
+    env_overrides: where those strings become the typed EnvConfig (ConfigError naming the key)."""
+    from dt_drake.core.scenario import load_scenario
+    from dt_drake.task.config import env_config_schema
+
+    env = load_scenario(config.env_config or None, config.env_overrides,
+                        schema=env_config_schema(config.env_id))
+    return dc.replace(config, env=env)
 
 
 # TrainConfig's fields that name files, read relative to the config file's folder.
@@ -282,7 +307,9 @@ PATH_FIELDS = ("env_config", "warm_start")
 def relative_to(config: TrainConfig, folder) -> TrainConfig:
     """`config` with its PATH_FIELDS relative to `folder`, as load_train_config reads them from a
     config file there: a run folder's train.yaml then names no machine's checkout, and resumes
-    wherever the repository is cloned (training/snapshot_run.py rebases it when it moves)."""
+    wherever the repository is cloned (training/snapshot_run.py rebases it when it moves).
+    Without `env`, the code's value: what the file holds."""
     folder = Path(folder).resolve()
-    return dc.replace(config, **{name: os.path.relpath(Path(getattr(config, name)).resolve(), folder)
-                                 for name in PATH_FIELDS if getattr(config, name)})
+    relative = {name: os.path.relpath(Path(getattr(config, name)).resolve(), folder)
+                for name in PATH_FIELDS if getattr(config, name)}
+    return dc.replace(config, env=None, **relative)

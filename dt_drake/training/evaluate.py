@@ -48,6 +48,7 @@ from dt_drake.analysis import footholds, metrics
 # strides from a standstill are the start-up, not the run-up's gait).
 from dt_drake.analysis.report import SETTLE_S, TABLE1_KEYS, window_metrics
 from dt_drake.builders.policy import LoadedPolicy, load_policy
+from dt_drake.core.config import replace_paths
 from dt_drake.core.rates import PHYSICS_DT
 
 # Metrics averaged over episodes (mean and std); the gap counts are summed instead.
@@ -355,15 +356,17 @@ def course_of(terrain) -> dict:
 
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
-             overrides=(), progress=None, log=None, stochastic: bool = False,
+             changes=None, overrides=(), progress=None, log=None, stochastic: bool = False,
              random_phases: bool = False) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
     policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own
     env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
-    whatever step it was trained at), with the DCM metric on and env `overrides`
-    ("key.path=value") on top.  Each episode draws a fresh terrain from its own seed
-    (episode.terrain_pool = 0), never one of a training run's pooled terrains (seeds
-    terrain.seed + k, k < pool per worker), unless an override says otherwise.
+    whatever step it was trained at), with the DCM metric on, then the code's typed `changes`
+    ({"episode.duration": 3.0, ...}; `replace_paths`) and a user's env `overrides`
+    ("key.path=value", from a sweep file or the command line) on top.  Each episode draws a
+    fresh terrain from its own seed (episode.terrain_pool = 0), never one of a training run's
+    pooled terrains (seeds terrain.seed + k, k < pool per worker), unless an override says
+    otherwise.
     `random_phases` starts every episode at random oscillator phases (recorded per episode as
     `initial_phases`) instead of the gait's.  `progress(k, episode)` is called after each
     episode; `log`, a path, receives the first episode's signals (numpy .npz, see the module
@@ -371,10 +374,10 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
-    env = gym.make(policy.env_id, config=policy.env_config,
-                   overrides=[f"scenario.plant_config.time_step={time_step}",
-                              "episode.metrics=true", "episode.metrics_dcm=true",
-                              "episode.terrain_pool=0", *overrides])
+    env_config = replace_paths(policy.env_config, {
+        "scenario.plant_config.time_step": time_step, "episode.metrics": True,
+        "episode.metrics_dcm": True, "episode.terrain_pool": 0, **(changes or {})})
+    env = gym.make(policy.env_id, config=env_config, overrides=list(overrides))
     if random_phases:
         env.unwrapped.set_random_phase_share(1.0)
     course = course_of(env.unwrapped.config.scenario.terrain)
@@ -395,6 +398,7 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
             "seeds": [seed, seed + episodes - 1],
             "actions": "sampled" if stochastic else "deterministic",
             "initial_phases": "random" if random_phases else "the gait's",
+            **({"changes": dict(changes)} if changes else {}),
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
 
 

@@ -39,8 +39,7 @@ def test_table1_quick_numbers_come_from_the_evaluated_episodes(tmp_path):
     assert_png(out / "table1.png")
 
     # The same stand-in (PPO's initialisation is seeded) evaluated afresh: the same first episode.
-    run = common.untrained_run(tmp_path / "again", env_overrides=[
-        f"scenario.plant_config.time_step={common.QUICK_TIME_STEP}"])
+    run = common.untrained_run(tmp_path / "again", time_step=common.QUICK_TIME_STEP)
     again = ev.evaluate(run, episodes=1, seed=r["seeds"][0], time_step=r["physics_step_s"],
                         overrides=r["overrides"])["episodes"][0]
     first = r["per_episode"][0]
