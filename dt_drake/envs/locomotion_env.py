@@ -65,9 +65,8 @@ from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.core.config import ConfigError
 from dt_drake.envs.restarts import RunUpRestarts, Snapshot
 from dt_drake.task import observations as obs_mod
-from dt_drake.task.actions import ActionMap
-from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig,
-                                  omega_upper_bound)
+from dt_drake.task.policy_io import PolicyIO
+from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig)
 from dt_drake.task.rewards import RewardSignals, compute_reward
 from dt_drake.core.scenario import load_scenario, load_typed
 
@@ -235,13 +234,15 @@ class LocomotionEnv(gym.Env):
         self._flat = cfg.scenario.terrain.kind == "flat"
         self._sim = self._get_sim(None if self._flat else cfg.scenario.terrain.seed)
         self._feature_sizes = self._sim.feature_sizes
-        self.actions = ActionMap(cfg.action)
+        # The observation and action chain the Diagram's PolicySystem runs too.
+        self.io = PolicyIO(cfg, self._feature_sizes)
+        self.actions = self.io.actions
         n_act = cfg.action.size
-        n_obs = obs_mod.observation_size(self.groups, n_act, self._feature_sizes)
+        n_obs = self.io.observation_size
         self.action_space = spaces.Box(-self.actions.bound, self.actions.bound, (n_act,),
                                        np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
-        self._slices = obs_mod.group_slices(self.groups, n_act, self._feature_sizes)
+        self._slices = self.io.slices
         try:
             self._noise_std = obs_mod.noise_std(cfg.randomisation.observation_noise,
                                                 self._slices, n_obs)
@@ -265,6 +266,15 @@ class LocomotionEnv(gym.Env):
 
     def _schema(self, settings):
         return self.config_schema
+
+    @property
+    def v_des(self) -> float:
+        """The episode's commanded speed (m/s), the observation's v_des."""
+        return self.io.v_des
+
+    @v_des.setter
+    def v_des(self, value: float) -> None:
+        self.io.v_des = float(value)
 
     # --------------------------------------------------------------------------- public handles
 
@@ -453,7 +463,7 @@ class LocomotionEnv(gym.Env):
         self._save_line = None
 
     def _observe(self, signals) -> np.ndarray:
-        obs = obs_mod.assemble_observation(self.groups, signals, self._prev_action, self.v_des)
+        obs = self.io.observe(signals, self._prev_action)
         if self._has_noise:
             obs = obs + self._rng["noise"].normal(0.0, 1.0, obs.shape) * self._noise_std
             obs = obs.astype(np.float32)
@@ -522,9 +532,7 @@ class LocomotionEnv(gym.Env):
 
         lo, hi = cfg.episode.v_des_range
         v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams
-        self.v_des = float(options.get("v_des", cfg.episode.v_des or v_des))
-        self.actions.set_omega_max(omega_upper_bound(cfg.action, self.v_des,
-                                                     cfg.episode.v_des_range))
+        self.io.command(float(options.get("v_des", cfg.episode.v_des or v_des)))  # and f(v_des)
         r = cfg.randomisation
         gain_scale = 1.0
         if r.pd_gain_scale:
@@ -602,13 +610,13 @@ class LocomotionEnv(gym.Env):
             raise RuntimeError("the episode has ended (or reset() was never called): call reset()")
         cfg = self.config
         sim = self._sim
-        a, nonfinite = self.actions.sanitize(action)
+        a, nonfinite = self.io.sanitize(action)
         if self._latency:
             self._queue.append(a)
             applied = self._queue.popleft()
         else:
             applied = a
-        mu, omega, x_off = self.actions.drive(applied)
+        mu, omega, x_off = self.io.drive(applied)
         sim.set_drive(mu, omega, x_off)
         self._update_push(sim)
 
