@@ -83,6 +83,7 @@ def main(argv=None) -> int:
     line = engage if engage is not None else args.release
 
     import dt_drake.envs  # noqa: F401
+    from dt_drake.envs.aids import CouplingAssist
     from dt_drake.training.evaluate import load_policy
 
     try:
@@ -96,8 +97,8 @@ def main(argv=None) -> int:
     try:
         for w in strengths:
             try:
-                env.unwrapped.set_coupling_assist(args.gait, w, release_before_gap=args.release,
-                                                  engage_before_gap=engage)
+                env.unwrapped.use_aids([CouplingAssist.fixed(
+                    args.gait, w, release_before_gap=args.release, engage_before_gap=engage)])
             except ConfigError as e:
                 print(f"assist_probe: {e}", file=sys.stderr)
                 return 2

@@ -10,15 +10,17 @@ A robot whose episode ends is reset alone, auto-reset as SB3's DummyVecEnv does
 plant state, oscillator state and lane are set in the context; time runs on for all.
 
 Terrain: a pool of lanes built once (`dt_drake.builders.fleet`); a reset puts the robot on a free
-lane of the current width level drawn from its terrain stream.  `set_gap_width_range` (the
-curriculum) moves later resets to the level of those widths: the pool holds `lanes_per_level`
-lanes of each level in `width_levels`.  On gap terrain a robot that leaves its lane (|y - lane
+lane of the current width level drawn from its terrain stream.  With a curriculum aid the pool
+holds `lanes_per_level` lanes of each of its levels, and `update_aid("curriculum", level=k)`
+moves later resets to level k's lanes.  On gap terrain a robot that leaves its lane (|y - lane
 centre| above half the lane spacing) ends its episode as truncated, reason "left_lane"; on flat
 ground robots wander freely (they cannot touch each other), as the single env's robot does.
 
 Differences from `LocomotionEnv`, refused with a ConfigError naming the setting rather than
 run differently: no lidar / height-scan observation groups, no DCM metrics, no PD-gain, latency
-or push randomisation, and none of the training aids but the curriculum.  Friction: the plant's
+or push randomisation.  Training aids (dt_drake.envs.aids): the curriculum, start_x_range and
+random_phase_share, with the single env's draws; run-up restarts and the coupling assist are
+refused by key (their NOT_BATCHED says why).  Friction: the plant's
 contact friction of a robot on ground of mu_g is 2 mu_r mu_g / (mu_r + mu_g); the ground gets the
 range's upper end and each robot's geometries the mu_r giving its drawn friction.
 
@@ -40,6 +42,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.builders.plant import initial_robot_state
 from dt_drake.core.config import ConfigError
+from dt_drake.envs.aids import EpisodeStart, refused_on_batched
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import CONTROL_DT, omega_upper_bound
@@ -100,20 +103,22 @@ def lane_pool(terrain_config, lanes_per_level: int, width_levels, seed: int) -> 
 
 
 class BatchedVecEnv(VecEnv):
-    """`BatchedVecEnv(config, num_robots, lanes_per_level=0, width_levels=None, seed=0)`:
+    """`BatchedVecEnv(config, num_robots, lanes_per_level=0, aids=(), seed=0)`:
     `config` is the env's EnvConfig (resolved; `load_env_config`).  lanes_per_level 0: twice the
-    robots, or episode.terrain_pool if larger.  width_levels: the curriculum's [min, max] gap
-    widths (the pool holds lanes of each); None: the config's widths only.  seed: the first
-    lane's terrain seed is scenario.terrain.seed + seed * (lanes in the pool) (a worker's own
-    lanes)."""
+    robots, or episode.terrain_pool if larger.  aids: the training aids (dt_drake.envs.aids;
+    a curriculum's [min, max] gap widths give the pool's levels, else the config's widths
+    only).  seed: the first lane's terrain seed is scenario.terrain.seed + seed * (lanes in the
+    pool) (a worker's own lanes)."""
 
-    def __init__(self, config, num_robots: int, lanes_per_level: int = 0, width_levels=None,
+    def __init__(self, config, num_robots: int, lanes_per_level: int = 0, aids=(),
                  seed: int = 0):
         from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
         from dt_drake.builders.fleet import build_fleet, lane_spacing
 
         check_batched(config)
+        for key, why in refused_on_batched(aids):
+            raise ConfigError(f"{key}: not on the batched engine: {why} (engine: single runs it)")
         self.config = cfg = copy.deepcopy(config)
         self.num_robots = N = int(num_robots)
         terrain = cfg.scenario.terrain
@@ -121,8 +126,11 @@ class BatchedVecEnv(VecEnv):
         friction = cfg.randomisation.friction
         if friction:  # the ground at the range's top; each robot's geometries give its draw
             terrain.friction = float(friction[1])
-        self._levels = [None] if self._flat or not width_levels else \
-            [[float(a), float(b)] for a, b in width_levels]
+        self.aids = [copy.deepcopy(a) for a in aids]
+        for aid in self.aids:
+            aid.attach(self)
+        width_levels = [a.levels for a in self.aids if a.KEY == "curriculum"]
+        self._levels = [None] if self._flat or not width_levels else width_levels[0]
         self._level = 0
         if self._flat:
             lanes = None
@@ -224,12 +232,17 @@ class BatchedVecEnv(VecEnv):
         self._omega_max[k] = self._actions.omega_max
         self._low[k], self._half[k] = self._actions.low, self._actions._half
 
-        cpg0 = cpg.initial_state(self._phases, cfg.scenario.cpg.initial_amplitude_max, rng["cpg"])
+        start = EpisodeStart(rng=rng, options=options, phases=self._phases)
+        for aid in self.aids:
+            aid.initial_state(self, start)
+        cpg0 = cpg.initial_state(start.phases, cfg.scenario.cpg.initial_amplitude_max, rng["cpg"])
         fleet.set_cpg_state(self.context, k, cpg0)
         x0 = fleet.lane_state(initial_robot_state(fleet.scenario, cpg0), lane)
+        x0[robot_state.POS.start] += start.x_shift
         fleet.set_robot_state(self.context, k, x0)
         fleet.set_lane(self.context, k, lane)
         self._drawn[k] = self._randomise(k, rng["dynamics"])
+        self._drawn[k].update(start.drawn)
         self._prev_action[k] = 0.0
         self._steps[k] = 0
         x = self._robot_state()[k]
@@ -464,24 +477,30 @@ class BatchedVecEnv(VecEnv):
 
     # ---------------------------------------------------------------- the rest of VecEnv
 
-    def set_gap_width_range(self, low: float, high: float) -> None:
-        """Later resets draw lanes of the width level [low, high] (the curriculum's)."""
-        if self._flat:
-            raise ConfigError("set_gap_width_range: this env's terrain has no gaps")
-        wanted = [float(low), float(high)]
-        for level, widths in enumerate(self._levels):
-            if widths is not None and np.allclose(widths, wanted):
-                self._level = level
+    def update_aid(self, key: str, **changes) -> None:
+        """The learner's schedule for the aid of training-config key `key` (the curriculum's
+        level=k: later resets take lanes of that level)."""
+        for aid in self.aids:
+            if aid.KEY == key:
+                aid.update(self, **changes)
                 return
-        raise ConfigError(f"set_gap_width_range: no lanes of widths U{wanted} m in this pool "
-                          f"(levels {self._levels}); give the curriculum's widths to the engine")
+        raise ConfigError(f"{key}: this env runs no such training aid "
+                          f"(it runs: {', '.join(a.KEY for a in self.aids) or 'none'})")
+
+    def _set_gap_level(self, level: int, widths) -> None:
+        """The curriculum's: later resets draw lanes of `level` (built with `widths`)."""
+        if self._levels[level] != [float(widths[0]), float(widths[1])]:
+            raise ConfigError(f"curriculum: no lanes of widths U{list(widths)} m at level {level} "
+                              f"of this pool (levels {self._levels})")
+        self._level = level
 
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs):
-        if method_name == "set_gap_width_range":
-            self.set_gap_width_range(*method_args, **method_kwargs)
+        """update_aid only, once for the whole block (its robots share this env)."""
+        if method_name == "update_aid":
+            self.update_aid(*method_args, **method_kwargs)
             return [None] * len(list(self._get_indices(indices)))
-        raise ConfigError(f"{method_name}: not a method of the batched engine's env (its "
-                          "training aids: the curriculum only; engine: single runs the others)")
+        raise ConfigError(f"{method_name}: not a method of the batched engine's env (it takes "
+                          "update_aid; engine: single runs the others)")
 
     def get_attr(self, attr_name: str, indices=None):
         value = getattr(self, attr_name)

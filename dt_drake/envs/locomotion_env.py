@@ -32,13 +32,12 @@ initial CPG amplitudes, randomisation) comes from child generators of one draw o
 draw in its own stream, so the same seed gives the same terrain, initial state and -- for the same
 actions -- the same trajectory.  `options` may give "v_des" (m/s) and "terrain_seed" (int);
 `episode.v_des` fixes v_des for every episode (the omega bound stays v_des_range's f(v_des)).
-Training aids (set by `dt-drake train`, never in evaluation): `set_start_x_range` starts the
-robot further along the run-up; `set_random_phase_share` starts some episodes at random
-oscillator phases; `set_coupling_assist` couples an uncoupled env's oscillators;
-`set_run_up_restarts` starts episodes from snapshots of recent episodes taken before or among
-the gaps (dt_drake.envs.restarts; reset info "restart_time" is the snapshot's time, None for a
-standard episode).  A restarted episode's metrics count only the gaps still ahead of its start:
-gaps_total is the gaps it meets.
+Training aids (dt_drake.envs.aids; `dt-drake train` gives them, evaluation runs none unless
+asked): `use_aids([...])` hands the env its aids, whose hooks run at fixed points of every reset
+and step; `update_aid(key, **changes)` passes the learner's schedule on (a curriculum level, a
+coupling-assist strength).  Reset info "restart_time" is a run-up restart's snapshot time, None
+for a standard episode; a restarted episode's metrics count only the gaps still ahead of its
+start: gaps_total is the gaps it meets.
 
 Terrain reseeding: the plant's terrain boxes are fixed once the Diagram is built, so a new gap
 terrain means a new Diagram (~20 ms build).  Built Diagrams are kept in an LRU cache keyed by the
@@ -63,7 +62,8 @@ from gymnasium import spaces
 
 from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.core.config import ConfigError
-from dt_drake.envs.restarts import RunUpRestarts, Snapshot
+from dt_drake.envs.aids import EpisodeStart, StepView
+from dt_drake.envs.restarts import Snapshot
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.policy_io import PolicyIO
 from dt_drake.task.config import (CONTROL_DT, EnvConfig, FlatTerrainEnvConfig, FlatWalkEnvConfig)
@@ -76,8 +76,6 @@ _BASE_PORTS = ("robot_state", "cpg_state", "applied_torques", "contact_forces",
 # Appended only: SeedSequence children are per index, so a new stream leaves the others' draws.
 _RNG_STREAMS = ("terrain", "v_des", "cpg", "dynamics", "latency", "noise", "push", "start",
                 "restart")
-# A1 feet reach up to 0.18 m (hip) + 0.17 m (step amplitude and x_off) ahead of or behind the base.
-START_MARGIN = 0.35
 
 
 # ------------------------------------------------------------------------------------------ config
@@ -254,15 +252,7 @@ class LocomotionEnv(gym.Env):
                                          else cfg.scenario.cpg.gait)
         self._done = True
         self.v_des = float(cfg.episode.v_des_range[0])
-        self._start_x_range = None  # set_start_x_range (training only)
-        self._random_phase_share = 0.0  # set_random_phase_share (training only)
-        self._coupling_assist = ("none", 0.0)  # set_coupling_assist (training only)
-        # (release_before_gap or engage_before_gap, m before the first gap) or None: always on
-        self._assist_switch_rule = None
-        self._assist_switch = None  # this episode's (base x, coupling from there), None: done
-        self._restarts = None  # set_run_up_restarts (training only)
-        self._save_line = None  # base x at which this episode saves its snapshot
-        self._pending = None  # (snapshot, step) kept once the episode is alive at that step
+        self.aids = []  # training aids (use_aids), in the order their hooks run
 
     def _schema(self, settings):
         return self.config_schema
@@ -299,105 +289,26 @@ class LocomotionEnv(gym.Env):
     def observation_slices(self) -> dict[str, slice]:
         return dict(self._slices)
 
-    def set_gap_width_range(self, low: float, high: float) -> None:
-        """Draw the next episodes' gap widths from U[low, high] m (a training curriculum; the
-        paper's range is the config's).  Takes effect at the next reset; built terrains of the
-        old widths are dropped."""
-        if self._flat:
-            raise ConfigError("set_gap_width_range: this env's terrain has no gaps")
-        terrain = copy.deepcopy(self.config.scenario.terrain)
-        terrain.gap_width_min, terrain.gap_width_max = float(low), float(high)
-        terrain.validate("gap width range")
-        self.config.scenario.terrain = terrain
-        self._cache.clear()
-        if self._restarts is not None:
-            self._restarts.clear()
+    def use_aids(self, aids) -> None:
+        """Run these training aids (dt_drake.envs.aids) from the next reset on, in this order, in
+        place of any before; each is checked against this env (ConfigError naming its key) and
+        keeps its own state (a copy: one aid object may serve many envs)."""
+        taken = []
+        for aid in aids:
+            aid = copy.deepcopy(aid)
+            aid.attach(self)
+            taken.append(aid)
+        self.aids = taken
 
-    def set_start_x_range(self, low: float, high: float) -> None:
-        """Start the next episodes' robot at base x ~ U[low, high] m instead of x = 0, i.e. with a
-        run-up of run_up - x (a training aid, not in the paper: episodes meet the gaps sooner, so
-        fewer samples go to the run-up).  The robot's front feet must stay on the run-up
-        platform: high <= run_up - START_MARGIN, low >= the platform's start + START_MARGIN."""
-        terrain = self.config.scenario.terrain
-        if self._flat:
-            raise ConfigError("set_start_x_range: this env's terrain has no run-up")
-        low, high = float(low), float(high)
-        if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-            raise ConfigError(f"start x range: needs finite [low, high] with low <= high, got "
-                              f"[{low}, {high}]")
-        if high > terrain.run_up - START_MARGIN or low < terrain.start_x + START_MARGIN:
-            raise ConfigError(f"start x range [{low}, {high}] m: the robot must start on the "
-                              f"run-up, within [{terrain.start_x + START_MARGIN:g}, "
-                              f"{terrain.run_up - START_MARGIN:g}] m")
-        self._start_x_range = (low, high)
-
-    def set_random_phase_share(self, share: float) -> None:
-        """Start that share of the next episodes with the oscillators at phases theta_i ~
-        U[0, 2 pi) each, not the gait's pattern (reset info "randomisation": "initial_phases").
-        A training aid, not in the paper: with no coupling the drive otherwise meets only the
-        phase relations it drifts into from the trot it starts in."""
-        share = float(share)
-        if not 0.0 <= share <= 1.0:
-            raise ConfigError(f"random phase share: must be in [0, 1], got {share}")
-        self._random_phase_share = share
-
-    def set_coupling_assist(self, gait: str, strength: float,
-                            release_before_gap: float | None = None,
-                            engage_before_gap: float | None = None) -> None:
-        """From the next reset on, couple the oscillators of this env (whose config has no
-        coupling) with `gait`'s phase biases at w_ij = `strength`; 0 takes the assist away.  A
-        training aid, not in the paper: the training config's `coupling_assist` lowers it to 0 as
-        training goes on, so the drive first runs a gait with the coupling's help and ends up
-        holding it alone, as the paper's gap setting (no coupling) is judged.  With
-        `release_before_gap` (m) the coupling comes off for the rest of an episode once the base
-        is that close to the first gap's near edge (an assist on the run-up only); with
-        `engage_before_gap` (m) it comes on there instead (an assist over the gaps only)."""
-        if self.config.scenario.cpg.gait != "none":
-            raise ConfigError(f"coupling assist: this env's oscillators are already coupled "
-                              f"(scenario.cpg.gait = {self.config.scenario.cpg.gait}); it assists "
-                              f"a drive with no coupling")
-        if gait not in gaits.COUPLED_GAITS:
-            raise ConfigError(f"coupling assist: unknown gait {gait!r}; expected one of "
-                              f"{', '.join(gaits.COUPLED_GAITS)}")
-        strength = float(strength)
-        if not (math.isfinite(strength) and strength >= 0):
-            raise ConfigError(f"coupling assist: strength must be finite and >= 0, got {strength}")
-        lines = [(name, d) for name, d in (("release_before_gap", release_before_gap),
-                                           ("engage_before_gap", engage_before_gap))
-                 if d is not None]
-        if len(lines) > 1:
-            raise ConfigError("coupling assist: give release_before_gap or engage_before_gap, "
-                              "not both")
-        rule = None
-        if lines:
-            name, distance = lines[0][0], float(lines[0][1])
-            if self._flat:
-                raise ConfigError(f"coupling assist: {name} needs a gap terrain")
-            if not (math.isfinite(distance) and distance >= 0):
-                raise ConfigError(f"coupling assist: {name} must be finite and >= 0 m, "
-                                  f"got {distance}")
-            rule = (name, distance)
-        self._coupling_assist = (gait, strength) if strength > 0 else ("none", 0.0)
-        self._assist_switch_rule = rule
-
-    def set_run_up_restarts(self, probability: float, low: float, high: float,
-                            capacity: int = 32, confirm_steps: int = 0) -> None:
-        """Start the next episodes, with `probability`, from a state a recent episode reached when
-        its base passed x ~ U[low, high] m, on the run-up or among the gaps, and then survived
-        `confirm_steps` control steps (dt_drake.envs.restarts; a training aid).  A line no
-        episode reaches saves nothing: every episode is then a standard one.  Not with
-        dynamics randomisation: a snapshot carries its episode's drawn dynamics."""
-        if self._flat:
-            raise ConfigError("set_run_up_restarts: this env's terrain has no run-up")
-        restarts = RunUpRestarts(probability, (low, high), capacity, confirm_steps)
-        r = self.config.randomisation
-        drawn = [name for name in ("friction", "added_base_mass", "base_com_offset",
-                                   "pd_gain_scale")
-                 if getattr(r, name)]
-        if drawn:
-            raise ConfigError("run-up restarts: not with dynamics randomisation "
-                              f"({', '.join(drawn)})")
-        self._restarts = restarts
+    def update_aid(self, key: str, **changes) -> None:
+        """The learner's schedule for the aid of training-config key `key` (e.g. "curriculum",
+        level=2); it takes effect at the next reset."""
+        for aid in self.aids:
+            if aid.KEY == key:
+                aid.update(self, **changes)
+                return
+        raise ConfigError(f"{key}: this env runs no such training aid "
+                          f"(it runs: {', '.join(a.KEY for a in self.aids) or 'none'})")
 
     def set_robot_state(self, x: np.ndarray) -> None:
         """Overwrite the robot state (dt_drake.core.robot_state layout) mid-episode (tests, debugging).
@@ -421,6 +332,17 @@ class LocomotionEnv(gym.Env):
         while len(self._cache) > self.config.episode.terrain_cache_size:
             self._cache.popitem(last=False)
         return sim
+
+    def _set_gap_level(self, level: int, widths) -> None:
+        """The curriculum's: the next episodes draw gap widths from U[widths] m.  Built terrains
+        of the old widths are dropped (and with them the aids' snapshots)."""
+        terrain = copy.deepcopy(self.config.scenario.terrain)
+        terrain.gap_width_min, terrain.gap_width_max = float(widths[0]), float(widths[1])
+        terrain.validate("gap width range")
+        self.config.scenario.terrain = terrain
+        self._cache.clear()
+        for aid in self.aids:
+            aid.terrain_changed(self)
 
     def _built(self, snap: Snapshot) -> bool:
         """Whether the Diagram `snap` was taken in is still in the cache (not a rebuild of it)."""
@@ -451,16 +373,13 @@ class LocomotionEnv(gym.Env):
         if self.config.randomisation.push_force:
             self._next_push += snap.time
 
-    def _save_snapshot(self, applied) -> None:
-        """Take this episode's snapshot; it joins the buffer once the episode has survived
-        confirm_steps more control steps (at once for 0: the check follows in the same step)."""
-        snap = Snapshot(
+    def _snapshot(self, applied) -> Snapshot:
+        """This moment of the episode, enough to continue it exactly (a run-up restart's)."""
+        return Snapshot(
             terrain_key=self._sim_key, build=self._sim.build, context=self._sim.context.Clone(),
             step=self._step, applied=applied.copy(),
             prev_action=self._prev_action.copy(), queue=[a.copy() for a in self._queue],
             v_des=self.v_des, omega_max=self.actions.omega_max)
-        self._pending = (snap, self._step + self._restarts.confirm_steps)
-        self._save_line = None
 
     def _observe(self, signals) -> np.ndarray:
         obs = self.io.observe(signals, self._prev_action)
@@ -523,12 +442,11 @@ class LocomotionEnv(gym.Env):
         self._rng = {name: np.random.default_rng(s)
                      for name, s in zip(_RNG_STREAMS, seq.spawn(len(_RNG_STREAMS)))}
         terrain_seed = self._terrain_seed(self._rng["terrain"], options)
-        snap = self._restarts.choose(self._rng["restart"], self._built) \
-            if self._restarts is not None and not options else None
+        start = EpisodeStart(rng=self._rng, options=options, phases=self._phases)
+        for aid in self.aids:
+            aid.begin(self, start)
+        snap = start.snapshot
         sim = self._sim = self._get_sim(snap.terrain_key if snap else terrain_seed)
-        rule = self._assist_switch_rule
-        engage = rule is not None and rule[0] == "engage_before_gap"
-        self._set_coupling(sim, ("none", 0.0) if engage else self._coupling_assist)
 
         lo, hi = cfg.episode.v_des_range
         v_des = float(self._rng["v_des"].uniform(lo, hi))  # drawn always: same streams
@@ -541,19 +459,16 @@ class LocomotionEnv(gym.Env):
 
         ctx = sim.context
         ctx.SetTimeStateAndParametersFrom(sim.default_context)  # t = 0, default state and params
-        phases = self._phases  # a restart below keeps the phases of its snapshot
-        if snap is None and self._random_phase_share \
-                and self._rng["cpg"].uniform() < self._random_phase_share:
-            phases = self._rng["cpg"].uniform(0.0, 2 * np.pi, 4)
-        cpg0 = cpg.initial_state(phases, cfg.scenario.cpg.initial_amplitude_max, self._rng["cpg"])
+        for aid in self.aids:  # a restart below keeps its snapshot's phases and place
+            aid.initial_state(self, start)
+        cpg0 = cpg.initial_state(start.phases, cfg.scenario.cpg.initial_amplitude_max,
+                                 self._rng["cpg"])
         sim.locomotion.set_cpg_state(ctx, cpg0)
         x0 = sim.locomotion.initial_robot_state(cpg0)
-        if self._start_x_range is not None:
-            x0[robot_state.POS.start] += self._rng["start"].uniform(*self._start_x_range)
+        x0[robot_state.POS.start] += start.x_shift
         sim.locomotion.set_robot_state(ctx, x0)
         drawn = self._randomise(sim)
-        if phases is not self._phases:
-            drawn["initial_phases"] = phases
+        drawn.update(start.drawn)
         if r.pd_gain_scale:
             drawn["pd_gain_scale"] = gain_scale
 
@@ -572,22 +487,16 @@ class LocomotionEnv(gym.Env):
         drive = self.actions.drive(np.zeros(n_act))
         sim.set_drive(*drive)
         self._step = 0
-        self._save_line = self._pending = None
         if snap is not None:
             self._restore(snap)
-        elif self._restarts is not None:
-            self._save_line = self._restarts.save_line(self._rng["restart"])
         sim.simulator.Initialize()
 
         signals = sim.read()
         self._done = False
         self._x_prev = signals["robot_state"].copy()
         self._x_start = self._max_x = float(self._x_prev[robot_state.POS][0])
-        self._assist_switch = None
-        if rule is not None and self._coupling_assist[1] > 0 and len(sim.gaps):
-            self._assist_switch = (sim.gaps[0][0] - rule[1],
-                                   self._coupling_assist if engage else ("none", 0.0))
-        self._switch_assist(sim, self._x_start)
+        for aid in self.aids:
+            aid.started(self, start)
         self._buffers = collections.defaultdict(list)
         self._record(self._step * CONTROL_DT, signals)
         obs = self._observe(signals)
@@ -664,7 +573,9 @@ class LocomotionEnv(gym.Env):
         obs = self._observe(signals)
         self._last_obs = obs
         base_x = float(base[0])
-        self._switch_assist(sim, base_x)
+        step = StepView(base_x=base_x, applied=applied, terminated=terminated)
+        for aid in self.aids:
+            aid.stepped(self, step)
         gap_index = self._sim.locomotion.terrain.gap_index(base_x) if not self._flat else -1
         info.update({
             "reward_terms": terms,
@@ -679,26 +590,16 @@ class LocomotionEnv(gym.Env):
         })
         if self._push is not None:
             info["push_force"] = self._push.copy()
-        if self._save_line is not None and base_x >= self._save_line and not terminated:
-            self._save_snapshot(applied)
-        if self._pending is not None and self._step >= self._pending[1] and not terminated:
-            self._restarts.add(self._pending[0])
-            self._pending = None
         if terminated:
             self._end_info(info, "fall" if fell_height else "trunk_contact", fell=True)
         elif truncated:
             self._end_info(info, "time_limit", fell=False)
         return obs, float(reward), terminated, bool(truncated), info
 
-    def _switch_assist(self, sim: _Sim, base_x: float) -> None:
-        """Once the base reaches a run-up-only or gaps-only assist's line, take the coupling off
-        or put it on for the rest of the episode; the next reset starts it over."""
-        if self._assist_switch is not None and base_x >= self._assist_switch[0]:
-            self._set_coupling(sim, self._assist_switch[1])
-            self._assist_switch = None
-
     @staticmethod
     def _set_coupling(sim: _Sim, coupling: tuple[str, float]) -> None:
+        """The coupling assist's: couple `sim`'s oscillators so (a system setting, kept across
+        resets until set again)."""
         if sim.coupling != coupling:
             sim.locomotion.oscillators.set_coupling(*coupling)
             sim.coupling = coupling

@@ -13,6 +13,8 @@ shipped policy crosses the first gap and falls at the second or third,
 docs/journal/training-sessions.md, session 7); with `confirm_steps` a snapshot is kept only once
 its episode has survived that many control steps past the line, so a restart does not begin in
 a fall already under way.
+
+The aid that runs this buffer in an env: dt_drake.envs.aids.RunUpRestartsAid.
 """
 
 from __future__ import annotations
@@ -56,14 +58,15 @@ class RunUpRestarts:
         probability = float(probability)
         low, high = (float(v) for v in save_x)
         if not (math.isfinite(probability) and 0.0 <= probability <= 1.0):
-            raise ConfigError(f"run-up restarts: probability must lie in [0, 1], got {probability}")
+            raise ConfigError(f"run_up_restarts.probability: must lie in [0, 1], got "
+                              f"{probability}")
         if not (math.isfinite(low) and math.isfinite(high) and low <= high):
-            raise ConfigError(f"run-up restarts: save_x needs finite [low, high] with low <= high, "
-                              f"got [{low}, {high}]")
+            raise ConfigError(f"run_up_restarts.save_x: needs finite [low, high] with low <= "
+                              f"high, got [{low}, {high}]")
         if int(capacity) < 1:
-            raise ConfigError(f"run-up restarts: capacity must be >= 1, got {capacity}")
+            raise ConfigError(f"run_up_restarts.capacity: must be >= 1, got {capacity}")
         if int(confirm_steps) != confirm_steps or confirm_steps < 0:
-            raise ConfigError(f"run-up restarts: confirm_steps must be a whole number >= 0, got "
+            raise ConfigError(f"run_up_restarts.confirm_steps: must be a whole number >= 0, got "
                               f"{confirm_steps}")
         self.probability = probability
         self.save_x = (low, high)

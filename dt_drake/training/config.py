@@ -5,10 +5,14 @@ import os
 import typing
 from pathlib import Path
 
-from dt_drake.core import gaits, rates
+from dt_drake.core import rates
 from dt_drake.core.config import ConfigError, require, require_finite
 from dt_drake.core.scenario import NOT_YAML
 from dt_drake.task.config import EnvConfig
+# The training aids' settings: their YAML keys below (curriculum, start_x_range,
+# run_up_restarts, random_phase_share, coupling_assist) each name one registered aid.
+from dt_drake.envs.aids import (CouplingAssistConfig, CurriculumConfig,  # noqa: F401
+                                RunUpRestartsConfig)
 
 
 @dc.dataclass
@@ -38,92 +42,6 @@ class PpoConfig:
                 f"expected tanh, relu or elu, got {self.activation!r}")
         require(all(h > 0 for h in self.hidden_layers), f"{prefix}.hidden_layers", "must be > 0")
         require(0 < self.learning_rate < 1, f"{prefix}.learning_rate", "must lie in (0, 1)")
-
-
-@dc.dataclass
-class CurriculumConfig:
-    """A gap-width curriculum (not in the paper, which trains on U[0.14, 0.20] m from the start):
-    episodes draw their widths from `gap_widths[level]`, starting at level 0; the level goes up
-    once the mean fraction of gaps crossed over the last `window` episodes reaches
-    `promote_at`.  Empty `gap_widths` = off."""
-
-    gap_widths: list[list[float]] = dc.field(default_factory=list)
-    promote_at: float = 0.75
-    window: int = 100
-
-    def validate(self, prefix: str = "curriculum") -> None:
-        for i, level in enumerate(self.gap_widths):
-            require(len(level) == 2 and 0 < level[0] <= level[1], f"{prefix}.gap_widths[{i}]",
-                    f"needs [min, max] widths with 0 < min <= max, got {level}")
-        require(0 < self.promote_at <= 1, f"{prefix}.promote_at", "must lie in (0, 1]")
-        require(self.window >= 1, f"{prefix}.window", "must be >= 1")
-
-
-@dc.dataclass
-class RunUpRestartsConfig:
-    """Gap terrains, a training aid (not in the paper; dt_drake.envs.restarts): each reset starts,
-    with `probability`, from a state a recent training episode of the same worker reached when
-    its base passed x ~ U[save_x] m (on the run-up, or among the gaps), so that episode's samples
-    go to the gaps instead of the run-up.  Evaluation always starts from a standstill at x = 0.
-    0 = off."""
-
-    probability: float = 0.0
-    save_x: list[float] = dc.field(default_factory=list)
-    # Snapshots kept per worker (the most recent ones).
-    capacity: int = 32
-    # Control steps the episode must survive past its save line for the snapshot to be kept
-    # (0: kept at once; a line among the gaps wants some, or restarts begin in falls).
-    confirm_steps: int = 0
-
-    def validate(self, prefix: str = "run_up_restarts") -> None:
-        require(0.0 <= self.probability <= 1.0, f"{prefix}.probability", "must lie in [0, 1]")
-        require(self.probability == 0.0 or len(self.save_x) == 2, f"{prefix}.save_x",
-                f"needs [min, max] when restarts are on, got {self.save_x!r}")
-        require(self.capacity >= 1, f"{prefix}.capacity", "must be >= 1")
-        require(self.confirm_steps >= 0, f"{prefix}.confirm_steps", "must be >= 0")
-
-
-@dc.dataclass
-class CouplingAssistConfig:
-    """A training aid for an env with no coupling (not in the paper): its oscillators are coupled
-    with `gait`'s phase biases at w_ij falling linearly from strength[0] at the run's first sample
-    to strength[1] at `until` samples (then held), set at each rollout, so the drive first runs
-    the gait with the coupling's help and then holds it alone.  Evaluation uses the env config's
-    oscillators (no coupling).  gait "" = off.  With `release_before_gap` (m) the coupling holds
-    only on the run-up: it is taken off, for the rest of the episode, once the base comes within
-    that distance of the first gap's near edge, so the drive meets the gaps uncoupled; with
-    `engage_before_gap` (m) it is the other way round: the coupling comes on there and holds
-    over the gaps only, so the drive runs the run-up uncoupled."""
-
-    gait: str = ""
-    strength: list[float] = dc.field(default_factory=lambda: [1.0, 0.0])
-    until: int = 0
-    release_before_gap: typing.Optional[float] = None
-    engage_before_gap: typing.Optional[float] = None
-
-    def strength_at(self, samples: int) -> float:
-        start, end = self.strength
-        return float(end if samples >= self.until else
-                     start + (end - start) * samples / self.until)
-
-    def validate(self, prefix: str = "coupling_assist") -> None:
-        if not self.gait:
-            return
-        require(self.gait in gaits.COUPLED_GAITS, f"{prefix}.gait",
-                f"unknown gait {self.gait!r}; expected one of {', '.join(gaits.COUPLED_GAITS)}")
-        require(len(self.strength) == 2, f"{prefix}.strength",
-                f"needs [at the start, at `until`], got {self.strength!r}")
-        require_finite(list(self.strength), f"{prefix}.strength")
-        require(min(self.strength) >= 0, f"{prefix}.strength", f"must be >= 0, got "
-                f"{self.strength!r}")
-        require(self.until > 0, f"{prefix}.until", f"must be > 0 samples, got {self.until}")
-        require(self.release_before_gap is None or self.engage_before_gap is None,
-                f"{prefix}.engage_before_gap", "give it or release_before_gap, not both")
-        for name in ("release_before_gap", "engage_before_gap"):
-            distance = getattr(self, name)
-            if distance is not None:
-                require_finite([distance], f"{prefix}.{name}")
-                require(distance >= 0, f"{prefix}.{name}", f"must be >= 0 m, got {distance}")
 
 
 VEC_ENVS = ("shared_memory", "subprocess")
@@ -179,6 +97,10 @@ class TrainConfig:
     run_root: str = "runs"
     run_name: str = ""
     ppo: PpoConfig = dc.field(default_factory=PpoConfig)
+    # The training aids, none in the paper: each of the five keys from here to coupling_assist
+    # names one registered strategy of dt_drake.envs.aids (`aids()` lists those turned on); the
+    # workers' envs run them, evaluation does not.  The batched engine runs the curriculum,
+    # start_x_range and random_phase_share, and refuses the others by key.
     curriculum: CurriculumConfig = dc.field(default_factory=CurriculumConfig)
     # Gap terrains, a training aid (not in the paper): each training episode starts the robot at
     # base x ~ U[min, max] m on the run-up instead of x = 0 (a run-up of run_up - x), so fewer
@@ -208,6 +130,12 @@ class TrainConfig:
     env: typing.Optional[EnvConfig] = dc.field(default=None, compare=False, repr=False,
                                                metadata=NOT_YAML)
 
+    def aids(self) -> list:
+        """The training aids this config turns on (dt_drake.envs.aids), in the order they run."""
+        from dt_drake.envs.aids import from_config
+
+        return from_config(self)
+
     def validate(self) -> None:
         import dt_drake.envs as envs
 
@@ -227,14 +155,6 @@ class TrainConfig:
                     "robots_per_worker", f"must be 0 (split n_envs over the processes) or divide "
                     f"n_envs ({self.n_envs}), got {self.robots_per_worker}")
             require(self.lanes_per_level >= 0, "lanes_per_level", "must be >= 0")
-            aids = [name for name, on in (
-                ("start_x_range", self.start_x_range),
-                ("run_up_restarts", self.run_up_restarts.probability),
-                ("random_phase_share", self.random_phase_share),
-                ("coupling_assist", self.coupling_assist.gait)) if on]
-            require(not aids, aids[0] if aids else "engine",
-                    "not on the batched engine, whose only training aid is the curriculum "
-                    "(engine: single runs it)")
         require(isinstance(self.update_threads, int) and self.update_threads >= 1,
                 "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
@@ -261,6 +181,11 @@ class TrainConfig:
             rates.check_physics_step(h, f"worker_time_steps[{i}]")
         require(not self.run_up_restarts.probability or self.env_id == envs.GAP_CROSSING_ID,
                 "run_up_restarts", f"needs a gap terrain ({envs.GAP_CROSSING_ID})")
+        if self.engine == "batched":  # once each aid's own settings are known to be sound
+            from dt_drake.envs.aids import refused_on_batched
+
+            for key, why in refused_on_batched(self.aids()):
+                require(False, key, f"not on the batched engine: {why} (engine: single runs it)")
 
 
 def load_train_config(path, overrides=()) -> TrainConfig:

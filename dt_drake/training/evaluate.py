@@ -379,7 +379,9 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
         "episode.metrics_dcm": True, "episode.terrain_pool": 0, **(changes or {})})
     env = gym.make(policy.env_id, config=env_config, overrides=list(overrides))
     if random_phases:
-        env.unwrapped.set_random_phase_share(1.0)
+        from dt_drake.envs.aids import RandomPhases
+
+        env.unwrapped.use_aids([RandomPhases(1.0)])
     course = course_of(env.unwrapped.config.scenario.terrain)
     results = []
     try:

@@ -31,8 +31,9 @@ RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda
                  "n_epochs")
 
 
-def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
-    """A factory that builds the env in whichever process calls it (Simulators do not pickle)."""
+def make_env(env_id: str, env_config: str, overrides, seed: int | None = None, aids=()):
+    """A factory that builds the env in whichever process calls it (Simulators do not pickle),
+    running the training aids `aids` (dt_drake.envs.aids; TrainConfig.aids())."""
 
     def build():
         import torch
@@ -43,6 +44,7 @@ def make_env(env_id: str, env_config: str, overrides, seed: int | None = None):
         from stable_baselines3.common.monitor import Monitor
 
         env = gym.make(env_id, config=env_config or None, overrides=list(overrides))
+        env.unwrapped.use_aids(aids)
         env = Monitor(env)
         if seed is not None:
             env.reset(seed=seed)
@@ -60,11 +62,11 @@ def batched_block_sizes(config: TrainConfig) -> list[int]:
     return [len(part) for part in np.array_split(np.arange(config.n_envs), workers)]
 
 
-def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels,
-                       robots: int):
-    """A factory of one process's BatchedVecEnv (`robots` robots; worker `worker`'s own lanes),
-    built in whichever process calls it."""
+def make_batched_block(config: TrainConfig, overrides, worker: int, robots: int):
+    """A factory of one process's BatchedVecEnv (`robots` robots; worker `worker`'s own lanes;
+    the config's training aids), built in whichever process calls it."""
     env_id, env_config, lanes = config.env_id, config.env_config, config.lanes_per_level
+    aids = config.aids()
 
     def build():
         import torch
@@ -74,7 +76,7 @@ def make_batched_block(config: TrainConfig, overrides, worker: int, width_levels
 
         torch.set_num_threads(1)
         env = load_env_config(env_schema(env_id), env_config or None, list(overrides))
-        return BatchedVecEnv(env, robots, lanes, width_levels, seed=worker)
+        return BatchedVecEnv(env, robots, lanes, aids=aids, seed=worker)
 
     return build
 
@@ -87,10 +89,9 @@ def batched_venv(config: TrainConfig, env_config):
     from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
 
     sizes = batched_block_sizes(config)
-    levels = config.curriculum.gap_widths or None
     blocks = [make_batched_block(config, [*config.env_overrides,
                                           *worker_overrides(config, env_config, w, batched=True)],
-                                 w, levels, robots)
+                                 w, robots)
               for w, robots in enumerate(sizes)]
     if len(sizes) > 1:
         pin_worker_threads()
@@ -99,32 +100,20 @@ def batched_venv(config: TrainConfig, env_config):
                               f"{'/'.join(str(n) for n in sorted(set(sizes)))} robots in one plant")
 
 
-def apply_training_aids(venv_or_env, config: TrainConfig) -> None:
-    """The reset-distribution aids of `config` (start_x_range, random_phase_share,
-    run_up_restarts, and coupling_assist at its first strength) on an env or on every env of a
-    VecEnv."""
-    call = venv_or_env.env_method if hasattr(venv_or_env, "env_method") else \
-        (lambda name, *args: getattr(venv_or_env.unwrapped, name)(*args))
-    if config.start_x_range:
-        call("set_start_x_range", *config.start_x_range)
-    if config.random_phase_share:
-        call("set_random_phase_share", config.random_phase_share)
-    if config.coupling_assist.gait:
-        a = config.coupling_assist
-        call("set_coupling_assist", a.gait, a.strength_at(0), a.release_before_gap,
-             a.engage_before_gap)
-    r = config.run_up_restarts
-    if r.probability:
-        call("set_run_up_restarts", r.probability, *r.save_x, r.capacity, r.confirm_steps)
-
-
 def resolved_env_config(config: TrainConfig):
     """The env config the run trains on (its file, overrides and defaults resolved); training
     aids that do not fit its terrain are refused here, before any worker starts."""
+    import copy
+
     env = make_env(config.env_id, config.env_config, config.env_overrides)()
     try:
-        apply_training_aids(env, config)
-        return env.unwrapped.config
+        resolved = copy.deepcopy(env.unwrapped.config)  # before an aid moves it (a curriculum)
+        env.unwrapped.use_aids(config.aids())
+        if config.engine == "batched":
+            from dt_drake.envs.batched_vec_env import check_batched
+
+            check_batched(resolved)
+        return resolved
     finally:
         env.close()
 
@@ -307,7 +296,7 @@ class Checkpoints:
 
 class CouplingAssistSchedule:
     """TrainConfig.coupling_assist over the run: at each rollout's start, the strength for the
-    samples trained so far goes to every worker (`set_coupling_assist`; a worker's next episode
+    samples trained so far goes to every worker (its aid's update; a worker's next episode
     takes it).  `applied` is the strength last sent, the learning curve's coupling_assist."""
 
     def __init__(self, config):
@@ -316,8 +305,7 @@ class CouplingAssistSchedule:
     def apply(self, venv, samples: int) -> None:
         w = round(self.config.strength_at(samples), 4)
         if w != self.applied:
-            venv.env_method("set_coupling_assist", self.config.gait, w,
-                            self.config.release_before_gap, self.config.engage_before_gap)
+            venv.env_method("update_aid", "coupling_assist", strength=w)
             self.applied = w
 
     def callback(self):
@@ -395,7 +383,7 @@ def resume_ppo(path, venv, config: TrainConfig, tensorboard_log: str):
 class GapCurriculum:
     """The level of `CurriculumConfig`: records each finished episode's fraction of gaps crossed
     and, when the window's mean reaches `promote_at`, moves every worker to the next width range
-    (`env_method("set_gap_width_range", ...)`)."""
+    (each worker's curriculum aid, dt_drake.envs.aids.GapCurriculum, takes the level)."""
 
     def __init__(self, config, level: int = 0):
         self.config, self.level = config, level
@@ -406,7 +394,7 @@ class GapCurriculum:
         return self.config.gap_widths[self.level]
 
     def apply(self, venv) -> None:
-        venv.env_method("set_gap_width_range", *self.widths)
+        venv.env_method("update_aid", "curriculum", level=self.level)
 
     def record(self, success: float, venv) -> None:
         self.recent.append(success)
@@ -502,7 +490,7 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
 
     factories = [make_env(config.env_id, config.env_config,
                           [*config.env_overrides, *worker_overrides(config, env_config, i)],
-                          config.seed + i)
+                          config.seed + i, config.aids())
                  for i in range(config.n_envs)]
     if config.n_envs > 1 and config.engine == "single":
         pin_worker_threads()
@@ -549,7 +537,6 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)
-        apply_training_aids(venv, config)
         if assist is not None:  # a resumed run's first episodes take its strength at `done`
             assist.apply(venv, done)
         remaining = config.total_timesteps - done

@@ -8,6 +8,8 @@ from dt_drake.core import cpg, gaits
 from dt_drake.builders.fleet import build_fleet
 from dt_drake.core.config import ConfigError
 from dt_drake.diagrams.locomotion import build_locomotion_diagram
+from dt_drake.envs.aids import (CouplingAssist, CurriculumConfig, GapCurriculum, RandomPhases,
+                                RunUpRestartsAid, RunUpRestartsConfig, StartXRange)
 from dt_drake.envs.batched_vec_env import BatchedVecEnv
 from dt_drake.envs.locomotion_env import GapCrossingEnv, load_env_config
 from dt_drake.task.config import EnvConfig
@@ -85,10 +87,11 @@ def _with_seed(scenario, seed):
     return scenario
 
 
-def _env_pair(overrides, n=4, me=2, lane=5, seed=11):
+def _env_pair(overrides, n=4, me=2, lane=5, seed=11, aids=()):
     config = load_env_config(EnvConfig, None, overrides)
     single = GapCrossingEnv(config)
-    venv = BatchedVecEnv(config, n, lanes_per_level=8)
+    single.use_aids(aids)
+    venv = BatchedVecEnv(config, n, lanes_per_level=8, aids=aids)
     seeds = [seed + k for k in range(n)]
     venv.seed(0)
     venv._seeds = seeds
@@ -130,6 +133,33 @@ def test_a_robot_of_the_batched_env_follows_the_single_env():
         worst_reward = max(worst_reward, abs(rewards[me] - r1))
     assert ends == 1
     assert worst_obs < 1e-2 and worst_reward < 1e-4, (worst_obs, worst_reward)
+
+
+def test_the_start_aids_draw_as_in_the_single_env():
+    """start_x_range and random_phase_share on the batched engine: robot 2 of 4 starts where and
+    at the phases the single env's aids put it for the same seed, and runs on as it does."""
+    me = 2
+    single, venv, obs, o1, info1 = _env_pair(
+        ["scenario.plant_config.time_step=0.0025", "episode.duration=0.3"], me=me,
+        aids=[StartXRange(0.5, 1.0), RandomPhases(1.0)])
+    phases = venv.reset_infos[me]["randomisation"]["initial_phases"]
+    assert phases == info1["randomisation"]["initial_phases"]
+    assert len({tuple(venv.reset_infos[k]["randomisation"]["initial_phases"]) for k in range(4)}) \
+        == 4  # each robot its own
+    x = venv._robot_state()[:, 4]
+    assert x[me] == single.locomotion.plant.GetPositions(
+        single.locomotion.plant.GetMyContextFromRoot(single.context))[4]
+    assert np.all((0.5 <= x) & (x <= 1.0)) and len(set(x.tolist())) == 4
+    assert np.array_equal(obs[me], o1)
+    rng = np.random.default_rng(2)
+    worst = 0.0
+    for _ in range(20):
+        a = (0.3 * rng.uniform(-1, 1, (4, 12))).astype(np.float32)
+        venv.step_async(a)
+        obs, *_ = venv.step_wait()
+        o1, *_ = single.step(a[me])
+        worst = max(worst, float(np.abs(obs[me] - o1).max()))
+    assert worst < 1e-2, worst
 
 
 def test_scaled_actions_and_the_official_terms_match_the_single_env():
@@ -181,12 +211,23 @@ def test_what_the_batched_engine_does_not_run_is_refused_by_name():
         BatchedVecEnv(load_env_config(EnvConfig, None, ["observation.groups=[blind, lidar]"]), 2)
     with pytest.raises(ConfigError, match="lanes_per_level"):
         BatchedVecEnv(load_env_config(EnvConfig), 4, lanes_per_level=3)
-    venv = BatchedVecEnv(load_env_config(EnvConfig), 2, width_levels=[[0.04, 0.08]])
-    venv.set_gap_width_range(0.04, 0.08)
-    with pytest.raises(ConfigError, match="no lanes of widths"):
-        venv.set_gap_width_range(0.10, 0.12)
-    with pytest.raises(ConfigError, match="set_start_x_range"):
+    curriculum = GapCurriculum(CurriculumConfig(gap_widths=[[0.04, 0.08], [0.08, 0.12]]))
+    venv = BatchedVecEnv(load_env_config(EnvConfig), 2, lanes_per_level=2, aids=[curriculum])
+    assert venv._levels == [[0.04, 0.08], [0.08, 0.12]] and len(venv.fleet.lanes) == 4
+    venv.env_method("update_aid", "curriculum", level=1)
+    assert venv._level == 1
+    venv.seed(0)
+    venv.reset()
+    assert all(0.08 <= b - a <= 0.12 for k in range(2) for a, b in venv.reset_infos[k]["gaps"])
+    with pytest.raises(ConfigError, match="curriculum: no level 2"):
+        venv.update_aid("curriculum", level=2)
+    with pytest.raises(ConfigError, match="set_start_x_range: not a method"):
         venv.env_method("set_start_x_range", 0.0, 1.0)
+    restarts = RunUpRestartsAid(RunUpRestartsConfig(0.5, [0.5, 1.0]))
+    for aid, key in ((restarts, "run_up_restarts"),
+                     (CouplingAssist.fixed("pronk", 1.0), "coupling_assist")):
+        with pytest.raises(ConfigError, match=f"{key}: not on the batched engine"):
+            BatchedVecEnv(load_env_config(EnvConfig), 2, aids=[aid])
 
 
 def test_on_flat_ground_a_robot_may_wander_off_its_lane():

@@ -7,6 +7,7 @@ import pytest
 
 from dt_drake.core import cpg, gaits, robot_state
 from dt_drake.core.config import ConfigError
+from dt_drake.envs.aids import CouplingAssist, RandomPhases, StartXRange
 
 
 def fallen_state(env):
@@ -110,19 +111,19 @@ def _start_phases(env, seed):
 
 
 def test_random_phase_share_starts_episodes_at_their_own_recorded_phases():
-    """The training aid set_random_phase_share(1): every episode's oscillators start at its own
-    random phases (in the context, not just reported); off, as in evaluation: at the gait's
-    pattern, FlatTerrain's trot."""
+    """The training aid RandomPhases(1): every episode's oscillators start at its own random
+    phases (in the context, not just reported); off, as in evaluation: at the gait's pattern,
+    FlatTerrain's trot."""
     env = gym.make("dt_drake/FlatTerrain-v0", episode__duration=0.1)
-    env.unwrapped.set_random_phase_share(1.0)
+    env.unwrapped.use_aids([RandomPhases(1.0)])
     drawn_a, theta_a = _start_phases(env, 0)
     drawn_b, theta_b = _start_phases(env, 1)
     np.testing.assert_allclose(theta_a, drawn_a, atol=1e-12)
     np.testing.assert_allclose(theta_b, drawn_b, atol=1e-12)
     assert np.ptp(np.subtract(drawn_a, drawn_b)) > 0.1  # not one pattern shifted
     assert _start_phases(env, 0)[0] == drawn_a  # seeded
-    with pytest.raises(ConfigError, match="random phase share"):
-        env.unwrapped.set_random_phase_share(1.5)
+    with pytest.raises(ConfigError, match="random_phase_share: must be in"):
+        env.unwrapped.use_aids([RandomPhases(1.5)])
     env.close()
     plain = gym.make("dt_drake/FlatTerrain-v0", episode__duration=0.1)
     drawn, theta = _start_phases(plain, 0)
@@ -132,12 +133,12 @@ def test_random_phase_share_starts_episodes_at_their_own_recorded_phases():
 
 
 def test_coupling_assist_couples_the_next_episodes_and_goes_away_at_zero():
-    """set_coupling_assist("pronk", 1): from the next reset the uncoupled gap env's oscillators
-    pull a random start together (the same drive, the same seed: far apart without); 0 takes it
-    away again; a coupled env or an unknown gait is refused."""
+    """CouplingAssist at "pronk", 1: from the next reset the uncoupled gap env's oscillators
+    pull a random start together (the same drive, the same seed: far apart without); the
+    schedule's strength 0 takes it away again; a coupled env or an unknown gait is refused."""
     env = gym.make("dt_drake/GapCrossing-v0", episode__duration=1.0)
     u = env.unwrapped
-    u.set_random_phase_share(1.0)
+    u.use_aids([RandomPhases(1.0)])
     action = np.zeros(12)
     action[4:8] = -0.4  # omega 12 rad/s on every leg
 
@@ -151,20 +152,25 @@ def test_coupling_assist_couples_the_next_episodes_and_goes_away_at_zero():
         return np.abs(np.angle(np.exp(1j * (theta - theta[0])))).max(), start
 
     free, start = spread_after_1s()
-    u.set_coupling_assist("pronk", 1.0)
+    u.use_aids([RandomPhases(1.0), CouplingAssist.fixed("pronk", 1.0)])
     assisted, same_start = spread_after_1s()
     assert same_start == start and free > 0.5 and assisted < 0.1
     assert u._sim.locomotion.oscillators.config.gait == "none"  # the env's config is untouched
-    u.set_coupling_assist("pronk", 0.0)
+    u.update_aid("coupling_assist", strength=0.0)
     assert spread_after_1s()[0] == pytest.approx(free, abs=1e-9)
-    with pytest.raises(ConfigError, match="unknown gait 'gallop'"):
-        u.set_coupling_assist("gallop", 1.0)
-    with pytest.raises(ConfigError, match="strength"):
-        u.set_coupling_assist("pronk", -1.0)
+    with pytest.raises(ConfigError, match="coupling_assist.gait: unknown gait 'gallop'"):
+        CouplingAssist.fixed("gallop", 1.0)
+    with pytest.raises(ConfigError, match="coupling_assist.strength"):
+        CouplingAssist.fixed("pronk", -1.0)
+    with pytest.raises(ConfigError, match="coupling_assist.strength: must be finite and >= 0"):
+        u.update_aid("coupling_assist", strength=-1.0)
+    with pytest.raises(ConfigError, match="start_x_range: this env runs no such training aid"):
+        u.update_aid("start_x_range", low=0.0)
     env.close()
     flat = gym.make("dt_drake/FlatTerrain-v0")
-    with pytest.raises(ConfigError, match="already coupled"):
-        flat.unwrapped.set_coupling_assist("pronk", 1.0)
+    with pytest.raises(ConfigError, match="coupling_assist: this env's oscillators are already "
+                                          "coupled"):
+        flat.unwrapped.use_aids([CouplingAssist.fixed("pronk", 1.0)])
     flat.close()
 
 
@@ -183,11 +189,11 @@ def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     release line behind the start releases at once, so the episode runs as with no assist."""
     env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.5)
     u = env.unwrapped
-    u.set_coupling_assist("pronk", 1.0, release_before_gap=0.5)
+    u.use_aids([CouplingAssist.fixed("pronk", 1.0, release_before_gap=0.5)])
     env.reset(seed=0)
     first_gap = u._sim.gaps[0][0]
     assert u._sim.coupling == ("pronk", 1.0)
-    assert u._assist_switch == (pytest.approx(first_gap - 0.5), ("none", 0.0))
+    assert u.aids[0].switch == (pytest.approx(first_gap - 0.5), ("none", 0.0))
     env.step(np.zeros(12))
     assert u._sim.coupling == ("pronk", 1.0)  # the base is still short of the line
     _step_with_the_base_at(env, first_gap - 0.4)
@@ -195,11 +201,11 @@ def test_coupling_assist_on_the_run_up_only_comes_off_at_its_release_line():
     assert u._sim.locomotion.oscillators.weights.max() == 0
     env.reset(seed=1)
     assert u._sim.coupling == ("pronk", 1.0)  # back for the next episode
-    u.set_coupling_assist("pronk", 1.0, release_before_gap=first_gap + 1.0)
+    u.use_aids([CouplingAssist.fixed("pronk", 1.0, release_before_gap=first_gap + 1.0)])
     env.reset(seed=2)
-    assert u._sim.coupling == ("none", 0.0) and u._assist_switch is None
-    with pytest.raises(ConfigError, match="release_before_gap"):
-        u.set_coupling_assist("pronk", 1.0, release_before_gap=-0.1)
+    assert u._sim.coupling == ("none", 0.0) and u.aids[0].switch is None
+    with pytest.raises(ConfigError, match="coupling_assist.release_before_gap: must be >= 0"):
+        CouplingAssist.fixed("pronk", 1.0, release_before_gap=-0.1)
     env.close()
 
 
@@ -208,11 +214,11 @@ def test_coupling_assist_over_the_gaps_only_comes_on_at_its_engage_line():
     gap, then coupled for the rest of the episode and uncoupled again at the next reset."""
     env = gym.make("dt_drake/GapCrossing-v0", episode__duration=0.5)
     u = env.unwrapped
-    u.set_coupling_assist("pronk", 2.0, engage_before_gap=0.6)
+    u.use_aids([CouplingAssist.fixed("pronk", 2.0, engage_before_gap=0.6)])
     env.reset(seed=0)
     first_gap = u._sim.gaps[0][0]
     assert u._sim.coupling == ("none", 0.0)
-    assert u._assist_switch == (pytest.approx(first_gap - 0.6), ("pronk", 2.0))
+    assert u.aids[0].switch == (pytest.approx(first_gap - 0.6), ("pronk", 2.0))
     env.step(np.zeros(12))
     assert u._sim.coupling == ("none", 0.0)  # the base is still short of the line
     assert u._sim.locomotion.oscillators.weights.max() == 0
@@ -221,13 +227,17 @@ def test_coupling_assist_over_the_gaps_only_comes_on_at_its_engage_line():
     assert u._sim.locomotion.oscillators.weights.max() == pytest.approx(2.0)
     env.reset(seed=1)
     assert u._sim.coupling == ("none", 0.0)  # off again for the next episode
-    u.set_coupling_assist("pronk", 0.0, engage_before_gap=0.6)
+    u.update_aid("coupling_assist", strength=0.0)
     env.reset(seed=2)
-    assert u._assist_switch is None  # nothing to engage at strength 0
+    assert u.aids[0].switch is None  # nothing to engage at strength 0
     with pytest.raises(ConfigError, match="not both"):
-        u.set_coupling_assist("pronk", 1.0, release_before_gap=0.5, engage_before_gap=0.5)
-    with pytest.raises(ConfigError, match="engage_before_gap"):
-        u.set_coupling_assist("pronk", 1.0, engage_before_gap=float("nan"))
+        CouplingAssist.fixed("pronk", 1.0, release_before_gap=0.5, engage_before_gap=0.5)
+    with pytest.raises(ConfigError, match="coupling_assist.engage_before_gap: must be finite"):
+        CouplingAssist.fixed("pronk", 1.0, engage_before_gap=float("nan"))
+    flat = gym.make("dt_drake/FlatTerrain-v0", scenario__cpg__gait="none")
+    with pytest.raises(ConfigError, match="engage_before_gap: this env's terrain has no gaps"):
+        flat.unwrapped.use_aids([CouplingAssist.fixed("pronk", 1.0, engage_before_gap=0.5)])
+    flat.close()
     env.close()
 
 
@@ -236,7 +246,7 @@ def test_start_x_range_moves_the_start_and_keeps_the_other_draws():
     u = env.unwrapped
     _, plain = env.reset(seed=4)
     x_plain = u.locomotion.plant.GetPositions(u.locomotion.plant.GetMyContextFromRoot(u.context))
-    u.set_start_x_range(0.5, 1.0)
+    u.use_aids([StartXRange(0.5, 1.0)])
     starts = []
     for seed in (4, 5, 6, 4):
         _, info = env.reset(seed=seed)
@@ -248,12 +258,12 @@ def test_start_x_range_moves_the_start_and_keeps_the_other_draws():
     assert all(0.5 <= x <= 1.0 for x in starts) and len(set(starts[:3])) == 3
     assert starts[3] == starts[0]  # seeded
     run_up = u.config.scenario.terrain.run_up
-    with pytest.raises(ConfigError, match="must start on the run-up"):
-        u.set_start_x_range(0.0, run_up - 0.1)
-    with pytest.raises(ConfigError, match="low <= high"):
-        u.set_start_x_range(1.0, 0.5)
+    with pytest.raises(ConfigError, match="start_x_range: .* must start on the run-up"):
+        u.use_aids([StartXRange(0.0, run_up - 0.1)])
+    with pytest.raises(ConfigError, match="start_x_range: needs finite .* low <= high"):
+        u.use_aids([StartXRange(1.0, 0.5)])
     env.close()
     flat = gym.make("dt_drake/FlatTerrain-v0")
-    with pytest.raises(ConfigError, match="no run-up"):
-        flat.unwrapped.set_start_x_range(0.0, 0.5)
+    with pytest.raises(ConfigError, match="start_x_range: this env's terrain has no run-up"):
+        flat.unwrapped.use_aids([StartXRange(0.0, 0.5)])
     flat.close()

@@ -1,13 +1,24 @@
-"""Run-up restarts (dt_drake.envs.restarts): an episode restarted from a snapshot continues the
-saved one exactly; standard episodes keep their draws; bad settings are refused."""
+"""Run-up restarts (dt_drake.envs.restarts, the aid dt_drake.envs.aids.RunUpRestartsAid): an
+episode restarted from a snapshot continues the saved one exactly; standard episodes keep their
+draws; bad settings are refused."""
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 from dt_drake.core.config import ConfigError
+from dt_drake.envs.aids import (CurriculumConfig, GapCurriculum, RunUpRestartsAid,
+                                RunUpRestartsConfig)
 
 GAP = "dt_drake/GapCrossing-v0"
+# A curriculum whose level 1 is the 10-12 cm gaps: update_aid("curriculum", level=1) is a
+# curriculum step.
+CURRICULUM = GapCurriculum(CurriculumConfig(gap_widths=[[0.14, 0.20], [0.1, 0.12]]))
+
+
+def restarts(probability, low, high, confirm_steps=0, capacity=32):
+    return RunUpRestartsAid(RunUpRestartsConfig(probability, [low, high], capacity,
+                                                confirm_steps))
 
 
 def action(k: int) -> np.ndarray:
@@ -28,7 +39,7 @@ def env():
 
 def test_a_restart_continues_the_saved_episode_exactly(env):
     u = env.unwrapped
-    u.set_run_up_restarts(1.0, 0.02, 0.02)
+    u.use_aids([CURRICULUM, restarts(1.0, 0.02, 0.02)])
     obs, info = env.reset(seed=3)
     assert info["restart_time"] is None  # nothing saved yet: a standard episode
     gaps = info["gaps"]
@@ -48,13 +59,13 @@ def test_a_restart_continues_the_saved_episode_exactly(env):
         expected_obs, expected_reward, _ = trace[round(step_info["t"], 6)]
         np.testing.assert_array_equal(obs, expected_obs)
         assert reward == expected_reward
-    u.set_gap_width_range(0.1, 0.12)  # new terrains: the old snapshots are dropped
+    u.update_aid("curriculum", level=1)  # new terrains: the old snapshots are dropped
     _, info = env.reset(seed=5)
     assert info["restart_time"] is None
 
 
 def test_a_snapshot_is_kept_once_its_episode_survives_confirm_steps(env):
-    env.unwrapped.set_run_up_restarts(1.0, 0.02, 0.02, confirm_steps=20)
+    env.unwrapped.use_aids([restarts(1.0, 0.02, 0.02, confirm_steps=20)])
 
     def run_to_line(seed):
         _, info = env.reset(seed=seed)
@@ -83,12 +94,12 @@ def test_a_snapshot_confirmed_after_a_curriculum_step_is_not_restored_into_the_r
     env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=1.0,
                    episode__terrain_pool=1)
     u = env.unwrapped
-    u.set_run_up_restarts(1.0, 0.02, 0.02, confirm_steps=5)
+    u.use_aids([CURRICULUM, restarts(1.0, 0.02, 0.02, confirm_steps=5)])
     env.reset(seed=3)
     k = 0
     while env.step(action(k))[4]["base_x"] < 0.02:  # the snapshot is taken, and pending
         k += 1
-    u.set_gap_width_range(0.1, 0.12)
+    u.update_aid("curriculum", level=1)
     for j in range(1, 10):  # confirmed into the (cleared) buffer
         env.step(action(k + j))
     for seed in (4, 5):  # 4 rebuilds the terrain seed with the new widths; 5 finds it built
@@ -107,7 +118,7 @@ def test_a_restart_among_the_gaps_counts_only_the_gaps_ahead_of_it():
     env = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=2.0,
                    scenario__terrain__run_up=0.3, scenario__terrain__gap_width_min=0.02,
                    scenario__terrain__gap_width_max=0.02)
-    env.unwrapped.set_run_up_restarts(1.0, 0.35, 0.35)  # past the first gap's far edge, 0.32 m
+    env.unwrapped.use_aids([restarts(1.0, 0.35, 0.35)])  # past the first gap's far edge, 0.32 m
     drive = np.r_[np.ones(4), np.full(4, 0.6), np.zeros(4)].astype(np.float32)
 
     def run():
@@ -130,7 +141,7 @@ def test_a_restart_among_the_gaps_counts_only_the_gaps_ahead_of_it():
 def test_standard_episodes_keep_their_draws():
     plain = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
     with_restarts = gym.make(GAP, scenario__plant_config__time_step=0.005, episode__duration=0.05)
-    with_restarts.unwrapped.set_run_up_restarts(0.0, 0.5, 1.0)
+    with_restarts.unwrapped.use_aids([restarts(0.0, 0.5, 1.0)])
     for seed in (1, 2):
         obs_a, info_a = plain.reset(seed=seed)
         obs_b, info_b = with_restarts.reset(seed=seed)
@@ -142,17 +153,21 @@ def test_standard_episodes_keep_their_draws():
 
 def test_bad_restart_settings_are_refused(env):
     u = env.unwrapped
-    with pytest.raises(ConfigError, match="probability must lie in"):
-        u.set_run_up_restarts(1.5, 0.5, 1.0)
-    with pytest.raises(ConfigError, match="low <= high"):
-        u.set_run_up_restarts(0.5, 1.0, 0.5)
-    with pytest.raises(ConfigError, match="confirm_steps must be a whole number >= 0"):
-        u.set_run_up_restarts(0.5, 0.5, 1.0, confirm_steps=-1)
+    before = u.aids
+    with pytest.raises(ConfigError, match="run_up_restarts.probability: must lie in"):
+        u.use_aids([restarts(1.5, 0.5, 1.0)])
+    with pytest.raises(ConfigError, match="run_up_restarts.save_x: .* low <= high"):
+        u.use_aids([restarts(0.5, 1.0, 0.5)])
+    with pytest.raises(ConfigError, match="run_up_restarts.confirm_steps: must be a whole number "
+                                          ">= 0"):
+        u.use_aids([restarts(0.5, 0.5, 1.0, confirm_steps=-1)])
     randomised = gym.make(GAP, randomisation__friction=[0.6, 1.0])
-    with pytest.raises(ConfigError, match="not with dynamics randomisation"):
-        randomised.unwrapped.set_run_up_restarts(0.5, 0.5, 1.0)
+    with pytest.raises(ConfigError, match="run_up_restarts: not with dynamics randomisation "
+                                          r"\(friction\)"):
+        randomised.unwrapped.use_aids([restarts(0.5, 0.5, 1.0)])
     randomised.close()
     flat = gym.make("dt_drake/FlatTerrain-v0")
-    with pytest.raises(ConfigError, match="no run-up"):
-        flat.unwrapped.set_run_up_restarts(0.5, 0.5, 1.0)
+    with pytest.raises(ConfigError, match="run_up_restarts: this env's terrain has no run-up"):
+        flat.unwrapped.use_aids([restarts(0.5, 0.5, 1.0)])
     flat.close()
+    assert u.aids is before  # a refused list leaves the env's aids as they were

@@ -21,13 +21,14 @@ def test_frozen_share_counts_only_steps_past_the_line_with_every_omega_held():
 
 def test_a_probe_episode_engages_the_coupling_at_its_line_and_counts_the_steps_past_it():
     import dt_drake.envs  # noqa: F401
+    from dt_drake.envs.aids import CouplingAssist
     from dt_drake.training.evaluate import load_policy
 
     policy = load_policy(GAP_POLICY)
     env = gym.make(policy.env_id, config=policy.env_config,
                    overrides=["episode.metrics=true", "episode.terrain_pool=0",
                               "episode.duration=1.5"])
-    env.unwrapped.set_coupling_assist("pronk", 3.0, engage_before_gap=1.0)
+    env.unwrapped.use_aids([CouplingAssist.fixed("pronk", 3.0, engage_before_gap=1.0)])
     row = ap.probe_episode(env, policy, 1000, 1.0)
     assert env.unwrapped._sim.coupling == ("pronk", 3.0)  # the base passed the line
     gap = env.unwrapped._sim.gaps[0][0]
@@ -42,5 +43,5 @@ def test_bad_arguments_are_named(capsys):
         ap.main([str(GAP_POLICY), "--strengths", "a,b"])
     assert "--strengths" in capsys.readouterr().err
     assert ap.main([str(GAP_POLICY), "--engage", "-1"]) == 2
-    assert "engage_before_gap must be finite and >= 0" in capsys.readouterr().err
+    assert "coupling_assist.engage_before_gap: must be >= 0 m" in capsys.readouterr().err
     assert ap.main([str(REPO / "no_such_run")]) == 2

@@ -58,11 +58,15 @@ def test_bad_training_config_names_the_key(tmp_path):
         load_train_config(CONFIGS / "flat_trot.yaml", ["update_threads=0"])
     with pytest.raises(ConfigError, match="engine.*single, batched"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["engine=gpu"])
-    with pytest.raises(ConfigError, match="robots_per_worker.*divide n_envs \\(4\\)"):
+    with pytest.raises(ConfigError, match="robots_per_worker.*divide n_envs \\(32\\)"):
         load_train_config(CONFIGS / "flat_trot.yaml", ["engine=batched", "robots_per_worker=3"])
-    with pytest.raises(ConfigError, match="start_x_range: not on the batched engine"):
-        load_train_config(CONFIGS / "gap_crossing.yaml", ["engine=batched", "robots_per_worker=2",
-                                                          "start_x_range=[0.0, 1.0]"])
+    for aid in (["run_up_restarts.probability=0.5", "run_up_restarts.save_x=[0.5, 1.0]"],
+                ["coupling_assist.gait=pronk", "coupling_assist.until=10"]):
+        key = aid[0].split(".")[0]
+        with pytest.raises(ConfigError, match=f"{key}: not on the batched engine: .*engine: "
+                                              "single runs it"):
+            load_train_config(CONFIGS / "gap_crossing.yaml", aid)
+        assert load_train_config(CONFIGS / "gap_crossing.yaml", ["engine=single", *aid])
 
 
 def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids():
@@ -72,12 +76,14 @@ def test_smooth_gap_config_differs_from_the_gap_config_only_by_its_training_aids
     smooth = load_train_config(CONFIGS / "gap_crossing_smooth.yaml")
     assert smooth.ppo.ent_coef == 0.0 and smooth.start_x_range == [0.0, 0.9]
     assert smooth.curriculum.promote_at == 0.75
-    assert smooth.n_envs == 8 and plain.n_envs == 4  # the batch is the same (session 7)
+    assert smooth.n_envs == 8 and plain.n_envs == 32  # the batch is the same (session 7)
+    assert (smooth.engine, plain.engine) == ("single", "batched")  # the gap config's default
     assert smooth.env_overrides == [*plain.env_overrides, "reward.weights.action_rate=-0.001"]
     assert dc.replace(smooth.ppo, ent_coef=plain.ppo.ent_coef) == plain.ppo
     assert dc.replace(smooth, ppo=plain.ppo, curriculum=plain.curriculum, start_x_range=[],
                       env_overrides=plain.env_overrides, run_name=plain.run_name,
-                      n_envs=plain.n_envs) == plain
+                      n_envs=plain.n_envs, engine=plain.engine,
+                      lanes_per_level=plain.lanes_per_level) == plain
     assert smooth.curriculum.gap_widths == plain.curriculum.gap_widths
 
 
@@ -133,7 +139,7 @@ def test_coupling_assist_falls_linearly_and_bad_settings_name_the_key():
         from dt_drake.training.train import resolved_env_config
 
         resolved_env_config(load_train_config(CONFIGS / "flat_trot.yaml", [
-            "coupling_assist.gait=pronk", "coupling_assist.until=10"]))
+            "engine=single", "coupling_assist.gait=pronk", "coupling_assist.until=10"]))
 
 
 
@@ -435,6 +441,28 @@ def test_the_official_setting_has_a_trot_coupled_twin_that_differs_only_by_the_c
     assert yaml_dump_typed(envs[0]) == yaml_dump_typed(envs[1])
     assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
         dataclasses.replace(none, run_name="")
+
+
+@pytest.mark.parametrize("name", ["flat_trot", "flat_walk", "gap_crossing"])
+def test_the_shipped_configs_train_on_the_batched_engine(name):
+    """Issue 37: the batched engine is the shipped configs' default (its transfer check:
+    training/runs/flat_trot_batched): 32 robots split over one process per core, Table S.1's
+    batch of 32 x 128; the gap config's curriculum is one of the aids it runs."""
+    import dataclasses
+
+    from dt_drake.envs.aids import refused_on_batched
+    from dt_drake.training.train import batched_block_sizes, resolved_env_config
+
+    config = load_train_config(CONFIGS / f"{name}.yaml")
+    assert (config.engine, config.n_envs, config.robots_per_worker) == ("batched", 32, 0)
+    assert config.ppo.batch_size // config.n_envs == 128
+    assert batched_block_sizes(dataclasses.replace(config, processes=2)) == [16, 16]
+    assert refused_on_batched(config.aids()) == []
+    assert [a.KEY for a in config.aids()] == (["curriculum"] if name == "gap_crossing" else [])
+    assert config.lanes_per_level == (32 if name == "gap_crossing" else 0)
+    resolved_env_config(config)  # its env config is one the batched engine runs
+    one = load_train_config(CONFIGS / f"{name}.yaml", ["n_envs=1"])  # the README's smoke run
+    assert batched_block_sizes(one) == [1]
 
 
 def test_batched_robots_split_over_the_processes_unless_the_config_fixes_them():

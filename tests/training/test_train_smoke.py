@@ -1,4 +1,5 @@
-"""A real PPO smoke run (2 envs in 2 processes), then the policy in evaluate, simulate and play."""
+"""A real PPO smoke run (2 envs in 2 processes, the single engine with every training aid), then
+the policy in evaluate, simulate and play; the batched engine's run below."""
 
 import json
 import os
@@ -18,7 +19,9 @@ from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO, scenario_file
 
 CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
-SMOKE = ["total_timesteps=256", "n_envs=2", "ppo.batch_size=128", "ppo.minibatch_size=64",
+# The single engine (gap_crossing.yaml trains batched), which runs every training aid.
+SMOKE = ["engine=single", "total_timesteps=256", "n_envs=2", "ppo.batch_size=128",
+         "ppo.minibatch_size=64",
          "ppo.n_epochs=1", "checkpoint_every=128",
          "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]",
          # Run-up restarts on (a save line the first step passes), so the workers restart too.
@@ -157,12 +160,14 @@ def test_a_run_shorter_than_its_checkpoint_interval_resumes(tmp_path, capsys):
 def test_gap_curriculum_promotes_on_success_and_moves_every_worker():
     from stable_baselines3.common.vec_env import DummyVecEnv
 
+    from dt_drake.envs import aids
     from dt_drake.training.config import CurriculumConfig
     from dt_drake.training.train import GapCurriculum, make_env
 
-    venv = DummyVecEnv([make_env("dt_drake/GapCrossing-v0", "", ["episode.duration=0.1"])] * 2)
-    curriculum = GapCurriculum(CurriculumConfig(gap_widths=[[0.02, 0.04], [0.06, 0.08]],
-                                                promote_at=0.5, window=4))
+    settings = CurriculumConfig(gap_widths=[[0.02, 0.04], [0.06, 0.08]], promote_at=0.5, window=4)
+    venv = DummyVecEnv([make_env("dt_drake/GapCrossing-v0", "", ["episode.duration=0.1"],
+                                 aids=[aids.GapCurriculum(settings)])] * 2)
+    curriculum = GapCurriculum(settings)
     curriculum.apply(venv)
     terrains = lambda: [e.unwrapped.config.scenario.terrain for e in venv.envs]  # noqa: E731
     assert all((t.gap_width_min, t.gap_width_max) == (0.02, 0.04) for t in terrains())
@@ -400,14 +405,15 @@ def test_select_checkpoints_judges_each_on_both_run_up_courses(run_dir, tmp_path
 
 
 def test_the_batched_engine_trains_a_policy_the_single_env_runs(tmp_path):
-    """engine: batched, 2 processes of 2 robots on the gap task with its curriculum: the run
-    folder has its checkpoints, one curve row per rollout with gap success and level, and the
-    policy evaluates in the single-robot env."""
+    """engine: batched, 2 processes of 2 robots on the gap task with its curriculum, a start-x
+    range and random phases: the run folder has its checkpoints, one curve row per rollout with
+    gap success and level, and the policy evaluates in the single-robot env."""
     args = ["train", str(CONFIG), "--run-root", str(tmp_path), "--run-name", "batched",
             "--no-progress"]
     for s in ["total_timesteps=256", "n_envs=4", "engine=batched", "robots_per_worker=2",
               "lanes_per_level=4", "ppo.batch_size=128", "ppo.minibatch_size=64",
-              "ppo.n_epochs=1", "checkpoint_every=128",
+              "ppo.n_epochs=1", "checkpoint_every=128", "start_x_range=[0.0, 0.5]",
+              "random_phase_share=0.5",
               "env_overrides=[episode.duration=0.2, scenario.plant_config.time_step=0.005]"]:
         args += ["--set", s]
     assert main(args) == 0

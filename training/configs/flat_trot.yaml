@@ -9,7 +9,11 @@ env_id: dt_drake/FlatTerrain-v0
 env_overrides:
   - scenario.plant_config.time_step=0.0025
 total_timesteps: 35000000
-# Four workers on two cores keep both cores stepping physics while the others wait on the learner.
-n_envs: 4
+# The batched engine (docs/training.md): the n_envs robots in one plant per process, split as
+# evenly as they go over one process per core (robots_per_worker 0: two plants of 16 on a 2-core
+# host, the measured best end to end; --n-envs 1 runs one robot in one process).  PPO's batch
+# stays Table S.1's 4096 = 32 robots x 128 steps.  engine: single runs one Diagram per env.
+engine: batched
+n_envs: 32
 seed: 0
 checkpoint_every: 100000

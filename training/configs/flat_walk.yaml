@@ -9,6 +9,11 @@ env_overrides:
   - action.omega_max_schedule=[23.0, 60.0]
   - episode.v_des_range=[0.3, 1.0]
 total_timesteps: 35000000
-n_envs: 4
+# The batched engine (docs/training.md): the n_envs robots in one plant per process, split as
+# evenly as they go over one process per core (robots_per_worker 0: two plants of 16 on a 2-core
+# host, the measured best end to end; --n-envs 1 runs one robot in one process).  PPO's batch
+# stays Table S.1's 4096 = 32 robots x 128 steps.  engine: single runs one Diagram per env.
+engine: batched
+n_envs: 32
 seed: 0
 checkpoint_every: 100000

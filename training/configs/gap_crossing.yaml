@@ -25,8 +25,14 @@ env_overrides:
   - episode.terrain_pool=100
   - episode.terrain_cache_size=100
 total_timesteps: 35000000
-# Four workers on two cores keep both cores stepping physics while the others wait on the learner.
-n_envs: 4
+# The batched engine (docs/training.md): the n_envs robots in one plant per process, split as
+# evenly as they go over one process per core (robots_per_worker 0: two plants of 16 on a 2-core
+# host, the measured best end to end; --n-envs 1 runs one robot in one process), each process on
+# 32 lanes of each curriculum level (the terrain_pool above is the single engine's).  PPO's
+# batch stays Table S.1's 4096 = 32 robots x 128 steps.  engine: single runs one Diagram per env.
+engine: batched
+n_envs: 32
+lanes_per_level: 32
 seed: 0
 checkpoint_every: 100000
 # Exploration: Table S.1's entropy bonus 0.01; with it the action std grew from 1.0 to 1.25 (on

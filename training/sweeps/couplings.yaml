@@ -17,6 +17,9 @@ table: couplings
 seeds: [0, 1, 2]
 total_timesteps: 2000000
 n_envs: 1
+# The single engine (the base config trains batched), one env in the job's process:
+# as its results were trained.
+overrides: [engine=single]
 evaluation:
   episodes: 14
   seed: 1000

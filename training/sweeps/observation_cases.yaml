@@ -22,6 +22,9 @@ table: observation_cases
 seeds: [0, 1, 2]
 total_timesteps: 1000000
 n_envs: 1
+# The single engine (the base config trains batched), one env in the job's process:
+# the lidar and height-scan cases need it.
+overrides: [engine=single]
 evaluation:
   episodes: 14
   seed: 1000

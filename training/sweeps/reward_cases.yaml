@@ -20,6 +20,9 @@ table: reward_cases
 seeds: [0]
 total_timesteps: 1000000
 n_envs: 1
+# The single engine (the base config trains batched), one env in the job's process:
+# as its results were trained.
+overrides: [engine=single]
 evaluation:
   episodes: 50
   seed: 1000
