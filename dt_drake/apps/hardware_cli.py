@@ -58,9 +58,10 @@ def cmd_bridge(args) -> int:
     mode = "DRY RUN (publishing nothing" + (", damping keep-alive" if args.keepalive else "") + \
         ")" if args.dry_run else "LIVE: commanding the robot"
     if not args.quiet:
-        print(f"bridge on {url}: {mode}; {scenario.hardware.command_rate:g} Hz, watchdog "
-              f"{scenario.hardware.watchdog_timeout * 1e3:g} ms; Ctrl-C stops (damping)",
-              file=sys.stderr)
+        hw = scenario.hardware
+        print(f"bridge on {url}: {mode}; {hw.command_rate:g} Hz, watchdog "
+              f"{hw.watchdog_timeout * 1e3:g} ms (trips at a state age of "
+              f"{hw.watchdog_trip_age * 1e3:g} ms); Ctrl-C stops (damping)", file=sys.stderr)
     if args.realtime_rate != 1.0:
         print(f"warning: --realtime-rate {args.realtime_rate:g}: only for a sim-robot run at the "
               "same rate, never for a real robot", file=sys.stderr)

@@ -24,7 +24,8 @@ Measured (`dt_drake.apps.soak_report.analyse`): the robot side's check of every 
 after each stopped or frozen stream, the first command after each recovery (soft-start gains,
 no jump), rejected payloads against the bad ones injected, RSS of both processes, their exit
 codes, and the mild segments' progress.  The report: JSON, a one-screen summary and a figure of
-the torque the commands ask for beside the torque the motors apply around each fault.
+the torque the commands ask for beside the torque the motors apply around each fault; beside it
+link.npz, the attitude of every LowState the robot sent and the bridge's mode changes.
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ import subprocess
 import sys
 import threading
 import time
+from array import array
 from pathlib import Path
 
 from dt_drake.core import atomic_file
@@ -128,7 +130,8 @@ def cycle(config: SoakConfig) -> list[Segment]:
     out += [Segment(name, c.stale_pause if name == "stale_burst" else c.outage)
             for name in EVENT_FAULTS]
     out.append(Segment("mixed", 2 * c.segment, c.mixed))
-    return out
+    by_name = {s.fault: s for s in out}
+    return [by_name[name] for name in c.program]
 
 
 # ------------------------------------------------------------------------------------------
@@ -154,12 +157,18 @@ class Link:
         self.segment: Segment | None = None
         self.robot_time = -1.0  # the newest LowState tick received, s
         self.tilt = 0.0  # its largest of |roll|, |pitch|, rad
+        # Every LowState the robot sent, as the injector got it: (robot time, roll, pitch, yaw).
+        self.attitude = array("d")
         self.last_forwarded = None  # the newest LowState forwarded (bytes)
         self.held: list[bytes] = []  # commands held back for a stale burst
         self.commands_seen = 0
         self.status = None  # the newest bridge_status_t
         self.status_log: list[tuple[float, int, str]] = []  # (robot time, mode, reason) changes
         self.delivered = {LOW_STATE: 0, LOW_CMD: 0}
+        # Datagrams delivered after one the injector got later, per channel and fault class.
+        self.arrivals = {LOW_STATE: 0, LOW_CMD: 0}
+        self._last_arrival = {LOW_STATE: 0, LOW_CMD: 0}
+        self.out_of_order: dict[str, dict[str, int]] = {LOW_STATE: {}, LOW_CMD: {}}
         self.stalls: list[tuple[float, float, str]] = []  # (robot time, simulated s, what)
         self._last_seen = {LOW_STATE: None, LOW_CMD: None}
         self.stop = threading.Event()
@@ -178,13 +187,17 @@ class Link:
         while not self.stop.is_set():
             lc.handle_timeout(50)
 
-    def _send(self, lc, channel: str, deliveries) -> None:
+    def _forward(self, direction: Direction, lc, channel: str, payload: bytes) -> None:
+        """`payload` through `direction`'s faults onto the delivery queue."""
         now = time.monotonic()
+        deliveries = direction.decide(
+            payload, now * self.rate if self.config.jitter_keeps_order else None)
         with self.lock:
-            for delay, payload in deliveries:
+            self.arrivals[channel] += 1
+            for delay, data in deliveries:
                 self.seq += 1
                 heapq.heappush(self.queue, (now + delay / self.rate, self.seq, lc, channel,
-                                            payload))
+                                            data, self.arrivals[channel]))
             self.lock.notify()
 
     def _gap(self, channel: str, what: str) -> None:
@@ -197,8 +210,9 @@ class Link:
         self._gap(LOW_STATE, "robot's LowState stream")
         if len(data) > _TICK_AT + 4:
             self.robot_time = _TICK.unpack_from(data, _TICK_AT)[0] * 1e-6
-            roll, pitch, _ = _RPY.unpack_from(data, _RPY_AT)
+            roll, pitch, yaw = _RPY.unpack_from(data, _RPY_AT)
             self.tilt = max(abs(roll), abs(pitch))
+            self.attitude.extend((self.robot_time, roll, pitch, yaw))
         s = self.segment
         active = s is not None and s.start <= self.robot_time < s.end
         if active and s.fault == "state_stop":
@@ -207,7 +221,7 @@ class Link:
             data = self.last_forwarded  # the same tick again
         else:
             self.last_forwarded = data
-        self._send(self.bridge, LOW_STATE, self.states.decide(data))
+        self._forward(self.states, self.bridge, LOW_STATE, data)
 
     def _on_command(self, channel, data) -> None:
         self._gap(LOW_CMD, "bridge's LowCmd stream")
@@ -222,8 +236,8 @@ class Link:
         if self.held:  # the burst: everything held back, at once, then this one
             held, self.held = self.held, []
             for payload in held:
-                self._send(self.robot, LOW_CMD, self.commands.decide(payload))
-        self._send(self.robot, LOW_CMD, self.commands.decide(data))
+                self._forward(self.commands, self.robot, LOW_CMD, payload)
+        self._forward(self.commands, self.robot, LOW_CMD, data)
 
     def _on_status(self, channel, data) -> None:
         from dt_drake.lcm.dt_lcm import bridge_status_t
@@ -249,10 +263,16 @@ class Link:
                 if wait > 0:
                     self.lock.wait(wait)
                     continue
-                late, _, lc, channel, payload = heapq.heappop(self.queue)
+                late, _, lc, channel, payload, arrival = heapq.heappop(self.queue)
             late = (time.monotonic() - late) * self.rate
             if late > STALL:
                 self.stalls.append((self.robot_time, late, "injector's delivery"))
+            if arrival < self._last_arrival[channel]:  # overtaken by a later datagram
+                s = self.segment
+                fault = s.fault if s is not None and s.start <= self.robot_time < s.end \
+                    else "clean"
+                self.out_of_order[channel][fault] = self.out_of_order[channel].get(fault, 0) + 1
+            self._last_arrival[channel] = max(self._last_arrival[channel], arrival)
             lc.publish(channel, payload)
             self.delivered[channel] += 1
 
@@ -438,4 +458,15 @@ def run(config: SoakConfig, out: Path, print_fn=print) -> dict:
     atomic_file.write_text(out / "report.json", json.dumps(report, indent=2, default=float) +
                            "\n")
     figure(out / "robot.npz", segments, out / "torque.png")
+    save_link_record(link, out / "link.npz")
     return report
+
+
+def save_link_record(link: Link, path: Path) -> None:
+    """The injector's record beside the robot's: every LowState's attitude as sent (robot
+    time, roll, pitch, yaw) and the bridge's mode changes (robot time, mode)."""
+    import numpy as np
+
+    with atomic_file.replacing(path, "wb") as f:
+        np.savez(f, attitude=np.frombuffer(link.attitude, float).reshape(-1, 4),
+                 bridge_mode=np.array([(t, m) for t, m, _ in link.status_log], float))

@@ -99,11 +99,9 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
                            "q_error_rad": float(rec["max_q_error"][j])})
     soft = [r for r in recoveries if r["bridge_damped"]]
     soft_ok = [r["kp"] <= hw.soft_kp + 1e-3 and r["q_error_rad"] <= hw.jump_limit for r in soft]
-    # The watchdog's 20 ms after the last state arrived, plus what the loop adds around it: a
-    # command period until the bridge picks that state up, one until its damping command goes
-    # out, a robot step until that is applied, and two state periods of link time each way.
-    bound = hw.watchdog_timeout + 2 * hw.command_period + scenario.plant_config.time_step + \
-        4 * hw.state_period
+    # The watchdog's budget, end to end: from the robot's last LowState that reached the bridge
+    # to the robot applying damping (the bridge trips early enough for it: `watchdog_trip_age`).
+    bound = hw.watchdog_timeout
     checks["damping_after_every_outage"] = not missed
     checks["damping_within_watchdog"] = bool(latency["watchdog"]) and \
         max(latency["watchdog"]) <= bound + 1e-9
@@ -189,6 +187,9 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
                        "soft_start": int(sum(soft_ok)), "list": recoveries},
         "rejections": rejections, "rss": rss, "mild": mild, "exit_codes": codes, "host": host,
         "link": {"state": dict(link.states.counts), "command": dict(link.commands.counts),
+                 "out_of_order": {"state": link.out_of_order[LOW_STATE],
+                                  "command": link.out_of_order[LOW_CMD]},
+                 "jitter_keeps_order": config.jitter_keeps_order,
                  "robot_states_published": (rr or {}).get("states_published"),
                  "bridge_commands_sent": (rb or {}).get("commands_sent")},
         "segments": [dc.asdict(s) | {"rates": None} for s in segments],
@@ -244,6 +245,10 @@ def summary_lines(report: dict) -> list[str]:
                      f"{max(m['speed_mps'] for m in clean):.2f} m/s, base >= "
                      f"{min(m['min_base_height_m'] for m in clean):.3f} m); "
                      f"{sum(m['host_stalled'] for m in mild)} damped after a host stall")
+    ooo = report["link"].get("out_of_order", {"state": {}, "command": {}})
+    lines.append("  delivered out of order (state / command): " + (", ".join(
+        f"{f} {ooo['state'].get(f, 0)} / {ooo['command'].get(f, 0)}"
+        for f in sorted({*ooo["state"], *ooo["command"]})) or "none"))
     h = report["host_stalls"]
     lines.append(f"  host stalls (a stream silent > {STALL * 1e3:g} ms simulated): {h['n']}, "
                  f"longest {h['longest_s'] * 1e3:.0f} ms; outages timed across one: "

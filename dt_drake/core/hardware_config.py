@@ -119,8 +119,13 @@ class HardwareConfig:
     command_rate: float = 500.0
     # Expected LowState period, s (tick steps over 1.5 x this count as gaps / drops).
     state_period: float = 0.002
-    # No fresh LowState for this long -> damping, latched until a reset (s).
+    # The watchdog's budget (s): the robot applies damping within this of the last LowState it
+    # sent that reached the bridge, latched until a reset.  The bridge trips earlier, at
+    # `watchdog_trip_age`, by what the loop adds to the age it can see (see there).
     watchdog_timeout: float = 0.020
+    # The damping command's share of that budget: its way over the link and the robot side
+    # picking it up and applying it (the simulated A1: up to a 1 ms plant step each), s.
+    watchdog_link_allowance: float = 0.002
     # |roll| or |pitch| of the IMU attitude beyond these -> damping (rad).
     roll_limit: float = 0.6
     pitch_limit: float = 0.6
@@ -170,6 +175,16 @@ class HardwareConfig:
     def command_period(self) -> float:
         return 1.0 / self.command_rate
 
+    @property
+    def watchdog_trip_age(self) -> float:
+        """The state age (s, the bridge's LowStateDecoder's) at which the bridge damps, so that the
+        robot applies damping within `watchdog_timeout` of the last LowState: the budget less two
+        command periods (a LowState waits up to one period for the bridge's next LCM poll, and
+        the decoder dates it at its update one period after that, so its age starts up to two
+        periods late) and less `watchdog_link_allowance` for the damping command's way to the
+        motors."""
+        return self.watchdog_timeout - 2 * self.command_period - self.watchdog_link_allowance
+
     def effective_torque_limit(self) -> float:
         return self.torque_limit * self.power_level / 10.0
 
@@ -197,8 +212,15 @@ class HardwareConfig:
                 f"must be <= the A1's {a1.EFFORT_LIMIT} N m, got {self.torque_limit}")
         require(1 <= self.power_level <= 10, f"{prefix}.power_level",
                 f"must be 1..10 (10 % .. 100 %), got {self.power_level}")
-        require(self.watchdog_timeout >= 2 * self.command_period, f"{prefix}.watchdog_timeout",
-                f"must cover at least two command periods ({2 * self.command_period} s)")
+        require_finite(self.watchdog_link_allowance, f"{prefix}.watchdog_link_allowance")
+        require(self.watchdog_link_allowance >= 0, f"{prefix}.watchdog_link_allowance",
+                f"must be >= 0, got {self.watchdog_link_allowance}")
+        # A healthy link must not trip it: a few lost LowStates in a row are not a dead link.
+        least = 2 * self.command_period + self.watchdog_link_allowance + 4 * self.state_period
+        require(self.watchdog_timeout >= least - 1e-12, f"{prefix}.watchdog_timeout",
+                f"must leave the bridge at least 4 state periods of state age after two command "
+                f"periods and the link allowance ({least * 1e3:g} ms), got "
+                f"{self.watchdog_timeout * 1e3:g} ms")
         require(self.jump_limit <= 0.5, f"{prefix}.jump_limit",
                 f"must be <= 0.5 rad, got {self.jump_limit}")
         require(self.soft_kp <= self.kp_max and self.soft_kd <= self.kd_max, f"{prefix}.soft_kp",

@@ -71,8 +71,12 @@ class Direction:
         self.reorder_lag = reorder_lag  # s a reordered datagram is held back
         self.states = states  # LowState direction: bad_field applies
         self.counts: Counter = Counter()  # per fault, and "datagrams", "delivered", "bad"
+        self._due = -math.inf  # when the newest in-order delivery is due (link time, s)
 
-    def decide(self, payload: bytes) -> list[tuple[float, bytes]]:
+    def decide(self, payload: bytes, now: float | None = None) -> list[tuple[float, bytes]]:
+        """The deliveries of `payload`, got at link time `now` (s).  With `now`, the delays keep
+        the direction in order: a datagram is never due before the one before it (jitter as
+        queueing on one path), unless it is reordered.  Without, each delay is drawn alone."""
         r, rng, c = self.rates, self.rng, self.counts
         c["datagrams"] += 1
         if r.drop and rng.random() < r.drop:
@@ -101,6 +105,9 @@ class Direction:
             if r.reorder and rng.random() < r.reorder:
                 delay += self.reorder_lag
                 c["reorder"] += 1
+            elif now is not None:
+                delay = max(delay, self._due - now)
+                self._due = now + delay
             out.append((delay, payload))
         if r.delay or r.jitter:
             c["delay"] += copies

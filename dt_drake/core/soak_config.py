@@ -28,7 +28,8 @@ class FaultRates:
     """Per-datagram faults of one direction of the link (probabilities in [0, 1), times in
     simulated seconds).  A datagram is dropped, else corrupted by at most one of truncate /
     bit_flip / bad_field, then duplicated, then delayed by delay + U(0, jitter) (+ the reorder
-    lag when it is reordered, so the next datagrams overtake it)."""
+    lag when it is reordered, so the next datagrams overtake it; else no later than needed to
+    stay behind the one before it, `SoakConfig.jitter_keeps_order`)."""
 
     drop: float = 0.0
     delay: float = 0.0
@@ -102,6 +103,14 @@ class SoakConfig:
     stale_pause: float = 0.06
     # The operator's reset of a latched damping, this long after the faults cleared (s).
     reset_after: float = 0.05
+    # The fault classes of the program, in its order (default: all of FAULTS), e.g. [mild] for
+    # a soak of the mild link alone.
+    program: list[str] = dc.field(default_factory=lambda: list(FAULTS))
+    # Jitter keeps a direction's datagrams in order, as queueing on one path does (only the
+    # `reorder` fault lets the next datagrams overtake one).  False: each datagram's delay is
+    # drawn alone and counted from when the injector got it, so jitter reorders the datagrams
+    # a sender emits closer together than the jitter (a host catching up real time).
+    jitter_keeps_order: bool = True
 
     def validate(self) -> None:
         for name in ("duration", "realtime_rate", "mild_duration", "segment", "outage",
@@ -115,6 +124,10 @@ class SoakConfig:
             require(v >= 0, name, f"must be >= 0, got {v}")
         require(self.realtime_rate <= 1, "realtime_rate", f"must be <= 1, got "
                 f"{self.realtime_rate}")
+        require(bool(self.program), "program", "needs at least one fault class")
+        for name in self.program:
+            require(name in FAULTS, "program", f"unknown fault class {name!r}; expected some "
+                    f"of {', '.join(FAULTS)}")
         self.mild.validate("mild")
         self.alone.validate("alone")
         self.mixed.validate("mixed")

@@ -48,9 +48,11 @@ _log = logging.getLogger("dt_drake.diagrams.hardware")
 
 
 def safety_limits(scenario: HardwareScenario) -> SafetyLimits:
+    """The SafetyLayer's limits.  Its watchdog trips at `hardware.watchdog_trip_age`, so that the
+    robot applies damping within `hardware.watchdog_timeout` of the last LowState."""
     hw = scenario.hardware
     return SafetyLimits(
-        period=hw.command_period, watchdog_timeout=hw.watchdog_timeout, roll_limit=hw.roll_limit,
+        period=hw.command_period, watchdog_timeout=hw.watchdog_trip_age, roll_limit=hw.roll_limit,
         pitch_limit=hw.pitch_limit, soft_start_duration=hw.soft_start_duration,
         soft_start_gain_ramp=hw.soft_start_gain_ramp, soft_kp=hw.soft_kp, soft_kd=hw.soft_kd,
         run_kp=scenario.pd.kp, run_kd=scenario.pd.kd, kp_max=hw.kp_max, kd_max=hw.kd_max,

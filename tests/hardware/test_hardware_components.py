@@ -230,6 +230,12 @@ def test_cli_errors_without_url_and_for_bad_values(capsys):
     assert cli_main(["bridge", str(HARDWARE_TROT), "--lcm-url", "memq://", "--set",
                      "hardware.watchdog_timeout=-1"]) == 2
     assert "hardware.watchdog_timeout" in capsys.readouterr().err
+    # 12 ms leaves the bridge 4 ms of state age after two 2 ms command periods and the 2 ms link
+    # allowance: less than 4 state periods, so a few lost states would trip it.
+    assert cli_main(["bridge", str(HARDWARE_TROT), "--lcm-url", "memq://", "--set",
+                     "hardware.watchdog_timeout=0.012"]) == 2
+    assert "hardware.watchdog_timeout: must leave the bridge at least 4 state periods" in \
+        capsys.readouterr().err
     assert cli_main(["sim-robot", str(HARDWARE_TROT), "--lcm-url", "memq://", "--set",
                      "sim_robot.state_drop_rate=2"]) == 2
     assert "sim_robot.state_drop_rate" in capsys.readouterr().err

@@ -26,29 +26,47 @@ def assert_damping_command(cmd: LowCmd, kd: float):
     assert (cmd.mode[:12] == 0x0A).all() and cmd.level_flag == 0xFF
 
 
-def test_watchdog_damps_within_20_ms_of_the_state_stream_stopping(make_loop):
-    loop = make_loop(FAST, record=(CHANNEL_LOW_CMD,))
+def applied_command(loop) -> LowCmd | None:
+    """The LowCmd the simulated robot's motors apply now."""
+    m = loop.robot.motors
+    return m.GetMyContextFromRoot(loop.ctx).get_abstract_state(0).get_value().value[2]
+
+
+def test_the_robot_damps_within_20_ms_of_the_last_state(make_loop):
+    loop = make_loop(FAST, record=(CHANNEL_LOW_STATE, CHANNEL_LOW_CMD))
     assert loop.advance(0.5)["mode"] == "running"
-    t_stop = 0.5
+    hw = loop.scenario.hardware
+    # The bridge trips early enough for the damping command to reach the motors within the
+    # budget: 20 ms less two command periods (picking a state up and dating it) and the link's
+    # 2 ms.
+    assert hw.watchdog_trip_age == pytest.approx(0.020 - 2 * 0.001 - 0.002)
     loop.robot.set_state_stream(loop.ctx, False)  # no LowState from t = 0.5 s on
     n = len(loop.raw)
-    st = loop.advance(0.519)
-    assert st["mode"] == "running"  # 19 ms without state: still running
-    st = loop.advance(0.56)
-    delay = st["mode_since"] - t_stop
-    print(f"watchdog: damping {delay * 1e3:.1f} ms after the state stream stopped")
+    last_state = max(LowState.decode(d).tick for ch, d in loop.raw if ch == CHANNEL_LOW_STATE)
+    t, damped_at = 0.5, None
+    while damped_at is None and t < 0.56:
+        t += 0.001
+        st = loop.advance(t)
+        cmd = applied_command(loop)
+        if cmd is not None and cmd.kp[0] == 0:
+            damped_at = loop.ctx.get_time()
+        if t < 0.5 + 0.012:
+            assert st["mode"] == "running"  # 12 ms without state: still running
+    latency = damped_at - last_state * 1e-6
+    print(f"watchdog: the robot applies damping {latency * 1e3:.1f} ms after the last state")
+    assert 0.012 < latency <= hw.watchdog_timeout + 1e-9
+    st = loop.status()
     assert st["mode"] == "damping" and st["reason"] == "watchdog"
-    assert 0.015 < delay <= 0.020 + 1e-9
     assert "no fresh LowState" in st["detail"]
     cmds = commands_after(loop, n)
     kp = np.array([c.kp[0] for c in cmds])
-    assert (kp[:19] == 100).all() and (kp[21:] == 0).all()  # servo until 20 ms, then damping
-    assert_damping_command(cmds[-1], loop.scenario.hardware.damping_kd)
+    assert (kp[:10] == 100).all() and kp[-1] == 0  # servo, then damping
+    assert_damping_command(cmds[-1], hw.damping_kd)
     # Latched: the stream coming back does not end damping ...
     loop.robot.set_state_stream(loop.ctx, True)
     assert loop.advance(0.6)["mode"] == "damping"
     # ... an explicit reset does: waiting -> soft start -> running.
-    send_safety_cmd(loop.lcm, loop.scenario.hardware.safety_channel, reset=True, reason="test")
+    send_safety_cmd(loop.lcm, hw.safety_channel, reset=True, reason="test")
     st = loop.advance(0.62)
     assert st["mode"] == "soft_start" and st["resets"] == 1
     assert loop.advance(1.0)["mode"] == "running"

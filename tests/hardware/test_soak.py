@@ -47,11 +47,14 @@ def test_a_soak_over_every_fault_class_keeps_the_limits_and_recovers(tmp_path):
     assert report["limit_violations"] == dict.fromkeys(
         ("joint", "velocity", "feed_forward", "applied_torque"), 0)
     assert report["commands_checked"] > 3500  # 500 Hz for about 10 s
-    # Damping after the frozen and the stopped state stream, within the watchdog's 20 ms plus
-    # the loop's own latency; the robot's own 20 ms timeout after the stopped command stream.
+    # Damping after the frozen and the stopped state stream: the robot applies it within the
+    # watchdog's 20 ms of its last state that reached the bridge (which trips at 14 ms of state
+    # age, leaving the rest to the loop); the robot's own 20 ms timeout after the stopped
+    # command stream.
     lat = report["damping_latency_s"]
-    assert lat["watchdog"]["n"] == 2 and 0.020 <= lat["watchdog"]["max"] <= \
-        report["damping_latency_bound_s"]
+    assert report["damping_latency_bound_s"] == 0.020
+    assert lat["watchdog"]["n"] == 2 and 0.014 <= lat["watchdog"]["min"] and \
+        lat["watchdog"]["max"] <= 0.020
     assert lat["robot_timeout"]["n"] == 2 and 0.018 <= lat["robot_timeout"]["min"]
     # After every damping of the bridge, a soft start from where the legs are.
     rec = report["recoveries"]
@@ -61,8 +64,11 @@ def test_a_soak_over_every_fault_class_keeps_the_limits_and_recovers(tmp_path):
         assert r["bad_delivered"] > 0 and r["ok"]
     assert report["exit_codes"] == {"bridge": 0, "robot": 0}
     assert all(r["growth"] < 0.05 for r in report["rss"].values())
+    # The mild link (5 % drops, 2 ms jitter each way): trotting on, no damping, no fall, and
+    # jitter kept every datagram in order there.
     m = report["mild"][0]
     assert m["damping_ticks"] == 0 and m["speed_mps"] > 0.2 and m["min_base_height_m"] > 0.25
+    assert all("mild" not in by_fault for by_fault in report["link"]["out_of_order"].values())
     assert (out / "torque.png").read_bytes()[:4] == b"\x89PNG"
 
 
@@ -111,6 +117,24 @@ def test_a_direction_counts_what_it_did_and_what_must_be_refused():
     assert refused == c["bad"] and 150 < c["drop"] < 250 and c["bad"] > 200
 
 
+def test_jitter_keeps_a_direction_in_order_unless_a_datagram_is_reordered():
+    state = checks.SealedLowState.from_joints(np.tile([0.0, 0.8, -1.6], 4)).encode()
+    for rates, in_order in ((FaultRates(jitter=0.002), True),
+                            (FaultRates(jitter=0.002, reorder=0.1), False)):
+        d = link_faults.Direction(seed=3, stream=1, reorder_lag=0.003, states=True)
+        d.rates = rates
+        # A sender catching up real time: datagrams 0.1 ms apart, much closer than the jitter.
+        dues = [k * 1e-4 + delay for k in range(2000)
+                for delay, _ in d.decide(state, now=k * 1e-4)]
+        assert bool((np.diff(dues) >= 0).all()) == in_order, rates
+        assert all(0 <= due - k * 1e-4 for k, due in enumerate(dues))
+    # Drawn alone (no link time), the same jitter reorders such a burst.
+    d = link_faults.Direction(seed=3, stream=1, reorder_lag=0.003, states=True)
+    d.rates = FaultRates(jitter=0.002)
+    dues = [k * 1e-4 + delay for k in range(2000) for delay, _ in d.decide(state)]
+    assert (np.diff(dues) < 0).mean() > 0.3
+
+
 def test_soak_config_errors_name_the_key():
     from dt_drake.core.config import ConfigError
 
@@ -119,3 +143,6 @@ def test_soak_config_errors_name_the_key():
     with pytest.raises(ConfigError, match="realtime_rate"):
         load_soak_config(None, ["realtime_rate=2"])
     assert load_soak_config(None, ["duration=600"]).duration == 600
+    with pytest.raises(ConfigError, match="program"):
+        load_soak_config(None, ["program=[mild, wobble]"])
+    assert load_soak_config(None, ["program=[mild]"]).program == ["mild"]
