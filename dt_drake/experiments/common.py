@@ -1,10 +1,11 @@
-"""What the `dt-drake experiment` pipelines share: where the shipped policies and configs are, the
+"""What the `dt-drake experiment` pipelines share: which shipped policies and configs they read, the
 settings of a full and a --quick run, a stand-in untrained policy, evaluation calls, statistics,
 the course figure (paper Fig. 3b) and JSON / markdown writing.
 
 Nothing here trains.  A pipeline judges a policy with `dt_drake.training.evaluate.evaluate` (its
-own env, seeded episodes) or `dt_drake.diagrams.simulate.run_simulation` (a scenario with the policy in the
-Diagram) and writes `results.json`, `results.md` and PNG figures (matplotlib Agg) into one folder.
+own env, seeded episodes) or `dt_drake.diagrams.simulate.run_simulation` (a scenario with the
+policy in the Diagram) and writes `results.json`, `results.md` and PNG figures (matplotlib Agg)
+into one folder.
 """
 
 from __future__ import annotations
@@ -17,14 +18,15 @@ from pathlib import Path
 import numpy as np
 
 from dt_drake.core.config import ConfigError
+from dt_drake.experiments import data
 
-REPO = Path(__file__).resolve().parents[2]
-POLICIES = REPO / "models" / "policies"
-GAP_POLICY = POLICIES / "gap_crossing"
-FLAT_POLICIES = {"walk": POLICIES / "flat_walk", "trot": POLICIES / "flat_trot"}
-GAP_TRAIN_CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
-SWEEPS = REPO / "training" / "sweeps"
-HARDWARE_SCENARIO = REPO / "diagrams" / "gaps_hardware.yaml"
+# The files the pipelines read, as repository paths: dt_drake.experiments.data finds them (in the
+# checkout, the installed package's data or --data-root).
+GAP_POLICY = "models/policies/gap_crossing"
+FLAT_POLICIES = {"walk": "models/policies/flat_walk", "trot": "models/policies/flat_trot"}
+GAP_TRAIN_CONFIG = "training/configs/gap_crossing.yaml"
+SWEEPS = "training/sweeps"
+HARDWARE_SCENARIO = "diagrams/gaps_hardware.yaml"
 
 # --quick: the physics step and the episode length of every evaluated episode (the gap env at 5 ms
 # steps about 1000 control steps a second on one core), and the run-up, short enough for a slow
@@ -67,12 +69,9 @@ def labelled(text: str, label: str | None) -> str:
 
 
 def rel(path) -> str:
-    """`path` relative to the repository when inside it (for reports), else as given."""
-    path = Path(path)
-    try:
-        return str(path.resolve().relative_to(REPO))
-    except ValueError:
-        return str(path)
+    """`path` relative to the data root holding it (the checkout, the package's data,
+    --data-root) for reports, else as given."""
+    return data.rel(path)
 
 
 # ------------------------------------------------------------------------------------ settings
@@ -110,21 +109,23 @@ class Settings:
         return [f"{path}={value}" for path, value in self.episode_changes().items()]
 
 
-def require_policy(path, what: str, default: Path) -> Path:
-    """The policy folder / zip to judge: `path`, or `default` when None; ConfigError when it does
-    not exist (with what to do about it)."""
+def require_policy(path, what: str, default: str) -> Path:
+    """The policy folder / zip to judge: `path`, or the shipped `default` (a repository path)
+    when None; ConfigError when it does not exist (with what to do about it)."""
     if path is not None:
         path = Path(path)
         if not path.exists():
             raise ConfigError(f"--policy: not found: {path}")
         return path
-    if default.exists():
-        return default
+    found = data.path(default)
+    if found.exists():
+        return found
     if default == GAP_POLICY:
-        raise ConfigError(f"{what}: the gap-crossing policy {rel(default)} is not shipped yet "
+        raise ConfigError(f"{what}: the gap-crossing policy {default} is not shipped yet "
                           "(live runs: training/runs/INDEX.md); pass --policy RUN_DIR (a trained "
                           "run folder) or --quick (an untrained stand-in, to try the pipeline)")
-    raise ConfigError(f"{what}: policy {rel(default)} not found; pass --policy RUN_DIR")
+    raise ConfigError(f"{what}: policy {default} not found under "
+                      f"{' or '.join(map(str, data.roots()))}; pass --policy RUN_DIR")
 
 
 # ------------------------------------------------------------------------ an untrained policy
@@ -149,7 +150,7 @@ def untrained_run(run_dir, config=None, env_overrides=(), time_step: float | Non
 
     run_dir = Path(run_dir)
     if config is None:
-        config = load_train_config(GAP_TRAIN_CONFIG)
+        config = load_train_config(data.require(GAP_TRAIN_CONFIG, "untrained stand-in"))
     # It saw no observation, so it has no statistics to normalise them with: it acts on the raw
     # ones, and its train.yaml says so (a policy that trained with them is refused without them).
     config = dc.replace(config, run_root=str(run_dir.parent), run_name=run_dir.name, n_envs=1,
@@ -193,7 +194,8 @@ def quick_sweep(sweep_name: str, variants, runs_root, settings: "Settings") -> P
     runs_root/<sweep_name>."""
     from dt_drake.apps.sweep import EVAL_FILE, load_sweep
 
-    sweep = load_sweep(SWEEPS / f"{sweep_name}.yaml", ["seeds=[0]"], runs_root=runs_root)
+    sweep = load_sweep(data.require(f"{SWEEPS}/{sweep_name}.yaml", f"{sweep_name} --quick"),
+                       ["seeds=[0]"], runs_root=runs_root)
     jobs = [j for j in sweep.jobs if j.variant in variants]
     for job in jobs:
         run = untrained_run(job.run_dir, job.config, time_step=QUICK_TIME_STEP)
@@ -305,7 +307,7 @@ def episode_plots(logs: dict, out_dir, gaps, title: str, label: str | None = Non
     path = Path(out_dir) / "course.png"
     plot_course(logs, gaps, path, title)
     files.append(path)
-    return {"files": [rel(p) if str(p).startswith(str(REPO)) else str(p) for p in files],
+    return {"files": [rel(p) if p.is_absolute() else str(p) for p in files],
             "names": [p.name for p in files], "skipped": dict(result.skipped),
             "gap_time_intervals": [list(map(float, iv)) for iv in result.gap_intervals]}
 

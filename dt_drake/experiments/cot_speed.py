@@ -40,6 +40,8 @@ import numpy as np
 
 from dt_drake.core.config import ConfigError
 from dt_drake.experiments import common as c
+from dt_drake.experiments import data
+from dt_drake.experiments.experiment import Experiment
 
 NAME = "cot-speed"
 SPEEDS = 8
@@ -80,7 +82,8 @@ def resolve_policies(paths) -> dict:
     from dt_drake.builders.policy import load_policy
 
     if not paths:
-        return {g: (p if p.exists() else None) for g, p in c.FLAT_POLICIES.items()}
+        shipped = {g: data.path(p) for g, p in c.FLAT_POLICIES.items()}
+        return {g: (p if p.exists() else None) for g, p in shipped.items()}
     found = {g: None for g in GAITS}
     for path in map(Path, paths):
         if not path.exists():
@@ -246,7 +249,7 @@ def run(out_dir, policies=None, settings: c.Settings | None = None,
     for gait in GAITS:
         path = found[gait]
         if path is None:
-            gaits[gait] = {"status": "missing", "path": c.rel(c.FLAT_POLICIES[gait]),
+            gaits[gait] = {"status": "missing", "path": c.FLAT_POLICIES[gait],
                            "paper_v_des_range": PAPER["v_des_range"][gait]}
             continue
         policy = load_policy(path)
@@ -475,3 +478,17 @@ def _markdown(result: dict) -> str:
         lines += ["", f"Missing policies: {', '.join(result['missing'])} (reported, not "
                   "invented)."]
     return "\n".join(lines) + "\n"
+
+
+def summary(r: dict, request) -> list[str]:
+    lines = [f"{gait}: " + ("missing (" + g["path"] + ")" if g["status"] == "missing" else
+                            f"{len(g['speeds'])} speeds x {g['episodes_per_speed']} "
+                            f"episode(s), {g['path']}") for gait, g in r["gaits"].items()]
+    return lines + [r["eots"]["statement"]]
+
+
+EXPERIMENT = Experiment(
+    NAME, "Fig. 2A-B: CoT, CV, DCM offset, peak force against speed for the flat walk and "
+    "trot, CoT fits and the EOTS; --extended: Fig. 2C",
+    lambda q: run(q.out, list(q.policies) or None, q.settings, extended=q.extended), summary,
+    takes=frozenset({"policy", "episodes", "time_step", "extended"}))

@@ -12,13 +12,12 @@ not state.  Run folders are `<coupling>_seed<k>` with coupling none / walk / tro
 table also reads an observation_cases sweep.  Missing couplings are listed, never filled in.
 """
 
-import sys
 from pathlib import Path
 
-from dt_drake.experiments.common import labelled, stand_in_note
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
-                                              claim, env_value, figure, fmt_bool, fmt_stat, scan,
-                                              write_json)
+from dt_drake.experiments import tables
+from dt_drake.experiments.common import labelled
+from dt_drake.experiments.run_folders import (bar_panel, case_number, claim, env_value, figure,
+                                              fmt_stat)
 
 COUPLINGS = ("none", "walk", "trot", "bound")
 OBSERVATION_CASE = {"none": 1, "walk": 11, "trot": 12, "bound": 13}
@@ -28,6 +27,8 @@ PAPER_SUCCESS = {
     "trot": claim("13 %", 0.13, 0.13),
     "bound": claim("25 %", 0.25, 0.25),
 }
+
+
 def coupling_of(variant: str) -> str | None:
     if variant in COUPLINGS:
         return variant
@@ -38,28 +39,18 @@ def coupling_of(variant: str) -> str | None:
     return None
 
 
-def run(runs_dir, out_dir, label: str | None = None) -> dict:
-    """results.json, results.md and couplings.png in out_dir from runs_dir's run folders
-    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
-    runs_dir, out_dir = Path(runs_dir), Path(out_dir)
-    groups = {c: [] for c in COUPLINGS}
-    for r in scan(runs_dir):
-        c = coupling_of(r.variant)
-        if c:
-            groups[c].append(r)
-    rows, warnings = {}, []
-    for c in COUPLINGS:
-        entry = {"coupling": c, "observation_case": OBSERVATION_CASE[c], **case_entry(groups[c])}
-        entry["paper_success"] = PAPER_SUCCESS[c]
-        entry["vs_paper"] = check_claim(PAPER_SUCCESS[c], entry.get("success_rate"))
-        for r in groups[c]:
-            gait = env_value(r, "scenario.cpg.gait")
-            strength = env_value(r, "scenario.cpg.coupling_strength")
-            uncoupled = gait == "none" or strength == 0
-            if gait is not None and (uncoupled != (c == "none") or (c != "none" and gait != c)):
-                warnings.append(f"{r.path.name}: env.yaml has cpg.gait {gait!r} "
-                                f"(coupling_strength {strength}), expected {c!r}")
-        rows[c] = entry
+def _coupling_warning(run, c: str) -> str | None:
+    """A run whose env.yaml couples otherwise than its row says."""
+    gait = env_value(run, "scenario.cpg.gait")
+    strength = env_value(run, "scenario.cpg.coupling_strength")
+    uncoupled = gait == "none" or strength == 0
+    if gait is not None and (uncoupled != (c == "none") or (c != "none" and gait != c)):
+        return (f"{run.path.name}: env.yaml has cpg.gait {gait!r} (coupling_strength {strength}), "
+                f"expected {c!r}")
+    return None
+
+
+def _statements(rows: dict) -> list[dict]:
     base = rows["none"].get("success_rate")
     statements = []
     for c in ("walk", "trot", "bound"):
@@ -67,49 +58,51 @@ def run(runs_dir, out_dir, label: str | None = None) -> dict:
         holds = None if base is None or s is None else s["mean"] < base["mean"]
         statements.append({"statement": f"{c} coupling lowers the success rate below none",
                            "holds": holds})
-    result = {"experiment": "couplings", "figure": "Fig. 5, cases 1 and 11-13",
-              "runs_dir": str(runs_dir), "couplings": list(rows.values()),
-              "missing": [c for c in COUPLINGS if rows[c]["status"] == "missing"],
-              "warnings": warnings, "statements": statements, **stand_in_note(label)}
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "results.json", result)
+    return statements
+
+
+def _plot(rows: dict, path: Path, label: str | None = None) -> None:
     fig = figure(5, 3.5)
     ax = fig.subplots()
     paper = [PAPER_SUCCESS[c]["min"] for c in COUPLINGS]
     bar_panel(ax, list(COUPLINGS), [rows[c].get("success_rate") for c in COUPLINGS],
               labelled("gap-crossing success by oscillator coupling", label), "%", 100,
               paper=paper, ylim=(0, 105))
-    fig.savefig(out_dir / "couplings.png", dpi=110)
-    (out_dir / "results.md").write_text(_markdown(result))
-    return result
+    fig.savefig(path, dpi=110)
 
 
-def _markdown(result: dict) -> str:
-    lines = ["# Oscillator couplings in gap crossing (paper Fig. 5, cases 1, 11-13)", "",
-             f"Run folders: `{result['runs_dir']}`. Ours: mean ± std over seeds of each run's "
-             "success rate (gaps crossed / gaps met).", "",
-             "| coupling | case | seeds | success % (ours) | gaps crossed / met | success (paper) "
-             "| ours − paper (pp) |", "|---|---|---|---|---|---|---|"]
-    for row in result["couplings"]:
-        paper = row["paper_success"]["text"]
-        if row["status"] == "missing":
-            lines.append(f"| {row['coupling']} | {row['observation_case']} | – | missing | – "
-                         f"| {paper} | – |")
-            continue
-        delta = row["vs_paper"].get("delta")
-        lines.append(f"| {row['coupling']} | {row['observation_case']} | {len(row['seeds'])} "
-                     f"| {fmt_stat(row['success_rate'], 100, '.1f')} "
-                     f"| {row['gaps_crossed']} / {row['gaps_total']} | {paper} "
-                     f"| {'' if delta is None else format(100 * delta, '+.1f')} |")
-    lines += ["", "The text's statements on our numbers:", ""]
-    lines += [f"- {s['statement']}: {fmt_bool(s['holds'])}" for s in result["statements"]]
-    if result["missing"]:
-        lines += ["", f"Missing (no finished run): {', '.join(result['missing'])}."]
-    lines += [f"- warning: {w}" for w in result["warnings"]]
-    return "\n".join(lines) + "\n"
+def _row_line(row: dict) -> str:
+    paper = row["paper_success"]["text"]
+    if row["status"] == "missing":
+        return (f"| {row['coupling']} | {row['observation_case']} | – | missing | – "
+                f"| {paper} | – |")
+    delta = row["vs_paper"].get("delta")
+    return (f"| {row['coupling']} | {row['observation_case']} | {len(row['seeds'])} "
+            f"| {fmt_stat(row['success_rate'], 100, '.1f')} "
+            f"| {row['gaps_crossed']} / {row['gaps_total']} | {paper} "
+            f"| {'' if delta is None else format(100 * delta, '+.1f')} |")
+
+
+TABLE = tables.SweepTable(
+    name="couplings", module="couplings", about="Fig. 5 cases 1, 11-13 from a sweep's run folders",
+    figure="Fig. 5, cases 1 and 11-13",
+    title="Oscillator couplings in gap crossing (paper Fig. 5, cases 1, 11-13)",
+    intro="Ours: mean ± std over seeds of each run's success rate (gaps crossed / gaps met).",
+    rows_key="couplings", names={c: c for c in COUPLINGS}, paper=PAPER_SUCCESS,
+    row_of=coupling_of,
+    fields=lambda c: {"coupling": c, "observation_case": OBSERVATION_CASE[c]},
+    statements=_statements, plot=_plot,
+    header=("| coupling | case | seeds | success % (ours) | gaps crossed / met | success (paper) "
+            "| ours − paper (pp) |", "|---|---|---|---|---|---|---|"),
+    row_line=_row_line, quick_variants=("none", "walk"), run_warning=_coupling_warning)
+EXPERIMENT = tables.experiment(TABLE)
+
+
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and couplings.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
+    return tables.run(TABLE, runs_dir, out_dir, label)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("use: python -m dt_drake.experiments.couplings RUNS_DIR OUT_DIR")
-    print(run(sys.argv[1], sys.argv[2])["missing"])
+    tables.main(TABLE)

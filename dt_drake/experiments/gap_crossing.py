@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from dt_drake.experiments import common as c
+from dt_drake.experiments.experiment import ONE_POLICY, Experiment
 
 NAME = "gap-crossing"
 EPISODES = 14
@@ -227,3 +228,22 @@ def _markdown(result: dict) -> str:
     for name, why in f3["plots"]["skipped"].items():
         lines += [f"- {name} not drawn: {why}"]
     return "\n".join(lines) + "\n"
+
+
+def summary(r: dict, request) -> list[str]:
+    from dt_drake.training.evaluate import gait_text
+
+    lines = [f"{name}: gaps crossed {s['gaps_crossed']} / {s['gaps_total']} "
+             f"(success {c.fmt(s['success_rate'], '.1f', 100)} %), falls {s['falls']}"
+             for name, s in r["test_sets"].items()]
+    f3 = r["fig3"]
+    return lines + [f"Fig. 3 episode (seed {f3['seed']}): {f3['gaps_crossed']} / "
+                    f"{f3['gaps_total']} gaps, gait {gait_text(f3['run_up_gait'])} -> "
+                    f"{gait_text(f3['gaps_gait'])} over the gaps, {len(r['figures']) - 1} "
+                    f"panels in {request.out / 'fig3'}"]
+
+
+EXPERIMENT = Experiment(
+    NAME, "Fig. 3 (one episode over 8 gaps) and the success over the 4-gap, 8-gap and 6+6 "
+    "test sets", lambda q: run(q.out, q.policy, q.settings), summary,
+    takes=frozenset({"policy", "episodes", "time_step"}), once=ONE_POLICY)

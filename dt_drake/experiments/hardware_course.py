@@ -3,9 +3,10 @@
 
     dt-drake experiment hardware-course [--policy RUN] [--quick] [--out DIR]
 
-`diagrams/gaps_hardware.yaml` with the policy in the Diagram (`dt_drake.diagrams.simulate.run_simulation`
-with `policy` set: the CPG, pattern formation and PD come from the policy's run, the terrain and
-the 10 s duration from the scenario), at 1 ms physics, ground-truth state, the policy's own v_des.
+`diagrams/gaps_hardware.yaml` with the policy in the Diagram
+(`dt_drake.diagrams.simulate.run_simulation` with `policy` set: the CPG, pattern formation and PD
+come from the policy's run, the terrain and the 10 s duration from the scenario), at 1 ms
+physics, ground-truth state, the policy's own v_des.
 Reported: gaps crossed, mean forward speed over the run and over the gap series, the peak speed,
 each stride's gait with the transitions (where on the course), and the figures of
 dt_drake.analysis.plots.plot_run (footfall.png first) plus course.png (base and feet in XZ).
@@ -23,6 +24,8 @@ import tempfile
 import numpy as np
 
 from dt_drake.experiments import common as c
+from dt_drake.experiments import data
+from dt_drake.experiments.experiment import ONE_POLICY, Experiment
 from dt_drake.experiments.gap_crossing import segment_speeds
 
 NAME = "hardware-course"
@@ -49,7 +52,8 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         out = c.prepare_out(out_dir)
         overrides = [f"policy={path}"] + ([f"duration={c.QUICK_EPISODE_S}"]
                                           if settings.quick else [])
-        scenario = with_time_step(load_scenario(c.HARDWARE_SCENARIO, overrides), time_step)
+        scenario_file = data.require(c.HARDWARE_SCENARIO, NAME)
+        scenario = with_time_step(load_scenario(scenario_file, overrides), time_step)
         result = run_simulation(scenario)
     d, logs, r = result.diagram, result.logs, result.report
     gaps = [tuple(map(float, g)) for g in d.terrain.gaps]
@@ -65,7 +69,7 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         "experiment": NAME, "paper": "Results 'Hardware Experimental Results', Fig. 7",
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
         **c.stand_in_note(label),
-        "scenario": c.rel(c.HARDWARE_SCENARIO), "overrides": overrides[1:],
+        "scenario": c.HARDWARE_SCENARIO, "overrides": overrides[1:],
         "physics_step_s": time_step, "duration_s": r["duration_s"],
         "policy_gait": d.scenario.cpg.gait,
         "v_des": getattr(d.extra.get("policy"), "v_des", None),  # the PolicySystem's command
@@ -140,3 +144,18 @@ def _markdown(e: dict) -> str:
     lines += [f"- {name} not drawn: {why}" for name, why in e["plots"]["skipped"].items()]
     return "\n".join(lines) + "\n"
 
+
+
+def summary(r: dict, request) -> list[str]:
+    return [f"hardware course: gaps crossed {r['gaps_crossed']} / {r['gaps_total']}, "
+            + (f"FELL at {r['fall_time_s']:.2f} s" if r["fell"] else "no fall")
+            + f", speed over the gaps {c.fmt(r['gaps_mean_speed_mps'])} m/s (paper: 4 / 4 at "
+            "1.3 m/s), transitions "
+            + (", ".join(f"{t['from']}->{t['to']}" for t in r["transitions"]) or "none")]
+
+
+EXPERIMENT = Experiment(
+    NAME, "the 0.30 / 0.21 / 0.18 / 0.14 m hardware course in simulation",
+    lambda q: run(q.out, q.policy, q.settings), summary,
+    takes=frozenset({"policy", "time_step"}), once=ONE_POLICY,
+    refuses={"episodes": "hardware-course is one run"})

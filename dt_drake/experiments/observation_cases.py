@@ -14,13 +14,12 @@ The paper's numbers are those its text states (Results, "The Role of Sensory Fea
 Oscillator Couplings"); the rest of Fig. 5 is a plot whose values the text does not give.
 """
 
-import sys
 from pathlib import Path
 
-from dt_drake.experiments.common import labelled, stand_in_note
-from dt_drake.experiments.run_folders import (bar_panel, case_entry, case_number, check_claim,
-                                              claim, env_value, figure, fmt_bool, fmt_stat, scan,
-                                              write_json)
+from dt_drake.experiments import tables
+from dt_drake.experiments.common import labelled
+from dt_drake.experiments.run_folders import (bar_panel, case_number, claim, env_value, figure,
+                                              fmt_stat)
 
 CASES = {
     1: ("01_all_feet_distances", "blind + distances of all feet to the gap"),
@@ -64,15 +63,8 @@ def case_of(variant: str) -> int | None:
 def _statements(cases: dict) -> list[dict]:
     """The text's qualitative statements, checked on our means (None: a case is missing)."""
 
-    def mean(n, key):
-        s = cases[n].get(key)
-        return None if s is None else s["mean"]
-
     def check(text, ns, predicate, key):
-        values = {n: mean(n, key) for n in ns}
-        ok = None if any(v is None for v in values.values()) else bool(predicate(values))
-        return {"statement": text, "holds": ok,
-                "missing": [n for n, v in values.items() if v is None]}
+        return tables.statement(cases, text, ns, predicate, key)
 
     everything = list(CASES)
     others = [n for n in everything if n not in (1, 2, 3)]
@@ -92,38 +84,13 @@ def _statements(cases: dict) -> list[dict]:
     ]
 
 
-def run(runs_dir, out_dir, label: str | None = None) -> dict:
-    """results.json, results.md and observation_cases.png in out_dir from runs_dir's run folders
-    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
-    runs_dir, out_dir = Path(runs_dir), Path(out_dir)
-    runs = scan(runs_dir)
-    by_case = {n: [] for n in CASES}
-    unmatched = []
-    for r in runs:
-        n = case_of(r.variant)
-        (by_case[n] if n else unmatched).append(r)
-    cases, warnings = {}, []
-    for n, (name, description) in CASES.items():
-        entry = {"case": n, "name": name, "description": description, **case_entry(by_case[n])}
-        entry["paper_success"] = PAPER_SUCCESS[n]
-        entry["vs_paper"] = check_claim(PAPER_SUCCESS[n], entry.get("success_rate"))
-        want = COUPLED_GAIT.get(n, "none")
-        for r in by_case[n]:
-            gait = env_value(r, "scenario.cpg.gait")
-            if gait is not None and gait != want:
-                warnings.append(f"{r.path.name}: env.yaml has cpg.gait {gait!r}, case {n} "
-                                f"expects {want!r}")
-        cases[n] = entry
-    missing = [c["name"] for c in cases.values() if c["status"] == "missing"]
-    result = {"experiment": "observation_cases", "figure": "Fig. 5", "runs_dir": str(runs_dir),
-              "cases": list(cases.values()), "missing": missing,
-              "unmatched": [str(r.path) for r in unmatched], "warnings": warnings,
-              "statements": _statements(cases), **stand_in_note(label)}
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "results.json", result)
-    _plot(cases, out_dir / "observation_cases.png", label)
-    (out_dir / "results.md").write_text(_markdown(result))
-    return result
+def _gait_warning(run, n: int) -> str | None:
+    """A run whose env.yaml couples another gait than its case's."""
+    want = COUPLED_GAIT.get(n, "none")
+    gait = env_value(run, "scenario.cpg.gait")
+    if gait is not None and gait != want:
+        return f"{run.path.name}: env.yaml has cpg.gait {gait!r}, case {n} expects {want!r}"
+    return None
 
 
 def _plot(cases: dict, path: Path, label: str | None = None) -> None:
@@ -147,41 +114,44 @@ def _plot(cases: dict, path: Path, label: str | None = None) -> None:
     fig.savefig(path, dpi=110)
 
 
-def _markdown(result: dict) -> str:
-    lines = ["# Observation cases (paper Fig. 5)", "",
-             f"Run folders: `{result['runs_dir']}`. Ours: mean ± std over seeds of each run's "
-             "evaluation means (success = gaps crossed / gaps met); the paper's numbers are the "
-             "ones its text states (the figure's other values are not in the text).", "",
-             "| case | observation | seeds | success % (ours) | success (paper) "
-             "| ours − paper (pp) | DCM offset y (m) | CoT | peak force (N) "
-             "| angular velocity (rad/s) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for c in result["cases"]:
-        paper = c["paper_success"]["text"]
-        if c["status"] == "missing":
-            lines.append(f"| {c['case']} | {c['description']} | – | missing | {paper} "
-                         "| – | – | – | – | – |")
-            continue
-        delta = c["vs_paper"].get("delta")
-        lines.append(
-            f"| {c['case']} | {c['description']} | {len(c['seeds'])} "
+def _row_line(c: dict) -> str:
+    paper = c["paper_success"]["text"]
+    if c["status"] == "missing":
+        return (f"| {c['case']} | {c['description']} | – | missing | {paper} "
+                "| – | – | – | – | – |")
+    delta = c["vs_paper"].get("delta")
+    return (f"| {c['case']} | {c['description']} | {len(c['seeds'])} "
             f"| {fmt_stat(c['success_rate'], 100, '.1f')} | {paper} "
             f"| {'' if delta is None else format(100 * delta, '+.1f')} "
             f"| {fmt_stat(c['mean_abs_dcm_offset_y'], 1, '.3f')} | {fmt_stat(c['cot'])} "
             f"| {fmt_stat(c['peak_force_n'], 1, '.0f')} "
             f"| {fmt_stat(c['mean_angular_velocity'])} |")
-    lines += ["", "The text's statements on our numbers:", ""]
-    for s in result["statements"]:
-        extra = f" (missing cases {', '.join(map(str, s['missing']))})" if s["missing"] else ""
-        lines.append(f"- {s['statement']}: {fmt_bool(s['holds'])}{extra}")
-    if result["missing"]:
-        lines += ["", f"Missing (no finished run): {', '.join(result['missing'])}."]
-    for w in result["warnings"]:
-        lines.append(f"- warning: {w}")
-    return "\n".join(lines) + "\n"
+
+
+TABLE = tables.SweepTable(
+    name="observation-cases", module="observation_cases",
+    about="Fig. 5 from a sweep's run folders", figure="Fig. 5",
+    title="Observation cases (paper Fig. 5)",
+    intro="Ours: mean ± std over seeds of each run's evaluation means (success = gaps crossed / "
+          "gaps met); the paper's numbers are the ones its text states (the figure's other "
+          "values are not in the text).",
+    rows_key="cases", names={n: name for n, (name, _) in CASES.items()}, paper=PAPER_SUCCESS,
+    row_of=case_of,
+    fields=lambda n: {"case": n, "name": CASES[n][0], "description": CASES[n][1]},
+    statements=_statements, plot=_plot,
+    header=("| case | observation | seeds | success % (ours) | success (paper) "
+            "| ours − paper (pp) | DCM offset y (m) | CoT | peak force (N) "
+            "| angular velocity (rad/s) |", "|---|---|---|---|---|---|---|---|---|---|"),
+    row_line=_row_line, quick_variants=("01_all_feet_distances", "10_no_gap_information"),
+    run_warning=_gait_warning)
+EXPERIMENT = tables.experiment(TABLE)
+
+
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and observation_cases.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
+    return tables.run(TABLE, runs_dir, out_dir, label)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("use: python -m dt_drake.experiments.observation_cases RUNS_DIR OUT_DIR")
-    print(run(sys.argv[1], sys.argv[2])["missing"])
+    tables.main(TABLE)

@@ -13,15 +13,14 @@ peak_force_excess_n).  The paper's success numbers are those its text states (Re
 of Gait Transitions in Gap Crossing Scenarios"); cases with no finished run are listed as missing.
 """
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from dt_drake.experiments.common import labelled, stand_in_note
-from dt_drake.experiments.run_folders import (case_entry, case_number, check_claim, claim,
-                                              env_value, figure, fmt_bool, fmt_stat, scan,
-                                              write_json)
+from dt_drake.experiments import tables
+from dt_drake.experiments.common import labelled
+from dt_drake.experiments.run_folders import (case_number, claim, env_value, figure, fmt_bool,
+                                              fmt_stat)
 
 LEVELS = ("low", "medium", "high")
 # Supplementary Table S.2 (the weights of training/configs/reward_cases/).
@@ -72,15 +71,8 @@ def _weights_warning(run, case: int) -> str | None:
 
 
 def _statements(cases: dict) -> list[dict]:
-    def mean(n, key):
-        s = cases[n].get(key)
-        return None if s is None else s["mean"]
-
     def check(text, ns, predicate, key="success_rate"):
-        values = {n: mean(n, key) for n in ns}
-        ok = None if any(v is None for v in values.values()) else bool(predicate(values))
-        return {"statement": text, "holds": ok,
-                "missing": [n for n, v in values.items() if v is None]}
+        return tables.statement(cases, text, ns, predicate, key)
 
     every = list(CASES)
     return [
@@ -95,36 +87,6 @@ def _statements(cases: dict) -> list[dict]:
         check("cases 13 and 14 have a lower CoT than cases 10 and 11", [10, 11, 13, 14],
               lambda v: max(v[13], v[14]) < min(v[10], v[11]), "cot"),
     ]
-
-
-def run(runs_dir, out_dir, label: str | None = None) -> dict:
-    """results.json, results.md and reward_cases.png in out_dir from runs_dir's run folders
-    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
-    runs_dir, out_dir = Path(runs_dir), Path(out_dir)
-    by_case = {n: [] for n in CASES}
-    unmatched = []
-    for r in scan(runs_dir):
-        n = case_of(r.variant)
-        (by_case[n] if n else unmatched).append(r)
-    cases, warnings = {}, []
-    for n, name in CASES.items():
-        v, c, f = levels(n)
-        entry = {"case": n, "name": name, "viability": v, "cot_weight": c, "force_weight": f,
-                 **case_entry(by_case[n])}
-        entry["paper_success"] = PAPER_SUCCESS[n]
-        entry["vs_paper"] = check_claim(PAPER_SUCCESS[n], entry.get("success_rate"))
-        warnings += [w for w in (_weights_warning(r, n) for r in by_case[n]) if w]
-        cases[n] = entry
-    result = {"experiment": "reward_cases", "figure": "Fig. 4", "runs_dir": str(runs_dir),
-              "cases": list(cases.values()),
-              "missing": [c["name"] for c in cases.values() if c["status"] == "missing"],
-              "unmatched": [str(r.path) for r in unmatched], "warnings": warnings,
-              "statements": _statements(cases), **stand_in_note(label)}
-    out_dir.mkdir(parents=True, exist_ok=True)
-    write_json(out_dir / "results.json", result)
-    _plot(cases, out_dir / "reward_cases.png", label)
-    (out_dir / "results.md").write_text(_markdown(result))
-    return result
 
 
 def _plot(cases: dict, path: Path, label: str | None = None) -> None:
@@ -161,35 +123,44 @@ def _plot(cases: dict, path: Path, label: str | None = None) -> None:
     fig.savefig(path, dpi=110)
 
 
-def _markdown(result: dict) -> str:
-    lines = ["# Reward cases (paper Fig. 4)", "",
-             f"Run folders: `{result['runs_dir']}`. Ours: mean ± std over seeds of each run's "
-             "evaluation means (success = gaps crossed / gaps met; peak force = mean contact "
-             "force above 180 N). Paper: what its text states.", "",
-             "| case | viability | CoT | force | seeds | success % (ours) | success (paper) "
-             "| consistent | CoT (ours) | force above 180 N (N, ours) |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
-    for c in result["cases"]:
-        head = (f"| {c['case']} | {c['viability']} | {c['cot_weight']} | {c['force_weight']} ")
-        paper = c["paper_success"]["text"]
-        if c["status"] == "missing":
-            lines.append(head + f"| – | missing | {paper} | – | – | – |")
-            continue
-        within = c["vs_paper"].get("within")
-        lines.append(head + f"| {len(c['seeds'])} | {fmt_stat(c['success_rate'], 100, '.1f')} "
-                     f"| {paper} | {'' if within is None else fmt_bool(within)} "
-                     f"| {fmt_stat(c['cot'])} | {fmt_stat(c['force_excess_n'], 1, '.1f')} |")
-    lines += ["", "The text's statements on our numbers:", ""]
-    for s in result["statements"]:
-        extra = f" (missing cases {', '.join(map(str, s['missing']))})" if s["missing"] else ""
-        lines.append(f"- {s['statement']}: {fmt_bool(s['holds'])}{extra}")
-    if result["missing"]:
-        lines += ["", f"Missing (no finished run): {len(result['missing'])} of 27 cases."]
-    lines += [f"- warning: {w}" for w in result["warnings"]]
-    return "\n".join(lines) + "\n"
+def _row_line(c: dict) -> str:
+    head = f"| {c['case']} | {c['viability']} | {c['cot_weight']} | {c['force_weight']} "
+    paper = c["paper_success"]["text"]
+    if c["status"] == "missing":
+        return head + f"| – | missing | {paper} | – | – | – |"
+    within = c["vs_paper"].get("within")
+    return head + (f"| {len(c['seeds'])} | {fmt_stat(c['success_rate'], 100, '.1f')} "
+                   f"| {paper} | {'' if within is None else fmt_bool(within)} "
+                   f"| {fmt_stat(c['cot'])} | {fmt_stat(c['force_excess_n'], 1, '.1f')} |")
+
+
+def _fields(n: int) -> dict:
+    v, c, f = levels(n)
+    return {"case": n, "name": CASES[n], "viability": v, "cot_weight": c, "force_weight": f}
+
+
+TABLE = tables.SweepTable(
+    name="reward-cases", module="reward_cases", about="Fig. 4 from a sweep's run folders",
+    figure="Fig. 4", title="Reward cases (paper Fig. 4)",
+    intro="Ours: mean ± std over seeds of each run's evaluation means (success = gaps crossed / "
+          "gaps met; peak force = mean contact force above 180 N). Paper: what its text states.",
+    rows_key="cases", names=CASES, paper=PAPER_SUCCESS, row_of=case_of, fields=_fields,
+    statements=_statements, plot=_plot,
+    header=("| case | viability | CoT | force | seeds | success % (ours) | success (paper) "
+            "| consistent | CoT (ours) | force above 180 N (N, ours) |",
+            "|---|---|---|---|---|---|---|---|---|---|"),
+    row_line=_row_line,
+    quick_variants=("19_viability-high_cot-low_force-low", "01_viability-low_cot-low_force-low"),
+    run_warning=_weights_warning,
+    missing_line=lambda missing: f"Missing (no finished run): {len(missing)} of 27 cases.")
+EXPERIMENT = tables.experiment(TABLE)
+
+
+def run(runs_dir, out_dir, label: str | None = None) -> dict:
+    """results.json, results.md and reward_cases.png in out_dir from runs_dir's run folders
+    (`label`: the stand-in label of untrained runs, dt_drake.experiments.common)."""
+    return tables.run(TABLE, runs_dir, out_dir, label)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        sys.exit("use: python -m dt_drake.experiments.reward_cases RUNS_DIR OUT_DIR")
-    print(run(sys.argv[1], sys.argv[2])["missing"])
+    tables.main(TABLE)

@@ -18,6 +18,7 @@ import tempfile
 from pathlib import Path
 
 from dt_drake.experiments import common as c
+from dt_drake.experiments.experiment import ONE_POLICY, Experiment
 
 NAME = "table1"
 EPISODES = 14
@@ -182,4 +183,22 @@ def _yes(value) -> str:
     return {True: "yes", False: "no", None: "cannot tell (no split)"}[value]
 
 
-__all__ = ["run", "NAME", "EPISODES", "NUM_GAPS"]
+def summary(r: dict, request) -> list[str]:
+    t = r["table1"]
+    cells = []
+    for key in ("cv_stride_duration", "cv_stride_length", "cot"):
+        b, a = t["before"][key]["ours"], t["after"][key]["ours"]
+        cells.append(f"{key} {c.fmt(b)} -> {c.fmt(a)} (paper {t['before'][key]['paper']} "
+                     f"-> {t['after'][key]['paper']})")
+    return [f"table1: {r['episodes_with_split']} of {r['episodes']} episodes with a split "
+            f"({', '.join(f'{k}: {v}' for k, v in r['split_by'].items()) or 'none'}); "
+            + "; ".join(cells)]
+
+
+EXPERIMENT = Experiment(
+    NAME, "Table 1: CV of stride duration / length and CoT before and after the gait "
+    "transition of a gap policy over 8 gaps",
+    lambda q: run(q.out, q.policy, q.settings), summary,
+    takes=frozenset({"policy", "episodes", "time_step"}), once=ONE_POLICY)
+
+__all__ = ["run", "summary", "EXPERIMENT", "NAME", "EPISODES", "NUM_GAPS"]

@@ -15,10 +15,10 @@ EVERY samples) is judged by `dt-drake evaluate` at 1 ms on its own env (friction
 width as it trained), `--episodes` (50) seeded episodes from `--seed` (3000: no training or
 checkpoint choice used those seeds):
 (a) the 4-gap and the 8-gap course of U[0.14, 0.20] m (paper Methods); (b) its own course (the
-authors' tiles of gaps), whose success on 4 and 8 gaps is that over the first 4 and 8 of them.  Reported:
-success (mean ± std over episodes, gaps crossed / met), falls, the gait share of each course
-segment (run-up, gaps, after), the share of episodes that trot on the run-up and pronk or bound
-over the gaps, Table 1 beside the paper's (on the 8-gap course, resp. its own), samples, wall
+authors' tiles of gaps), whose success on 4 and 8 gaps is that over the first 4 and 8 of them.
+Reported: success (mean ± std over episodes, gaps crossed / met), falls, the gait share of each
+course segment (run-up, gaps, after), the share of episodes that trot on the run-up and pronk or
+bound over the gaps, Table 1 beside the paper's (on the 8-gap course, resp. its own), samples, wall
 time, physics step and seeds, the learning curve and one episode's figures (footfall = Fig. 3c).
 The premise and the verdict follow transition_verdict's rules.
 
@@ -41,13 +41,16 @@ from pathlib import Path
 from dt_drake.core import run_folder as rf
 from dt_drake.core.config import ConfigError
 from dt_drake.experiments import common as c
+from dt_drake.experiments import data
 from dt_drake.experiments import transition_verdict as v
+from dt_drake.experiments.experiment import Experiment
 
 NAME = "transition"
 EPISODES = 50
 SEED = 3000
-RUNS_ROOT = c.REPO / "training" / "runs"
-CONFIGS = c.REPO / "training" / "configs"
+# Repository paths (dt_drake.experiments.data finds them: training runs do not ship).
+RUNS_ROOT = "training/runs"
+CONFIGS = "training/configs"
 # Issue 34's runs under RUNS_ROOT: (folder, setting, coupling).  Step 1 (a) and (b), each with the
 # walk and bound couplings it adds where the premise holds; step 2's run goes in with --runs.
 DEFAULT_RUNS = tuple((f"gap_{kind}_{coupling}", setting, coupling)
@@ -156,7 +159,7 @@ def default_runs(every: int | None) -> tuple[list[Run], list[dict]]:
     """DEFAULT_RUNS that hold a policy, and those that do not (with why)."""
     runs, absent = [], []
     for name, setting, coupling in DEFAULT_RUNS:
-        folder = RUNS_ROOT / name
+        folder = data.path(f"{RUNS_ROOT}/{name}")
         if not folder.is_dir() or not trained_policies(folder):
             rows = _curve_rows(folder / rf.LEARNING_CURVE)
             why = "no such folder" if not folder.is_dir() else "no policy yet" + (
@@ -175,8 +178,9 @@ def stand_ins(tmp: Path) -> list[Run]:
 
     runs = []
     for coupling in ("none", "trot"):
-        config = dc.replace(load_train_config(CONFIGS / f"gap_premise_{coupling}.yaml"),
-                            engine="single")  # one untrained network: no batch to split
+        config = load_train_config(data.require(f"{CONFIGS}/gap_premise_{coupling}.yaml",
+                                                "transition --quick"))
+        config = dc.replace(config, engine="single")  # one untrained network: no batch to split
         folder = c.untrained_run(tmp / f"untrained_{coupling}", config,
                                  time_step=c.QUICK_TIME_STEP)
         runs.append(Run(f"untrained_{coupling}", folder, "a", coupling,
@@ -395,6 +399,16 @@ def summary_lines(result: dict) -> list[str]:
         lines.append(f"{absent['run']}: not judged ({absent['why']})")
     lines += [p["statement"] for p in result["verdict"]["premise"].values()]
     return lines + [result["verdict"]["line"]]
+
+
+EXPERIMENT = Experiment(
+    NAME, "issue 34: does the trot -> pronk transition emerge, and does the trot fail over the "
+    "gaps where no coupling crosses (the premise), judged from training runs (--runs "
+    "NAME=FOLDER ..., default issue 34's under training/runs/)",
+    lambda q: run(q.out, q.settings, q.runs, q.checkpoints, q.doc, q.command),
+    lambda result, request: result["lines"],
+    takes=frozenset({"runs", "checkpoints", "doc", "episodes", "time_step"}),
+    refuses={"policy": "it reads run folders: --runs"}, seed=SEED)
 
 
 # ----------------------------------------------------------------------------------- plain files

@@ -2,23 +2,25 @@
 whose policy is not shipped is reported missing), the EOTS arithmetic, the three sweep tables on
 --quick untrained run folders, and `evaluate --plot` / `play --plot`."""
 
+import importlib
 import json
 
 import numpy as np
 import pytest
 
 from dt_drake.cli import main
-from dt_drake.experiments import common, cot_speed
-from dt_drake.experiments.cli import QUICK_VARIANTS
+from dt_drake.experiments import common, cot_speed, data
 from dt_drake.builders.policy import load_policy
 from tests.experiments.helpers_experiments import assert_png, run_quick
+
+WALK, TROT = (data.path(common.FLAT_POLICIES[g]) for g in ("walk", "trot"))
 
 
 def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
     out = tmp_path / "cot"
     r, wall = run_quick("cot-speed", out, "--extended")
     walk, trot = r["gaits"]["walk"], r["gaits"]["trot"]
-    assert walk["status"] == ("present" if common.FLAT_POLICIES["walk"].exists() else "missing")
+    assert walk["status"] == ("present" if WALK.exists() else "missing")
     assert trot["status"] == "present" and trot["v_des_range"] == [0.9, 2.1]
     commanded = [row["v_des"] for row in trot["speeds"]]
     assert len(commanded) >= 8 and commanded == pytest.approx(np.linspace(0.9, 2.1, 8))
@@ -47,8 +49,7 @@ def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
         assert all(abs(row["mean_forward_speed_mps"]["mean"] - row["v_des"]) < 0.15
                    for row in walk["speeds"] if row["falls"] == 0)
         assert r["eots"]["status"] in ("crossing", "no_crossing")
-        walk_length = load_policy(common.FLAT_POLICIES["walk"]).env_config.scenario.pattern \
-            .step_length
+        walk_length = load_policy(WALK).env_config.scenario.pattern.step_length
         assert [row["step_length_m"] for row in r["extended"]["walk"]["speeds"]] == pytest.approx(
             [walk_length * v / 1.0 for v in cot_speed.EXTENDED["walk"][::2]], abs=1e-6)  # longer
         if r["eots"]["status"] == "crossing":
@@ -57,7 +58,7 @@ def test_cot_speed_quick_extended_sweeps_both_shipped_gaits(tmp_path):
     assert [row["v_des"] for row in ext["speeds"]] == cot_speed.EXTENDED["trot"][::2]  # quick
     assert max(cot_speed.EXTENDED["trot"]) < 0.9  # below the trained range
     # shorter steps in proportion (the trained step length at the range's 0.9 m/s edge)
-    trot_length = load_policy(common.FLAT_POLICIES["trot"]).env_config.scenario.pattern.step_length
+    trot_length = load_policy(TROT).env_config.scenario.pattern.step_length
     assert [row["step_length_m"] for row in ext["speeds"]] == pytest.approx(
         [trot_length * v / 0.9 for v in cot_speed.EXTENDED["trot"][::2]], abs=1e-6)
     for name in ("fig2a", "fig2b", "fig2c"):
@@ -102,7 +103,7 @@ def test_table_quick_reads_the_untrained_run_folders_it_made(tmp_path, name):
     r, wall = run_quick(name, out)
     module = name.replace("-", "_")
     runs = out / "quick_runs" / module
-    variants = QUICK_VARIANTS[module]
+    variants = importlib.import_module(f"dt_drake.experiments.{module}").TABLE.quick_variants
     folders = sorted(p.name for p in runs.iterdir())
     assert folders == sorted(f"{v}_seed0" for v in variants)
     rows = r.get("cases") or r.get("couplings")
@@ -135,7 +136,7 @@ def test_tables_without_runs_say_what_to_do(tmp_path, capsys, monkeypatch):
 
 
 def test_evaluate_and_play_plot_the_episode(tmp_path, capsys):
-    trot = common.FLAT_POLICIES["trot"]
+    trot = TROT
     plots, log = tmp_path / "eval_plots", tmp_path / "ep.npz"
     assert main(["evaluate", str(trot), "--episodes", "1", "--time-step", "0.005",
                  "--set", "episode.duration=1.0", "--plot", str(plots)]) == 0

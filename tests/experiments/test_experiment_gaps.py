@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dt_drake.core import robot_state
-from dt_drake.experiments import common, gap_crossing
+from dt_drake.experiments import common, data, gap_crossing
 from dt_drake.training import evaluate as ev
 from tests.experiments.helpers_experiments import assert_png, run_quick
 
@@ -125,7 +125,7 @@ def test_gap_experiments_refuse_bad_input_with_exit_2(tmp_path, capsys):
         (["table1", "--policy", "a", "--policy", "b"], "more than once"),
         (["table1", "--extended"], "--extended"),
     ]
-    if not common.GAP_POLICY.exists():
+    if not data.path(common.GAP_POLICY).exists():
         cases.append((["gap-crossing"], "is not shipped yet"))
     for argv, message in cases:
         assert main(["experiment", *argv, "--out", str(tmp_path / "o")]) == 2, argv

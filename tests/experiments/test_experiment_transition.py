@@ -8,7 +8,7 @@ import zipfile
 import pytest
 
 from dt_drake.cli import main
-from dt_drake.experiments import common, transition
+from dt_drake.experiments import common, data, transition
 from dt_drake.experiments import transition_verdict as v
 from tests.experiments.helpers_experiments import assert_png, run_quick
 
@@ -153,7 +153,8 @@ def test_bad_runs_input_is_named(tmp_path, capsys):
     assert "error: --runs: 'x' is named twice" in error("--runs", f"x={empty}", f"x={empty}")
     assert f"error: --runs: x: {empty} has no policy.zip" in error("--runs", f"x={empty}")
     assert "cannot read the sample count" in error("--runs", f"x={broken}")
-    assert "not a gap course" in error("--runs", f"flat={common.FLAT_POLICIES['trot']}")
+    trot = data.path(common.FLAT_POLICIES["trot"])
+    assert "not a gap course" in error("--runs", f"flat={trot}")
     assert "--checkpoints: the --quick stand-ins have no checkpoints" in error(
         "--quick", "--checkpoints", "5e6")
     assert "--doc: the document reports measurements" in error("--quick", "--doc",
