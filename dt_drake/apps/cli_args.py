@@ -48,19 +48,31 @@ def writable(path: str | None) -> Path | None:
     return path
 
 
+def flag_changes(args) -> dict:
+    """The scenario fields that `args`'s own flags set (`--duration`, `--time-step`, `--seed`
+    where the command has them), as typed (dotted path, value) changes."""
+    changes = {}
+    if getattr(args, "duration", None) is not None:
+        changes["duration"] = args.duration
+    if getattr(args, "time_step", None) is not None:
+        changes["plant_config.time_step"] = args.time_step
+    if getattr(args, "seed", None) is not None:
+        changes.update({"terrain.seed": args.seed, "cpg.seed": args.seed})
+    return changes
+
+
 def load_scenario_args(args):
-    """The scenario of `args` (`scenario`, `--set`, `--duration`, `--time-step`, `--seed` where
-    the command has them); the hardware schema (a
-    Scenario plus `hardware:` and `sim_robot:`) so that one YAML serves simulate, sim-robot and
-    bridge."""
+    """The scenario of `args`: the `scenario` file with the user's `--set` strings, then the
+    command's flags (`flag_changes`; a flag wins over a `--set` of the same key), validated
+    again; the hardware schema (a Scenario plus `hardware:` and `sim_robot:`) so that one YAML
+    serves simulate, sim-robot and bridge."""
+    from dt_drake.core.config import replace_paths
     from dt_drake.core.hardware_config import HardwareScenario
     from dt_drake.core.scenario import load_scenario
 
-    overrides = list(args.set or [])
-    if getattr(args, "duration", None) is not None:
-        overrides.append(f"duration={args.duration}")
-    if getattr(args, "time_step", None) is not None:
-        overrides.append(f"plant_config.time_step={args.time_step}")
-    if getattr(args, "seed", None) is not None:
-        overrides += [f"terrain.seed={args.seed}", f"cpg.seed={args.seed}"]
-    return load_scenario(args.scenario, overrides, HardwareScenario)
+    scenario = load_scenario(args.scenario, list(args.set or []), HardwareScenario)
+    changes = flag_changes(args)
+    if changes:
+        scenario = replace_paths(scenario, changes)
+        scenario.validate()
+    return scenario

@@ -35,17 +35,18 @@ from dt_drake.core.rates import check_physics_step
 from dt_drake.task.config import CONTROL_DT
 
 # No termination: one episode covers every measured step.
-_ENDLESS = ["episode.fall_height=-10.0", "episode.trunk_contact_threshold=-1.0",
-            "episode.duration=1000.0"]
+_ENDLESS = {"episode.fall_height": -10.0, "episode.trunk_contact_threshold": -1.0,
+            "episode.duration": 1000.0}
 
 
 def _env(robots: int, time_step: float):
+    from dt_drake.core.config import replace_paths
     from dt_drake.envs.batched_vec_env import BatchedVecEnv
-    from dt_drake.envs.locomotion_env import load_env_config
     from dt_drake.task.config import EnvConfig
 
-    config = load_env_config(EnvConfig, None, [f"scenario.plant_config.time_step={time_step}",
-                                               *_ENDLESS])
+    config = replace_paths(EnvConfig(), {"scenario.plant_config.time_step": time_step,
+                                         **_ENDLESS})
+    config.validate()
     venv = BatchedVecEnv(config, robots)
     venv.seed(0)
     venv.reset()

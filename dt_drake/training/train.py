@@ -16,9 +16,9 @@ import numpy as np
 
 from dt_drake.core import atomic_file
 from dt_drake.core import run_folder as rf
-from dt_drake.core.config import ConfigError
+from dt_drake.core.config import ConfigError, replace_paths
 from dt_drake.core.run_folder import latest_checkpoint
-from dt_drake.training.config import TrainConfig, relative_to
+from dt_drake.training.config import TrainConfig, relative_to, with_env
 from dt_drake.training.warm_start import NORM_CLIP, warm_start
 
 ACTIVATIONS = {"tanh": "Tanh", "relu": "ReLU", "elu": "ELU"}
@@ -31,9 +31,11 @@ RESUMABLE_PPO = ("learning_rate", "clip_range", "ent_coef", "gamma", "gae_lambda
                  "n_epochs")
 
 
-def make_env(env_id: str, env_config: str, overrides, seed: int | None = None, aids=()):
+def make_env(env_id: str, env_config, overrides=(), seed: int | None = None, aids=()):
     """A factory that builds the env in whichever process calls it (Simulators do not pickle),
-    running the training aids `aids` (dt_drake.envs.aids; TrainConfig.aids())."""
+    running the training aids `aids` (dt_drake.envs.aids; TrainConfig.aids()).  `env_config` is
+    the typed EnvConfig (it pickles, so the factory reaches a worker process; training passes
+    `worker_env`'s) or a YAML path, with a user's `overrides` strings on top."""
 
     def build():
         import torch
@@ -62,26 +64,25 @@ def batched_block_sizes(config: TrainConfig) -> list[int]:
     return [len(part) for part in np.array_split(np.arange(config.n_envs), workers)]
 
 
-def make_batched_block(config: TrainConfig, overrides, worker: int, robots: int):
-    """A factory of one process's BatchedVecEnv (`robots` robots; worker `worker`'s own lanes;
-    the config's training aids), built in whichever process calls it."""
-    env_id, env_config, lanes = config.env_id, config.env_config, config.lanes_per_level
+def make_batched_block(config: TrainConfig, worker: int, robots: int):
+    """A factory of one process's BatchedVecEnv (`robots` robots on `worker_env`'s env config;
+    worker `worker`'s own lanes; the config's training aids), built in whichever process calls
+    it (the typed env config pickles; BatchedVecEnv works on its own copy)."""
+    env, lanes = worker_env(config, worker, batched=True), config.lanes_per_level
     aids = config.aids()
 
     def build():
         import torch
 
-        from dt_drake.envs.batched_vec_env import BatchedVecEnv, env_schema
-        from dt_drake.envs.locomotion_env import load_env_config
+        from dt_drake.envs.batched_vec_env import BatchedVecEnv
 
         torch.set_num_threads(1)
-        env = load_env_config(env_schema(env_id), env_config or None, list(overrides))
         return BatchedVecEnv(env, robots, lanes, aids=aids, seed=worker)
 
     return build
 
 
-def batched_venv(config: TrainConfig, env_config):
+def batched_venv(config: TrainConfig):
     """The batched engine: one BatchedVecEnv per process (`batched_block_sizes`), in lockstep
     through shared memory, with SB3's episode records (VecMonitor)."""
     from stable_baselines3.common.vec_env import VecMonitor
@@ -89,10 +90,7 @@ def batched_venv(config: TrainConfig, env_config):
     from dt_drake.envs.shm_vec_env import SharedMemoryVecEnv
 
     sizes = batched_block_sizes(config)
-    blocks = [make_batched_block(config, [*config.env_overrides,
-                                          *worker_overrides(config, env_config, w, batched=True)],
-                                 w, robots)
-              for w, robots in enumerate(sizes)]
+    blocks = [make_batched_block(config, w, robots) for w, robots in enumerate(sizes)]
     if len(sizes) > 1:
         pin_worker_threads()
     venv = SharedMemoryVecEnv(blocks, block_sizes=sizes)
@@ -100,14 +98,18 @@ def batched_venv(config: TrainConfig, env_config):
                               f"{'/'.join(str(n) for n in sorted(set(sizes)))} robots in one plant")
 
 
-def resolved_env_config(config: TrainConfig):
-    """The env config the run trains on (its file, overrides and defaults resolved); training
-    aids that do not fit its terrain are refused here, before any worker starts."""
-    import copy
+def typed_env(config: TrainConfig):
+    """`config.env`, or (a TrainConfig built in code without it) its env_config and
+    env_overrides resolved as `load_train_config` resolves them."""
+    return config.env if config.env is not None else with_env(config).env
 
-    env = make_env(config.env_id, config.env_config, config.env_overrides)()
+
+def resolved_env_config(config: TrainConfig):
+    """The env config the run trains on: `typed_env(config)`.  Training aids that do not fit its
+    terrain are refused here, on one env built from it, before any worker starts."""
+    resolved = typed_env(config)
+    env = make_env(config.env_id, resolved)()
     try:
-        resolved = copy.deepcopy(env.unwrapped.config)  # before an aid moves it (a curriculum)
         env.unwrapped.use_aids(config.aids())
         if config.engine == "batched":
             from dt_drake.envs.batched_vec_env import check_batched
@@ -118,24 +120,24 @@ def resolved_env_config(config: TrainConfig):
         env.close()
 
 
-def worker_terrain_overrides(env_config, worker: int) -> list[str]:
-    """Worker `worker`'s own terrain pool: seeds terrain.seed + worker * pool + k, k < pool, so
-    n workers train on n * pool distinct terrains instead of the same pool each (nothing for
-    flat terrain or a fresh terrain per episode)."""
-    pool = env_config.episode.terrain_pool
-    if pool == 0 or env_config.scenario.terrain.kind == "flat" or worker == 0:
-        return []
-    return [f"scenario.terrain.seed={env_config.scenario.terrain.seed + worker * pool}"]
-
-
-def worker_overrides(config, env_config, worker: int, batched: bool = False) -> list[str]:
-    """Worker `worker`'s env overrides on top of the config's: its terrain pool (the batched
-    engine offsets its lanes itself) and, with `worker_time_steps`, its physics step."""
-    own = [] if batched else worker_terrain_overrides(env_config, worker)
+def worker_env(config: TrainConfig, worker: int, batched: bool = False):
+    """Worker `worker`'s env config, typed: `config.env` with its own terrain pool (seeds
+    terrain.seed + worker * pool + k, k < pool, so n workers train on n * pool distinct terrains
+    instead of the same pool each; nothing for flat terrain or a fresh terrain per episode; the
+    batched engine offsets its lanes itself) and, with `worker_time_steps`, its physics step."""
+    env = typed_env(config)
+    changes = {}
+    pool = env.episode.terrain_pool
+    if not batched and worker and pool and env.scenario.terrain.kind != "flat":
+        changes["scenario.terrain.seed"] = env.scenario.terrain.seed + worker * pool
     if config.worker_time_steps:
-        h = config.worker_time_steps[worker % len(config.worker_time_steps)]
-        own.append(f"scenario.plant_config.time_step={h}")
-    return own
+        steps = config.worker_time_steps
+        changes["scenario.plant_config.time_step"] = steps[worker % len(steps)]
+    if not changes:
+        return env
+    out = replace_paths(env, changes)
+    out.validate()
+    return out
 
 
 def pin_worker_threads() -> None:
@@ -486,16 +488,17 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
     elif config.warm_start:
         rf.policy_files(config.warm_start)  # a missing folder fails before the run starts
     run_dir.mkdir(parents=True, exist_ok=True)
-    env_config = resolved_env_config(config)
+    if config.env is None:  # a config built in code: its env resolved as a loaded one's is
+        config = with_env(config)
+    env_config = resolved_env_config(config)  # what env.yaml records
 
-    factories = [make_env(config.env_id, config.env_config,
-                          [*config.env_overrides, *worker_overrides(config, env_config, i)],
-                          config.seed + i, config.aids())
-                 for i in range(config.n_envs)]
+    factories = [make_env(config.env_id, worker_env(config, i), (), config.seed + i,
+                          config.aids())
+                 for i in range(config.n_envs)] if config.engine == "single" else []
     if config.n_envs > 1 and config.engine == "single":
         pin_worker_threads()
     if config.engine == "batched":
-        venv, stepped_in = batched_venv(config, env_config)
+        venv, stepped_in = batched_venv(config)
     elif config.n_envs == 1:
         venv, stepped_in = DummyVecEnv(factories), "in-process"
     elif config.vec_env == "shared_memory":

@@ -189,42 +189,51 @@ def test_gap_curriculum_promotes_on_success_and_moves_every_worker():
 
 
 def test_each_worker_trains_on_its_own_terrain_pool():
-    from dt_drake.training.train import make_env, resolved_env_config, worker_terrain_overrides
+    from pydrake.common.yaml import yaml_dump_typed
+
+    from dt_drake.core.config import replace_path
+    from dt_drake.training.train import make_env, worker_env
     from dt_drake.training.config import load_train_config
 
     config = load_train_config(CONFIG, ["env_overrides=[episode.duration=0.1, "
                                         "episode.terrain_pool=5, episode.terrain_cache_size=5]"])
-    env_config = resolved_env_config(config)
-    assert worker_terrain_overrides(env_config, 0) == []
-    assert worker_terrain_overrides(env_config, 2) == ["scenario.terrain.seed=10"]
-    env = make_env(config.env_id, config.env_config,
-                   [*config.env_overrides, *worker_terrain_overrides(env_config, 2)])()
+    assert worker_env(config, 0) is config.env  # worker 0 trains on the config's own pool
+    own = worker_env(config, 2)
+    assert own.scenario.terrain.seed == 10 and config.env.scenario.terrain.seed == 0
+    # Typed, and only the seed moved: everything else is the config's env.
+    assert yaml_dump_typed(replace_path(own, "scenario.terrain.seed", 0)) == \
+        yaml_dump_typed(config.env)
+    assert worker_env(config, 2, batched=True) is config.env  # the batched engine's own lanes
+    env = make_env(config.env_id, own)()
     seeds = {env.reset(seed=k)[1]["terrain_seed"] for k in range(30)}
     env.close()
     assert seeds == set(range(10, 15))  # worker 2 draws seeds 10..14, workers 0 and 1 0..9
-    flat = resolved_env_config(load_train_config(REPO / "training" / "configs" / "flat_trot.yaml"))
-    assert worker_terrain_overrides(flat, 3) == []
+    flat = load_train_config(REPO / "training" / "configs" / "flat_trot.yaml")
+    assert worker_env(flat, 3) is flat.env
 
 
 def test_worker_time_steps_cycle_over_the_workers_and_are_checked():
     from dt_drake.core.config import ConfigError
     from dt_drake.training.config import load_train_config
-    from dt_drake.training.train import (make_env, resolved_env_config, worker_overrides,
-                                         worker_terrain_overrides)
+    from dt_drake.training.train import make_env, worker_env
 
-    config = load_train_config(CONFIG, ["worker_time_steps=[0.001, 0.0025]",
+    config = load_train_config(CONFIG, ["worker_time_steps=[0.005, 0.0025]",
                                         "env_overrides=[episode.duration=0.1]"])
-    env_config = resolved_env_config(config)
+    typed = [worker_env(config, w).scenario.plant_config.time_step for w in (0, 1, 2)]
+    assert typed == [0.005, 0.0025, 0.005]
+    assert config.env.scenario.plant_config.time_step == 0.001  # the config's own, unchanged
     steps = []
-    for worker in (0, 1, 2):
-        env = make_env(config.env_id, config.env_config,
-                       [*config.env_overrides, *worker_overrides(config, env_config, worker)])()
+    for worker in (0, 1):
+        env = make_env(config.env_id, worker_env(config, worker))()
         steps.append(env.unwrapped.config.scenario.plant_config.time_step)
         env.close()
-    assert steps == [0.001, 0.0025, 0.001]
-    plain = load_train_config(CONFIG)  # no worker steps: only the worker's terrain pool
-    plain_env = resolved_env_config(plain)
-    assert worker_overrides(plain, plain_env, 1) == worker_terrain_overrides(plain_env, 1)
+    assert steps == [0.005, 0.0025]
+    # The batched engine's blocks take their step too.
+    assert worker_env(config, 1, batched=True).scenario.plant_config.time_step == 0.0025
+    pooled = load_train_config(CONFIG, ["worker_time_steps=[0.005, 0.0025]",
+                                        "env_overrides=[episode.terrain_pool=5]"])
+    both = worker_env(pooled, 1)
+    assert (both.scenario.terrain.seed, both.scenario.plant_config.time_step) == (5, 0.0025)
     with pytest.raises(ConfigError, match=r"worker_time_steps\[0\]: must divide the 0.01 s control"):
         load_train_config(CONFIG, ["worker_time_steps=[0.003]"])
 
