@@ -38,10 +38,11 @@ QUICK_EPISODES = 2
 # initial network (a constant mid-range drive) steps over, so that strides over the gap series,
 # Table 1's before / after windows and the success counts hold numbers (at the paper's
 # U[0.14, 0.20] m it falls into the first gap, measured: 0 of 24 gaps, no stride over a gap).
-QUICK_UNTRAINED_TERRAIN = ["scenario.terrain.run_up=0.8", "scenario.terrain.gap_width_min=0.02",
-                           "scenario.terrain.gap_width_max=0.04"]
+QUICK_UNTRAINED_TERRAIN = {"scenario.terrain.run_up": 0.8,
+                           "scenario.terrain.gap_width_min": 0.02,
+                           "scenario.terrain.gap_width_max": 0.04}
 # The paper's gap widths at test (Methods "Training ... Gap Crossing": U[0.14, 0.20] m).
-TEST_GAP_WIDTHS = ["scenario.terrain.gap_width_min=0.14", "scenario.terrain.gap_width_max=0.2"]
+TEST_GAP_WIDTHS = {"scenario.terrain.gap_width_min": 0.14, "scenario.terrain.gap_width_max": 0.2}
 DPI = 110
 
 
@@ -104,9 +105,15 @@ class Settings:
         return {"episode.duration": QUICK_EPISODE_S} if self.quick else {}
 
     def episode_overrides(self) -> list[str]:
-        """`episode_changes` as a user writes them: results.json's record of the run, which
-        `dt-drake evaluate --set` replays."""
-        return [f"{path}={value}" for path, value in self.episode_changes().items()]
+        """`episode_changes` as a user writes them (`as_overrides`)."""
+        return as_overrides(self.episode_changes())
+
+
+def as_overrides(changes: dict) -> list[str]:
+    """Typed `changes` ({"scenario.terrain.num_gaps": 8, ...}) as a user writes them
+    ("key.path=value"): results.json's record of a run, which `dt-drake evaluate --set`
+    replays.  Only a record: the code passes the typed changes."""
+    return [f"{path}={value}" for path, value in changes.items()]
 
 
 def require_policy(path, what: str, default: str) -> Path:
@@ -200,8 +207,8 @@ def quick_sweep(sweep_name: str, variants, runs_root, settings: "Settings") -> P
     for job in jobs:
         run = untrained_run(job.run_dir, job.config, time_step=QUICK_TIME_STEP)
         ev = evaluate(run, settings, settings.n_episodes(job.evaluation.episodes),
-                      settings.physics_step(), [*job.evaluation.overrides,
-                                                *QUICK_UNTRAINED_TERRAIN])
+                      settings.physics_step(), QUICK_UNTRAINED_TERRAIN,
+                      overrides=job.evaluation.overrides)
         ev["job"] = {"sweep_variant": job.variant, "seed": job.seed, "total_timesteps": 0,
                      "untrained": True}
         write_json(run / EVAL_FILE, ev)
@@ -227,23 +234,24 @@ def gap_policy(policy, settings: Settings, tmp_dir, what: str) -> tuple[Path, bo
     return path, False
 
 
-def gap_overrides(untrained: bool) -> list[str]:
-    """The terrain of the gap tests: the paper's widths, or QUICK_UNTRAINED_TERRAIN for the
-    untrained stand-in."""
-    return QUICK_UNTRAINED_TERRAIN[:] if untrained else TEST_GAP_WIDTHS[:]
+def gap_changes(untrained: bool) -> dict:
+    """The terrain of the gap tests, typed: the paper's widths, or QUICK_UNTRAINED_TERRAIN for
+    the untrained stand-in."""
+    return dict(QUICK_UNTRAINED_TERRAIN if untrained else TEST_GAP_WIDTHS)
 
 
 # ---------------------------------------------------------------------------------- evaluation
 
 
-def evaluate(policy, settings: Settings, episodes: int, time_step: float, overrides=(),
-             log=None) -> dict:
-    """dt_drake.training.evaluate.evaluate with the settings' seed and --quick overrides (before
-    `overrides`, which win)."""
+def evaluate(policy, settings: Settings, episodes: int, time_step: float, changes=None,
+             log=None, overrides=()) -> dict:
+    """dt_drake.training.evaluate.evaluate with the settings' seed and --quick changes, then the
+    pipeline's typed `changes` (which win), then a user's `overrides` strings (a sweep file's)."""
     from dt_drake.training.evaluate import evaluate as run_evaluate
 
     return run_evaluate(policy, episodes=episodes, seed=settings.seed, time_step=time_step,
-                        changes=settings.episode_changes(), overrides=list(overrides), log=log)
+                        changes={**settings.episode_changes(), **(changes or {})},
+                        overrides=list(overrides), log=log)
 
 
 def stat(values) -> dict | None:

@@ -176,10 +176,10 @@ def measure(path, speeds, settings: c.Settings, episodes: int, time_step: float,
     rows = []
     duration = QUICK_DURATION_S if settings.quick else DURATION_S
     for v in speeds:
-        overrides = [f"episode.v_des={v}", f"episode.duration={duration}"]
+        changes = {"episode.v_des": float(v), "episode.duration": duration}
         if step_length is not None:
-            overrides.append(f"scenario.pattern.step_length={step_length(v):.6g}")
-        ev = c.evaluate(path, c.Settings(seed=settings.seed), episodes, time_step, overrides)
+            changes["scenario.pattern.step_length"] = float(step_length(v))
+        ev = c.evaluate(path, c.Settings(seed=settings.seed), episodes, time_step, changes)
         eps = [{"seed": e["seed"], "v_des": e.get("v_des"), "fell": bool(e.get("fell")),
                 "termination_reason": e.get("termination_reason"),
                 **{k: e.get(k) for k in METRICS}} for e in ev["episodes"]]

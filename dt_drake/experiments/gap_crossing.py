@@ -32,10 +32,10 @@ from dt_drake.experiments.experiment import ONE_POLICY, Experiment
 
 NAME = "gap-crossing"
 EPISODES = 14
-TEST_SETS = {
-    "4 gaps": ["scenario.terrain.num_gaps=4", "scenario.terrain.num_series=1"],
-    "8 gaps": ["scenario.terrain.num_gaps=8", "scenario.terrain.num_series=1"],
-    "6+6 gaps": ["scenario.terrain.num_gaps=6", "scenario.terrain.num_series=2"],
+TEST_SETS = {  # evaluate's typed `changes`
+    "4 gaps": {"scenario.terrain.num_gaps": 4, "scenario.terrain.num_series": 1},
+    "8 gaps": {"scenario.terrain.num_gaps": 8, "scenario.terrain.num_series": 1},
+    "6+6 gaps": {"scenario.terrain.num_gaps": 6, "scenario.terrain.num_series": 2},
 }
 FIG3_SET = "8 gaps"
 PAPER_SUCCESS = {
@@ -61,13 +61,13 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="dt_drake_gaps_") as tmp:
         path, untrained = c.gap_policy(policy, settings, tmp, NAME)
         out = c.prepare_out(out_dir)
-        terrain = c.gap_overrides(untrained)
+        terrain = c.gap_changes(untrained)
         log = out / "fig3_episode.npz"
-        for name, overrides in TEST_SETS.items():
-            ev = c.evaluate(path, settings, episodes, time_step, [*overrides, *terrain],
+        for name, changes in TEST_SETS.items():
+            ev = c.evaluate(path, settings, episodes, time_step, {**changes, **terrain},
                             log=log if name == FIG3_SET else None)
-            sets[name] = _set_entry(name, ev, [*settings.episode_overrides(), *overrides,
-                                               *terrain])
+            sets[name] = _set_entry(name, ev, [*settings.episode_overrides(),
+                                               *c.as_overrides({**changes, **terrain})])
             if name == FIG3_SET:
                 first = ev["episodes"][0]
     with np.load(log) as z:

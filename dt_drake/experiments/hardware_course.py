@@ -41,6 +41,7 @@ PAPER = {
 def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     """results.json, results.md, hardware_course.npz and the run's figures in out_dir."""
     from dt_drake.analysis.report import signals_from_logs
+    from dt_drake.core.config import replace_paths
     from dt_drake.core.scenario import load_scenario, with_time_step
     from dt_drake.diagrams.simulate import run_simulation, save_logs
     from dt_drake.training.evaluate import gait_report
@@ -50,10 +51,10 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="dt_drake_hardware_") as tmp:
         path, untrained = c.gap_policy(policy, settings, tmp, NAME)
         out = c.prepare_out(out_dir)
-        overrides = [f"policy={path}"] + ([f"duration={c.QUICK_EPISODE_S}"]
-                                          if settings.quick else [])
+        changes = {"duration": c.QUICK_EPISODE_S} if settings.quick else {}
         scenario_file = data.require(c.HARDWARE_SCENARIO, NAME)
-        scenario = with_time_step(load_scenario(scenario_file, overrides), time_step)
+        scenario = replace_paths(load_scenario(scenario_file), {"policy": str(path), **changes})
+        scenario = with_time_step(scenario, time_step)  # validated
         result = run_simulation(scenario)
     d, logs, r = result.diagram, result.logs, result.report
     gaps = [tuple(map(float, g)) for g in d.terrain.gaps]
@@ -69,7 +70,7 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         "experiment": NAME, "paper": "Results 'Hardware Experimental Results', Fig. 7",
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
         **c.stand_in_note(label),
-        "scenario": c.HARDWARE_SCENARIO, "overrides": overrides[1:],
+        "scenario": c.HARDWARE_SCENARIO, "overrides": c.as_overrides(changes),
         "physics_step_s": time_step, "duration_s": r["duration_s"],
         "policy_gait": d.scenario.cpg.gait,
         "v_des": getattr(d.extra.get("policy"), "v_des", None),  # the PolicySystem's command

@@ -35,11 +35,11 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
     with tempfile.TemporaryDirectory(prefix="dt_drake_table1_") as tmp:
         path, untrained = c.gap_policy(policy, settings, tmp, "table1")
         out = c.prepare_out(out_dir)
-        overrides = [f"scenario.terrain.num_gaps={NUM_GAPS}", "scenario.terrain.num_series=1",
-                     *c.gap_overrides(untrained)]
+        changes = {"scenario.terrain.num_gaps": NUM_GAPS, "scenario.terrain.num_series": 1,
+                   **c.gap_changes(untrained)}
         episodes = settings.n_episodes(EPISODES)
         time_step = settings.physics_step()
-        ev = c.evaluate(path, settings, episodes, time_step, overrides)
+        ev = c.evaluate(path, settings, episodes, time_step, changes)
     s = ev["summary"]
     per_episode = []
     for e in ev["episodes"]:
@@ -86,7 +86,7 @@ def run(out_dir, policy=None, settings: c.Settings | None = None) -> dict:
         "policy": c.policy_note(path, untrained), "quick": settings.quick,
         **c.stand_in_note(c.stand_in_label(settings.quick, untrained)),
         "physics_step_s": time_step, "episodes": episodes, "seeds": ev["seeds"],
-        "overrides": [*settings.episode_overrides(), *overrides],
+        "overrides": [*settings.episode_overrides(), *c.as_overrides(changes)],
         "table1": rows, "episodes_with_split": len(with_split), "split_by": split_by,
         "statements": statements,
         "gaps_crossed": s["gaps_crossed"], "gaps_total": s["gaps_total"],

@@ -56,18 +56,19 @@ CONFIGS = "training/configs"
 DEFAULT_RUNS = tuple((f"gap_{kind}_{coupling}", setting, coupling)
                      for kind, setting in (("premise", "a"), ("official", "b"))
                      for coupling in ("none", "trot", "walk", "bound"))
-# Courses (evaluate overrides) per setting; the success rows: name -> (course, first n gaps).
+# Courses (evaluate changes) per setting; the success rows: name -> (course, first n gaps).
 FIGURE_COURSE = {"a": "8 gaps", "b": "its own course"}
 ROWS = {"a": {"4 gaps": ("4 gaps", None), "8 gaps": ("8 gaps", None)},
         "b": {"4 gaps": ("its own course", 4), "8 gaps": ("its own course", 8),
               "all gaps": ("its own course", None)}}
 
 
-def courses(setting: str, untrained: bool) -> dict[str, list[str]]:
+def courses(setting: str, untrained: bool) -> dict[str, dict]:
+    """Course name -> the typed env changes (evaluate's `changes`) of a setting's courses."""
     if setting == "b":
-        return {"its own course": []}
-    return {f"{n} gaps": [f"scenario.terrain.num_gaps={n}", "scenario.terrain.num_series=1",
-                          *c.gap_overrides(untrained)] for n in (4, 8)}
+        return {"its own course": {}}
+    return {f"{n} gaps": {"scenario.terrain.num_gaps": n, "scenario.terrain.num_series": 1,
+                          **c.gap_changes(untrained)} for n in (4, 8)}
 
 
 @dc.dataclass
@@ -251,13 +252,14 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
     for samples, policy in r.policies:
         is_newest = samples == r.policies[-1][0]
         by_course = {}
-        for course, overrides in courses(r.setting, untrained).items():
+        for course, changes in courses(r.setting, untrained).items():
             log = folder / "episode.npz" if is_newest and course == FIGURE_COURSE[r.setting] \
                 else None
             print(c.labelled(f"judging {r.name} at {samples:,} samples on {course} "
                              f"({episodes} episodes)", label), file=sys.stderr, flush=True)
-            ev = c.evaluate(policy, settings, episodes, settings.physics_step(), overrides, log)
-            by_course[course] = course_entry(ev, [*settings.episode_overrides(), *overrides])
+            ev = c.evaluate(policy, settings, episodes, settings.physics_step(), changes, log)
+            by_course[course] = course_entry(ev, [*settings.episode_overrides(),
+                                                  *c.as_overrides(changes)])
         success = {row: success_row(by_course[course], first)
                    for row, (course, first) in ROWS[r.setting].items()}
         test_course = ROWS[r.setting]["4 gaps"][0]
