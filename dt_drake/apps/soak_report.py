@@ -106,6 +106,20 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
     checks["damping_within_watchdog"] = bool(latency["watchdog"]) and \
         max(latency["watchdog"]) <= bound + 1e-9
     checks["soft_start_after_every_bridge_damping"] = bool(soft) and all(soft_ok)
+    # Every damping of the bridge, in the segment it fell in; a watchdog damping anywhere but
+    # in a stopped or frozen state stream is a false trip, unless the host stalled a process
+    # (the robot's stream ends with its run: the bridge's watchdog then is not one either).
+    dampings = []
+    for rt, mode, reason in link.status_log:
+        if mode != MODE_DAMPING or rt > config.duration - 0.1:
+            continue
+        inside = [x.fault for x in segments if x.start - 0.01 <= rt <= x.end + 0.05]
+        dampings.append({"t": rt, "reason": reason.split(":")[0].split(" ")[0],
+                         "segment": inside[0] if inside else "clean",
+                         "host_stalled": stalled(rt - 0.1, rt)})
+    false_trips = [d for d in dampings if d["reason"] == "watchdog" and
+                   d["segment"] not in ("state_stop", "frozen_state") and not d["host_stalled"]]
+    checks["watchdog_only_after_outages"] = not false_trips
 
     # The robot side's checks of every command, every tick.
     violations = (rr or {}).get("limit_violations")
@@ -183,6 +197,9 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
         "host_stalls": {"n": len(link.stalls), "longest_s": max(
             (g for _, g, _ in link.stalls), default=0.0), "by_what": _count(
             w for _, _, w in link.stalls)},
+        "bridge_dampings": {"by_reason_and_segment": _count(
+            f"{d['reason']} in {d['segment']}" + (" (host stalled)" if d["host_stalled"] else "")
+            for d in dampings), "false_watchdog_trips": false_trips},
         "recoveries": {"n": len(recoveries), "after_bridge_damping": len(soft),
                        "soft_start": int(sum(soft_ok)), "list": recoveries},
         "rejections": rejections, "rss": rss, "mild": mild, "exit_codes": codes, "host": host,
@@ -223,6 +240,9 @@ def summary_lines(report: dict) -> list[str]:
         if d["n"]:
             lines.append(f"  {label}: {d['min'] * 1e3:.1f} / {d['median'] * 1e3:.1f} / "
                          f"{d['max'] * 1e3:.1f} ms (min / median / max of {d['n']})")
+    b = report["bridge_dampings"]
+    lines.append(f"  bridge dampings: {b['by_reason_and_segment']}; false watchdog trips: "
+                 f"{len(b['false_watchdog_trips'])}")
     r = report["recoveries"]
     lines.append(f"  recoveries after the bridge damped: {r['soft_start']} of "
                  f"{r['after_bridge_damping']} by soft start")

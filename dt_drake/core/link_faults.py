@@ -24,6 +24,9 @@ _F32 = struct.Struct("<f")
 # LowState float fields by byte offset: IMU (quaternion 10, gyroscope 26, accelerometer 38,
 # rpy 50), motor i's q at 63 + 38 i + 1, dq 4 bytes further.
 _IMU, _MOTOR0, _MOTOR = 10, 63, 38
+# An in-order datagram is due at least this long after the one before it (s of link time): far
+# above the rounding of times to wall-clock seconds, far below any period of the link.
+_AFTER = 1e-9
 
 
 def truncate(payload: bytes, rng: np.random.Generator) -> bytes:
@@ -105,8 +108,8 @@ class Direction:
             if r.reorder and rng.random() < r.reorder:
                 delay += self.reorder_lag
                 c["reorder"] += 1
-            elif now is not None:
-                delay = max(delay, self._due - now)
+            elif now is not None:  # strictly after the one before: a tie may round either way
+                delay = max(delay, self._due - now + _AFTER)
                 self._due = now + delay
             out.append((delay, payload))
         if r.delay or r.jitter:

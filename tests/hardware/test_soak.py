@@ -126,7 +126,7 @@ def test_jitter_keeps_a_direction_in_order_unless_a_datagram_is_reordered():
         # A sender catching up real time: datagrams 0.1 ms apart, much closer than the jitter.
         dues = [k * 1e-4 + delay for k in range(2000)
                 for delay, _ in d.decide(state, now=k * 1e-4)]
-        assert bool((np.diff(dues) >= 0).all()) == in_order, rates
+        assert bool((np.diff(dues) > 0).all()) == in_order, rates
         assert all(0 <= due - k * 1e-4 for k, due in enumerate(dues))
     # Drawn alone (no link time), the same jitter reorders such a burst.
     d = link_faults.Direction(seed=3, stream=1, reorder_lag=0.003, states=True)
