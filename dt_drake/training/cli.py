@@ -2,6 +2,7 @@
 
 import argparse
 import contextlib
+import dataclasses as dc
 import sys
 import tempfile
 from pathlib import Path
@@ -17,17 +18,27 @@ def _milliseconds(seconds) -> str:
     return ", ".join(f"{h * 1e3:g}" for h in steps)
 
 
-def cmd_train(args) -> int:
+# `dt-drake train`'s flags that set a TrainConfig field of the same name.
+TRAIN_FLAGS = ("total_timesteps", "n_envs", "seed", "run_name", "run_root")
+
+
+def train_config_of(args):
+    """The TrainConfig of `dt-drake train ARGS`: the file, the user's --set strings, then the
+    flags as typed values (a flag wins over a --set of its key), checked again."""
     from dt_drake.training.config import load_train_config
+
+    config = load_train_config(args.config, args.set or [])
+    flags = {key: getattr(args, key) for key in TRAIN_FLAGS if getattr(args, key) is not None}
+    if flags:
+        config = dc.replace(config, **flags)
+        config.validate()
+    return config
+
+
+def cmd_train(args) -> int:
     from dt_drake.training.train import train
 
-    overrides = list(args.set or [])
-    for key in ("total_timesteps", "n_envs", "seed", "run_name", "run_root"):
-        value = getattr(args, key)
-        if value is not None:
-            overrides.append(f"{key}={value}")
-    config = load_train_config(args.config, overrides)
-    train(config, resume=args.resume, progress_bar=not args.no_progress,
+    train(train_config_of(args), resume=args.resume, progress_bar=not args.no_progress,
           action_std=args.action_std)
     return 0
 
@@ -219,7 +230,7 @@ def register(sub) -> None:
                        help="samples to train to (default: the config's total_timesteps, the "
                             "paper's 3.5e7; rounded up to whole PPO batches)")
     train.add_argument("--n-envs", dest="n_envs", type=positive_int,
-                       help="envs stepped in parallel (default: the config's n_envs, 4)")
+                       help="envs stepped in parallel (default: the config's n_envs)")
     train.add_argument("--seed", type=int, help="training seed (default: the config's, 0)")
     train.add_argument("--run-name", dest="run_name",
                        help="run folder name (default: the config file's stem)")

@@ -5,7 +5,7 @@ import pytest
 from dt_drake.apps.cli_args import flag_changes, load_scenario_args
 from dt_drake.cli import build_parser
 from dt_drake.core.config import ConfigError
-from tests.conftest import scenario_file
+from tests.conftest import REPO, scenario_file
 
 
 def _args(*argv):
@@ -29,3 +29,18 @@ def test_without_flags_the_set_strings_alone_and_a_bad_flag_named():
     assert scenario.plant_config.time_step == 0.0025 and flag_changes(_args()) == {}
     with pytest.raises(ConfigError, match="plant_config.time_step: must divide the 0.01 s"):
         load_scenario_args(_args("--time-step", "0.003"))
+
+
+def test_train_flags_are_typed_and_win_over_set():
+    from dt_drake.training.cli import train_config_of
+
+    config_file = str(REPO / "training" / "configs" / "flat_trot.yaml")
+    args = build_parser().parse_args(["train", config_file, "--set", "n_envs=4",
+                                      "--set", "seed=9", "--n-envs", "2", "--run-name", "x"])
+    config = train_config_of(args)
+    assert (config.n_envs, config.seed, config.run_name) == (2, 9, "x")
+    assert config.env is not None  # the typed env came with the file, untouched by the flags
+    bad = build_parser().parse_args(["train", config_file, "--n-envs", "3",
+                                     "--set", "robots_per_worker=2"])
+    with pytest.raises(ConfigError, match="robots_per_worker"):
+        train_config_of(bad)
