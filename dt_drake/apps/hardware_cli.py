@@ -7,6 +7,7 @@ ConfigError (`error: ...`, exit status 2), never a traceback.
 
 from __future__ import annotations
 
+import dataclasses as dc
 import json
 import logging
 import os
@@ -126,17 +127,22 @@ def cmd_soak(args) -> int:
     from dt_drake.core.soak_config import load_soak_config
     from dt_drake.apps.soak_report import summary_lines
 
-    overrides = list(args.set or [])
-    for key in ("duration", "realtime_rate", "seed"):
-        if getattr(args, key) is not None:
-            overrides.append(f"{key}={getattr(args, key)}")
-    config = load_soak_config(args.config, overrides)  # every error before anything starts
+    # The flags are typed values applied after the file and the user's --set strings (a flag
+    # wins over a --set of its key); every error comes before anything starts.
+    config = load_soak_config(args.config, args.set or [])
+    flags = {key: getattr(args, key) for key in ("duration", "realtime_rate", "seed")
+             if getattr(args, key) is not None}
+    if flags:
+        config = dc.replace(config, **flags)
+        config.validate()
     out = Path(args.out)
     if not out.parent.is_dir():
         raise ConfigError(f"--out: folder does not exist: {out.parent}")
-    if os.environ.get(soak.NAMESPACE_ENV) != "1":
+    if os.environ.get(soak.NAMESPACE_ENV) != "1":  # the same command line, inside a namespace
         argv = ["soak", *(["--config", args.config] if args.config else []),
-                *[a for s in overrides for a in ("--set", s)], "--out", str(out)]
+                *[a for s in args.set or [] for a in ("--set", s)],
+                *[a for key, value in flags.items()
+                  for a in (f"--{key.replace('_', '-')}", str(value))], "--out", str(out)]
         return soak.rerun_in_namespace(argv)
     report = soak.run(config, out)
     print("\n".join(summary_lines(report)))

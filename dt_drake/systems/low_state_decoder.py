@@ -41,6 +41,14 @@ STATUS_SIZE = 7
  ST_MAX_TICK_STEP) = range(7)
 
 _TICK_WRAP = 1 << 32
+# A tick this little behind the last fresh one (us: 100 state periods) is an older state that a
+# link delivered late (reordered), refused; one further behind is a restarted robot, accepted.
+LATE_WINDOW_US = 100_000
+
+
+def tick_step(tick: int, last: int) -> int:
+    """`tick` - `last` as a signed step in [-2^31, 2^31) (the uint32 tick wraps)."""
+    return (tick - last + _TICK_WRAP // 2) % _TICK_WRAP - _TICK_WRAP // 2
 
 
 def default_measurement() -> np.ndarray:
@@ -80,10 +88,12 @@ class LowStateDecoder(LeafSystem):
     @endsystem
 
     A message is *fresh* when it is a new object from the subscriber, valid (the guarded decoder
-    accepted it: right length, every float finite) and its `tick` differs from the last fresh one.
+    accepted it: right length, every float finite) and its `tick` is ahead of the last fresh one.
     Unitree's `lcm_server` re-publishes the last state it got over UDP every loop, so a robot that
     stopped talking shows up as repeated ticks ("stale"), and the watchdog sees it through
-    `state_age`.  Rejected payloads are counted and never reach `measurement`: it keeps the last
+    `state_age`.  A tick up to LATE_WINDOW_US behind the last fresh one is a state the link
+    delivered late, behind a newer one: stale too, never used (the controller would step back in
+    time); one further behind is a restarted robot, fresh.  Rejected payloads are counted and never reach `measurement`: it keeps the last
     fresh values.  A tick step above 1.5 x `state_period` counts as a gap (dropped messages), and
     so does a tick going backwards (uint32 wrap-around is handled).
 
@@ -119,7 +129,10 @@ class LowStateDecoder(LeafSystem):
         if msg is context.get_abstract_state(self._xa).get_value().value or not msg.valid:
             return False
         x = context.get_discrete_state(self._xd).value()
-        return not (x[VALID] > 0 and msg.tick == int(x[MEAS_SIZE + ST_LAST_TICK]))
+        if x[VALID] == 0:
+            return True
+        step = tick_step(msg.tick, int(x[MEAS_SIZE + ST_LAST_TICK]))
+        return step > 0 or step <= -LATE_WINDOW_US
 
     def _calc_measurement(self, context, output):
         msg = self._input.Eval(context)
@@ -152,8 +165,8 @@ class LowStateDecoder(LeafSystem):
             s[ST_STALE] += 1
         else:
             if x[VALID] > 0:
-                step = (msg.tick - int(s[ST_LAST_TICK])) % _TICK_WRAP
-                if step >= _TICK_WRAP // 2:  # the tick went backwards (robot restarted)
+                step = tick_step(msg.tick, int(s[ST_LAST_TICK]))
+                if step < 0:  # far backwards: the robot restarted
                     s[ST_GAPS] += 1
                 else:
                     s[ST_MAX_TICK_STEP] = max(s[ST_MAX_TICK_STEP], step)

@@ -139,7 +139,7 @@ def test_sim_robot_imu_and_encoder_errors_are_seeded():
         load_hardware_scenario(HARDWARE_TROT, ["sim_robot.accel_noise_std=-1"])
 
 
-def test_decoder_rejects_bad_payloads_flags_stale_ticks_and_counts_gaps():
+def test_decoder_rejects_bad_payloads_flags_stale_and_late_ticks_and_counts_gaps():
     lcm = DrakeLcm("memq://")
     builder = DiagramBuilder()
     builder.AddSystem(LcmInterfaceSystem(lcm))
@@ -158,23 +158,26 @@ def test_decoder_rejects_bad_payloads_flags_stale_ticks_and_counts_gaps():
 
     q = np.linspace(-0.5, 0.5, 12)
     for k, (payload, t) in enumerate([
-            (LowState.from_joints(q, tick=1000, foot_force=(30, 30, 30, 30)).encode(), 0.001),
-            (b"\x00" * 891, 0.002),  # all zeros is a valid LowState (tick 0: backwards, a gap)
+            (LowState.from_joints(q, tick=1_000_000, foot_force=(30, 30, 30, 30)).encode(), 0.001),
+            # all zeros is a valid LowState (tick 0: 1 s backwards, a restart and a gap)
+            (b"\x00" * 891, 0.002),
             (b"short", 0.003),  # wrong length: rejected
             (LowState.from_joints(q, tick=2000).encode(), 0.004),
             (LowState.from_joints(q + 1.0, tick=2000).encode(), 0.005),  # same tick: stale
-            (LowState.from_joints(q, tick=9000).encode(), 0.006)]):  # 7 ms tick step: a gap
+            (LowState.from_joints(q, tick=9000).encode(), 0.006),  # 7 ms tick step: a gap
+            (LowState.from_joints(q - 1.0, tick=8500).encode(), 0.0065)]):  # late: refused
         lcm.Publish(CHANNEL_LOW_STATE, payload, None)
         sim.AdvanceTo(t)
         if k == 2:
             np.testing.assert_array_equal(meas.Eval(dctx)[dec.JOINT_Q], 0.0)  # kept the last valid
         if k == 4:
             np.testing.assert_allclose(meas.Eval(dctx)[dec.JOINT_Q], q)  # not q + 1
-    sim.AdvanceTo(0.0065)
+    sim.AdvanceTo(0.0075)  # past the decoder's next update
+    np.testing.assert_allclose(meas.Eval(dctx)[dec.JOINT_Q], q)  # not the late q - 1
     s = status.Eval(dctx)
-    assert s[dec.ST_FRESH] == 4 and s[dec.ST_REJECTED] == 1 and s[dec.ST_STALE] == 1
+    assert s[dec.ST_FRESH] == 4 and s[dec.ST_REJECTED] == 1 and s[dec.ST_STALE] == 2
     assert s[dec.ST_GAPS] == 3 and s[dec.ST_LAST_TICK] == 9000 and s[dec.ST_MAX_TICK_STEP] == 7000
-    sim.AdvanceTo(0.030)  # nothing new for 24 ms
+    sim.AdvanceTo(0.030)  # nothing fresh for 24 ms (the late state does not count)
     assert 0.022 < age.Eval(dctx)[0] < 0.025
 
 
