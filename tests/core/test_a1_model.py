@@ -178,7 +178,8 @@ def test_model_loads_from_built_wheel(tmp_path):
         if (REPO_ROOT / name).exists():
             shutil.copy2(REPO_ROOT / name, src / name)
     ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.egg-info")
-    for name in ("dt_drake", "models"):
+    # The package, the model and the data folders pyproject.toml maps into dt_drake.data.
+    for name in ("dt_drake", "models", "diagrams", "training/configs", "training/sweeps"):
         shutil.copytree(REPO_ROOT / name, src / name, ignore=ignore)
     wheels = tmp_path / "wheels"
     subprocess.run(
