@@ -198,6 +198,17 @@ def refused_on_batched(aids) -> list[tuple[str, str]]:
     return [(a.KEY, a.NOT_BATCHED) for a in aids if a.NOT_BATCHED]
 
 
+def update_aid(aids, env, key: str, **changes) -> None:
+    """Pass the learner's schedule (`changes`, e.g. level=2) to the aid of training-config key
+    `key` among `aids`, the env `env` runs; ConfigError when it runs none of that key."""
+    for aid in aids:
+        if aid.KEY == key:
+            aid.update(env, **changes)
+            return
+    raise ConfigError(f"{key}: this env runs no such training aid "
+                      f"(it runs: {', '.join(a.KEY for a in aids) or 'none'})")
+
+
 def _gap_terrain(env, key: str, what: str) -> None:
     if env.config.scenario.terrain.kind == "flat":
         raise ConfigError(f"{key}: this env's terrain has no {what}")

@@ -42,7 +42,7 @@ from stable_baselines3.common.vec_env import VecEnv
 from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.builders.plant import initial_robot_state
 from dt_drake.core.config import ConfigError
-from dt_drake.envs.aids import EpisodeStart, refused_on_batched
+from dt_drake.envs.aids import EpisodeStart, refused_on_batched, update_aid
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.actions import ActionMap
 from dt_drake.task.config import CONTROL_DT, omega_upper_bound
@@ -480,12 +480,7 @@ class BatchedVecEnv(VecEnv):
     def update_aid(self, key: str, **changes) -> None:
         """The learner's schedule for the aid of training-config key `key` (the curriculum's
         level=k: later resets take lanes of that level)."""
-        for aid in self.aids:
-            if aid.KEY == key:
-                aid.update(self, **changes)
-                return
-        raise ConfigError(f"{key}: this env runs no such training aid "
-                          f"(it runs: {', '.join(a.KEY for a in self.aids) or 'none'})")
+        update_aid(self.aids, self, key, **changes)
 
     def _set_gap_level(self, level: int, widths) -> None:
         """The curriculum's: later resets draw lanes of `level` (built with `widths`)."""

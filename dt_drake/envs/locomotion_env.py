@@ -62,7 +62,7 @@ from gymnasium import spaces
 
 from dt_drake.core import a1, cpg, gaits, robot_state
 from dt_drake.core.config import ConfigError
-from dt_drake.envs.aids import EpisodeStart, StepView
+from dt_drake.envs.aids import EpisodeStart, StepView, update_aid
 from dt_drake.envs.restarts import Snapshot
 from dt_drake.task import observations as obs_mod
 from dt_drake.task.policy_io import PolicyIO
@@ -303,12 +303,7 @@ class LocomotionEnv(gym.Env):
     def update_aid(self, key: str, **changes) -> None:
         """The learner's schedule for the aid of training-config key `key` (e.g. "curriculum",
         level=2); it takes effect at the next reset."""
-        for aid in self.aids:
-            if aid.KEY == key:
-                aid.update(self, **changes)
-                return
-        raise ConfigError(f"{key}: this env runs no such training aid "
-                          f"(it runs: {', '.join(a.KEY for a in self.aids) or 'none'})")
+        update_aid(self.aids, self, key, **changes)
 
     def set_robot_state(self, x: np.ndarray) -> None:
         """Overwrite the robot state (dt_drake.core.robot_state layout) mid-episode (tests, debugging).
