@@ -50,6 +50,7 @@ scenario:
     gap_width_max: 0.2
     widths: []
     platform_length: 0.14
+    platform_lengths: []
     landing_length: 15.0
     depth: 0.5
     lateral_width: 2.0
@@ -69,6 +70,7 @@ action:
   omega_max_schedule: []
   x_offset: true
   x_offset_range: [-0.07, 0.07]
+  scale: 1.0
   nonfinite: zero
 observation:
   groups: [blind, feet_gap_distances]
@@ -79,6 +81,7 @@ reward:
     peak_contact_force: -0.0001
     power: -1.0e-05
   v_max: 0.0
+  overspeed_slope: 0.0
   velocity_tracking_scale: 0.25
   contact_force_threshold: 180.0
   power_mode: power

@@ -12,6 +12,7 @@ lanes_per_level: 0
 update_threads: 1
 seed: 0
 checkpoint_every: 100000
+checkpoint_minutes: 10.0
 normalize_observations: true
 run_root: training/runs
 run_name: gap_premise_trot
