@@ -251,8 +251,8 @@ def _trained(run_dir: Path, total_timesteps: int) -> bool:
     return recorded.get("total_timesteps") == total_timesteps
 
 
-# What a training sitting leaves in its run folder (train() refuses a folder holding any of them
-# without resume, and resume needs a checkpoint).
+# What a training sitting leaves in its run folder: train() refuses a folder holding any of them
+# unless it resumes, and a job with no checkpoint is started as "new", so they are cleared first.
 TRAINING_LEFTOVERS = (rf.CHECKPOINTS, rf.POLICY, rf.VECNORMALIZE, rf.LEARNING_CURVE, rf.TENSORBOARD)
 
 
