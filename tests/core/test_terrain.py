@@ -78,8 +78,14 @@ def test_min_max_message_shows_the_values():
 
 
 def test_zero_gaps_is_fine_on_flat_and_with_explicit_widths():
-    TerrainConfig(kind="flat", num_gaps=0).validate()
-    TerrainConfig(kind="gaps", num_gaps=0, widths=[0.2]).validate()
+    """num_gaps 0 is refused for gaps unless widths say how many (test above); flat has none, and
+    explicit widths give their own count, after the default 3 m run-up."""
+    flat = TerrainConfig(kind="flat", num_gaps=0)
+    flat.validate()
+    assert TerrainMap(flat).gaps == []
+    explicit = TerrainConfig(kind="gaps", num_gaps=0, widths=[0.2])
+    explicit.validate()
+    np.testing.assert_allclose(TerrainMap(explicit).gaps, [(3.0, 3.2)], atol=1e-12)
 
 
 # --------------------------------------------------------------------------------- geometry
