@@ -165,3 +165,14 @@ def test_bad_runs_input_is_named(tmp_path, capsys):
     assert main(["experiment", "table1", "--checkpoints", "5e6"]) == 2
     assert "--checkpoints (only transition)" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()  # refused before anything ran or was written
+
+
+def test_gait_shares_name_the_small_remainder_without_rounding_it_to_zero():
+    from dt_drake.experiments.transition_report import _shares
+
+    assert _shares(None) == "no stride"
+    assert _shares({"trot": 0.7, "other": 0.3}) == "trot 0.70, other 0.30"
+    assert _shares({"trot": 0.7, "other": 0.26, "walk": 0.04}) == \
+        "trot 0.70, other 0.26 (+0.04 others)"
+    assert _shares({"trot": 0.7, "other": 0.298, "walk": 0.002}) == \
+        "trot 0.70, other 0.30 (under 0.01 others)"
