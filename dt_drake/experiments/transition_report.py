@@ -186,11 +186,11 @@ def _shares(shares: dict | None) -> str:
         return "no stride"
     shown = {k: s for k, s in shares.items() if s >= SHOWN_SHARE}
     rest = 1.0 - sum(shown.values())
+    listed = ", ".join(f"{k} {s:.2f}" for k, s in shown.items())
     if rest <= 1e-9:
-        return ", ".join(f"{k} {s:.2f}" for k, s in shown.items())
+        return listed
     # a remainder that rounds to 0.00 is still said, but not as "+0.00"
-    more = f"+{rest:.2f}" if rest >= 0.005 else "under 0.01"
-    return ", ".join(f"{k} {s:.2f}" for k, s in shown.items()) + f" ({more} others)"
+    return listed + (f" (+{rest:.2f} others)" if rest >= 0.005 else " (under 0.01 others)")
 
 
 def _rate(rate) -> str:
