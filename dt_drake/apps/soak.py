@@ -164,6 +164,9 @@ class Link:
         self.commands_seen = 0
         self.status = None  # the newest bridge_status_t
         self.status_log: list[tuple[float, int, str]] = []  # (robot time, mode, reason) changes
+        # Robot time less bridge time, the smallest seen (a status takes its way over the link
+        # and the bridge may lag: both only add to it); maps the bridge's times to the robot's.
+        self.clock_offset = math.inf
         self.delivered = {LOW_STATE: 0, LOW_CMD: 0}
         # Datagrams delivered after one the injector got later, per channel and fault class.
         self.arrivals = {LOW_STATE: 0, LOW_CMD: 0}
@@ -246,6 +249,7 @@ class Link:
             msg = bridge_status_t.decode(data)
         except ValueError:
             return
+        self.clock_offset = min(self.clock_offset, self.robot_time - msg.utime * 1e-6)
         if self.status is None or (msg.mode, msg.reason) != (self.status.mode, self.status.reason):
             self.status_log.append((self.robot_time, int(msg.mode), msg.reason))
         self.status = msg

@@ -69,9 +69,16 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
     # paused command stream (the robot's own timeout), and the first command after each.
     episodes = damping_episodes(t, rec["damping"]) if rec is not None else []
 
+    # The host stalling a process: a stream the injector saw silent, the injector delivering
+    # late, or the bridge falling behind its pace (its own record, in robot time).
+    stalls = list(link.stalls)
+    if rb and math.isfinite(link.clock_offset):
+        stalls += [(bt + link.clock_offset, lag, "bridge's pace")
+                   for bt, lag in rb.get("pace_lags", ())]
+
     def stalled(t0: float, t1: float) -> bool:
         """Whether the host stalled a process (or the injector) between robot times t0, t1."""
-        return any(t0 - 0.05 <= rt <= t1 + 0.05 for rt, _, _ in link.stalls)
+        return any(t0 - 0.05 <= rt <= t1 + 0.05 for rt, _, _ in stalls)
 
     latency = {"watchdog": [], "robot_timeout": []}
     stalled_latency = []
@@ -194,9 +201,10 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
         "damping_latency_s": {k: _distribution(v) for k, v in latency.items()},
         "damping_latency_bound_s": bound, "missed_outages": missed,
         "damping_latency_host_stalled": stalled_latency,
-        "host_stalls": {"n": len(link.stalls), "longest_s": max(
-            (g for _, g, _ in link.stalls), default=0.0), "by_what": _count(
-            w for _, _, w in link.stalls)},
+        "host_stalls": {"n": len(stalls), "longest_s": max(
+            (g for _, g, _ in stalls), default=0.0), "by_what": _count(
+            w for _, _, w in stalls), "bridge_pace_threshold_s": 2 * hw.command_period,
+            "bridge_max_pace_lag_s": (rb or {}).get("max_pace_lag_s")},
         "bridge_dampings": {"by_reason_and_segment": _count(
             f"{d['reason']} in {d['segment']}" + (" (host stalled)" if d["host_stalled"] else "")
             for d in dampings), "false_watchdog_trips": false_trips},
@@ -270,9 +278,10 @@ def summary_lines(report: dict) -> list[str]:
         f"{f} {ooo['state'].get(f, 0)} / {ooo['command'].get(f, 0)}"
         for f in sorted({*ooo["state"], *ooo["command"]})) or "none"))
     h = report["host_stalls"]
-    lines.append(f"  host stalls (a stream silent > {STALL * 1e3:g} ms simulated): {h['n']}, "
-                 f"longest {h['longest_s'] * 1e3:.0f} ms; outages timed across one: "
-                 f"{len(report['damping_latency_host_stalled'])}")
+    lines.append(f"  host stalls (a stream silent > {STALL * 1e3:g} ms simulated, or the bridge "
+                 f"> {h['bridge_pace_threshold_s'] * 1e3:g} ms behind its pace): {h['n']} "
+                 f"{h['by_what']}, longest {h['longest_s'] * 1e3:.0f} ms; outages timed across "
+                 f"one: {len(report['damping_latency_host_stalled'])}")
     lines.append("  checks: " + ", ".join(f"{k} {'ok' if v else 'FAILED'}"
                                           for k, v in report["checks"].items()))
     return lines

@@ -31,10 +31,11 @@ from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import ConstantValueSource, Multiplexer
 
 from dt_drake.core import robot_state
+from dt_drake.core.pace import PaceRecord
 from dt_drake.analysis.metrics import MIN_SWING_S
 from dt_drake.builders.controller import (DRIVE_PORTS, add_controller, check_drive,
                                           load_scenario_policy)
@@ -337,14 +338,24 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     ctrl = d.controller
     interrupted = False
     lagged = False
+    # Every step's lag behind the pace; an episode past two command periods is kept (a soak
+    # tells a watchdog trip of a starved bridge from a false one by it).
+    pace = PaceRecord(realtime_rate, 2 * hw.command_period)
+
+    def monitor(context):
+        pace.update(context.get_time())
+        return EventStatus.Succeeded()
+
     start = time.perf_counter()
     try:
         sim.Initialize()
-        start, t0 = time.perf_counter(), ctx.get_time()
+        start = time.perf_counter()
+        pace.restart(ctx.get_time())
+        sim.set_monitor(monitor)
         end = math.inf if duration is None else float(duration)
         while ctx.get_time() < end - 1e-9:
             sim.AdvanceTo(min(ctx.get_time() + 0.01, end))
-            lag = (time.perf_counter() - start) * realtime_rate - (ctx.get_time() - t0)
+            lag = pace.lag(ctx.get_time())
             if lag > hw.max_realtime_lag and not lagged:
                 lagged = True
                 _log.error("bridge is %.0f ms behind real time%s", lag * 1e3,
@@ -372,6 +383,10 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     summary = {
         "simulated_s": ctx.get_time(),
         "fell_behind_real_time": lagged,
+        # The largest lag behind the pace (simulated s) and every episode past two command
+        # periods: [bridge time at its start, its largest lag].
+        "max_pace_lag_s": pace.max_lag,
+        "pace_lags": pace.episodes,
         "wall_s": wall,
         "interrupted": interrupted,
         "dry_run": dry_run,
