@@ -264,7 +264,8 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
                    for row, (course, first) in ROWS[r.setting].items()}
         test_course = ROWS[r.setting]["4 gaps"][0]
         judged.append({"samples": samples, "policy": c.rel(policy),
-                       "wall_s": wall_time(r.folder, samples), "courses": by_course,
+                       **dict(zip(("wall_s", "idle_s"), wall_time(r.folder, samples))),
+                       "courses": by_course,
                        "success": success,
                        "transition_rate": by_course[test_course]["trot_then_pronk_or_bound"],
                        "table1": by_course[FIGURE_COURSE[r.setting]]["table1"]})
@@ -338,12 +339,26 @@ def success_row(course: dict, first: int | None) -> dict:
             "rate": c.stat([a / b for a, b in zip(crossed, met) if b])}
 
 
-def wall_time(folder: Path, samples: int) -> float | None:
-    """The run's training wall time (s) at `samples`: learning_curve.csv's last row at or before
-    it (wall_s adds up over resumed sittings)."""
-    rows = _curve_rows(folder / rf.LEARNING_CURVE)
-    done = [r for r in rows if r["timesteps"] <= samples and r["wall_s"] is not None]
-    return done[-1]["wall_s"] if done else None
+# A learning-curve row that took this many times the run's median wall time per sample was
+# paused (a stopped process, a suspended machine) for the rest of it.
+IDLE_FACTOR = 10.0
+
+
+def wall_time(folder: Path, samples: int) -> tuple[float | None, float]:
+    """The run's training wall time (s) at `samples`, learning_curve.csv's last row at or before
+    it (wall_s adds up over resumed sittings), and the idle time in it: what rows slower than
+    IDLE_FACTOR x the median wall time per sample spent beyond that median's pace."""
+    import numpy as np
+
+    rows = [r for r in _curve_rows(folder / rf.LEARNING_CURVE)
+            if r["timesteps"] <= samples and r["wall_s"] is not None]
+    if not rows:
+        return None, 0.0
+    steps = [(b["wall_s"] - a["wall_s"], b["timesteps"] - a["timesteps"])
+             for a, b in zip(rows, rows[1:]) if b["timesteps"] > a["timesteps"]]
+    pace = float(np.median([dw / ds for dw, ds in steps])) if steps else 0.0
+    idle = sum(dw - pace * ds for dw, ds in steps if dw > IDLE_FACTOR * pace * ds)
+    return rows[-1]["wall_s"], float(idle)
 
 
 def _curve_rows(path: Path) -> list[dict]:

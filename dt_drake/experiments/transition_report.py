@@ -80,13 +80,15 @@ def _runs(result: dict) -> list[str]:
         samples = ", ".join(f"{j['samples']:,}" for j in e["judged"])
         if e["planned_samples"]:
             samples += f" (of {e['planned_samples']:,} planned)"
-        wall = e["judged"][-1]["wall_s"]
+        wall, idle = e["judged"][-1]["wall_s"], e["judged"][-1].get("idle_s") or 0.0
         step = e["trained_physics_step_s"]
         steps = (f"{step * 1e3:g} ms" if step else "–") + (
             f" (workers {', '.join(f'{h * 1e3:g}' for h in e['worker_time_steps'])} ms)"
             if e["worker_time_steps"] else "")
         rows.append([f"`{e['run']}`", e["setting"], e["coupling"], samples,
-                     "–" if wall is None else f"{wall / 3600:.1f} h",
+                     "–" if wall is None else f"{wall / 3600:.1f} h" + (
+                         f" ({(wall - idle) / 3600:.1f} h training, {idle / 3600:.1f} h paused)"
+                         if idle >= 180 else ""),
                      f"{steps} / {result['physics_step_s'] * 1e3:g} ms",
                      f"{e['train_seed'] if e['train_seed'] is not None else '–'} / "
                      f"{result['seeds'][0]}-{result['seeds'][1]}",

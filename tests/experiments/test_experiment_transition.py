@@ -126,8 +126,15 @@ def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
     (run / "learning_curve.csv").write_text(
         "timesteps,episodes,mean_return,wall_s,gap_success\n4096,15,-17.3,53.4,0.0\n"
         "8192,47,-18.5,114.3,0.25\n12288,60,-12.0,170.0,\n")
-    assert transition.wall_time(run, 8191) == 53.4 and transition.wall_time(run, 10_000) == 114.3
-    assert transition.wall_time(run, 100) is None
+    assert transition.wall_time(run, 8191) == (53.4, 0.0)
+    assert transition.wall_time(run, 10_000) == (114.3, 0.0)
+    assert transition.wall_time(run, 100) == (None, 0.0)
+    # A row 20 x slower than the median pace (59.45 s per 4096 samples: the middle two of 60.9,
+    # 55.7, 1230 and 58 s) was paused: its time beyond that pace is idle.
+    (run / "learning_curve.csv").write_text(
+        "timesteps,wall_s\n4096,53.4\n8192,114.3\n12288,170.0\n16384,1400.0\n20480,1458.0\n")
+    wall, idle = transition.wall_time(run, 20480)
+    assert wall == 1458.0 and idle == pytest.approx(1230.0 - 59.45)
     png = tmp_path / "curve.png"
     transition.learning_curve_figure(run / "learning_curve.csv", [judged("r", "a", "none", 8192,
                                                                          100)], png, "t")
@@ -176,3 +183,18 @@ def test_gait_shares_name_the_small_remainder_without_rounding_it_to_zero():
         "trot 0.70, other 0.26 (+0.04 others)"
     assert _shares({"trot": 0.7, "other": 0.298, "walk": 0.002}) == \
         "trot 0.70, other 0.30 (under 0.01 others)"
+
+
+def test_the_runs_table_states_a_paused_runs_training_time_apart():
+    from dt_drake.experiments.transition_report import _runs
+
+    def result(wall, idle):
+        run = {"run": "r", "setting": "a", "coupling": "none", "planned_samples": None,
+               "trained_physics_step_s": 0.0025, "worker_time_steps": [], "train_seed": 0,
+               "friction": 0.5, "run_up_m": 3.0,
+               "judged": [{"samples": 5_000_000, "wall_s": wall, "idle_s": idle}]}
+        return {"runs": [run], "physics_step_s": 0.001, "seeds": [3000, 3049]}
+
+    row = _runs(result(27_000.0, 7_200.0))[4]
+    assert "| 7.5 h (5.5 h training, 2.0 h paused) |" in row
+    assert "| 7.5 h |" in _runs(result(27_000.0, 100.0))[4]  # minutes of noise: not a pause
