@@ -164,9 +164,9 @@ class Link:
         self.commands_seen = 0
         self.status = None  # the newest bridge_status_t
         self.status_log: list[tuple[float, int, str]] = []  # (robot time, mode, reason) changes
-        # Robot time less bridge time, the smallest seen (a status takes its way over the link
-        # and the bridge may lag: both only add to it); maps the bridge's times to the robot's.
-        self.clock_offset = math.inf
+        # (bridge time, robot time) at every status once the robot runs: the two clocks drift
+        # apart when one process falls behind, so `robot_time_at` interpolates between them.
+        self.clocks = array("d")
         self.delivered = {LOW_STATE: 0, LOW_CMD: 0}
         # Datagrams delivered after one the injector got later, per channel and fault class.
         self.arrivals = {LOW_STATE: 0, LOW_CMD: 0}
@@ -249,10 +249,21 @@ class Link:
             msg = bridge_status_t.decode(data)
         except ValueError:
             return
-        self.clock_offset = min(self.clock_offset, self.robot_time - msg.utime * 1e-6)
+        if self.robot_time >= 0:
+            self.clocks.extend((msg.utime * 1e-6, self.robot_time))
         if self.status is None or (msg.mode, msg.reason) != (self.status.mode, self.status.reason):
             self.status_log.append((self.robot_time, int(msg.mode), msg.reason))
         self.status = msg
+
+    def robot_time_at(self, bridge_times):
+        """The robot's time when the bridge's clock read each of `bridge_times` (s; within a
+        status period and the status's way over the link), None before the robot ran."""
+        import numpy as np
+
+        if not self.clocks:
+            return None
+        bridge, robot = np.frombuffer(self.clocks, float).reshape(-1, 2).T
+        return np.interp(bridge_times, bridge, robot)
 
     # -- sending ----------------------------------------------------------------------------
     def _deliver(self) -> None:

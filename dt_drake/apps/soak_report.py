@@ -71,10 +71,10 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
 
     # The host stalling a process: a stream the injector saw silent, the injector delivering
     # late, or the bridge falling behind its pace (its own record, in robot time).
-    stalls = list(link.stalls)
-    if rb and math.isfinite(link.clock_offset):
-        stalls += [(bt + link.clock_offset, lag, "bridge's pace")
-                   for bt, lag in rb.get("pace_lags", ())]
+    stalls, lags = list(link.stalls), (rb or {}).get("pace_lags") or []
+    at = link.robot_time_at([bt for bt, _ in lags]) if lags else None
+    if at is not None:
+        stalls += [(float(rt), lag, "bridge's pace") for rt, (_, lag) in zip(at, lags)]
 
     def stalled(t0: float, t1: float) -> bool:
         """Whether the host stalled a process (or the injector) between robot times t0, t1."""
