@@ -203,7 +203,7 @@ def analyse(config, scenario, link, segments, resets, bridge, robot, codes, out)
         "damping_latency_host_stalled": stalled_latency,
         "host_stalls": {"n": len(stalls), "longest_s": max(
             (g for _, g, _ in stalls), default=0.0), "by_what": _count(
-            w for _, _, w in stalls), "bridge_pace_threshold_s": 2 * hw.command_period,
+            w for _, _, w in stalls), "bridge_pace_threshold_s": hw.pace_lag_threshold,
             "bridge_max_pace_lag_s": (rb or {}).get("max_pace_lag_s")},
         "bridge_dampings": {"by_reason_and_segment": _count(
             f"{d['reason']} in {d['segment']}" + (" (host stalled)" if d["host_stalled"] else "")

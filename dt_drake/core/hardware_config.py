@@ -185,6 +185,13 @@ class HardwareConfig:
         motors."""
         return self.watchdog_timeout - 2 * self.command_period - self.watchdog_link_allowance
 
+    @property
+    def pace_lag_threshold(self) -> float:
+        """How far behind its real-time pace (simulated s) the bridge keeps a record of running
+        (`pace_lags` in its summary): two command periods, the slack the watchdog's trip age
+        leaves for the loop."""
+        return 2 * self.command_period
+
     def effective_torque_limit(self) -> float:
         return self.torque_limit * self.power_level / 10.0
 

@@ -338,9 +338,9 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     ctrl = d.controller
     interrupted = False
     lagged = False
-    # Every step's lag behind the pace; an episode past two command periods is kept (a soak
-    # tells a watchdog trip of a starved bridge from a false one by it).
-    pace = PaceRecord(realtime_rate, 2 * hw.command_period)
+    # Every step's lag behind the pace; an episode past the threshold is kept (a soak tells a
+    # watchdog trip of a starved bridge from a false one by it).
+    pace = PaceRecord(realtime_rate, hw.pace_lag_threshold)
 
     def monitor(context):
         pace.update(context.get_time())
@@ -383,8 +383,8 @@ def run_bridge(scenario: HardwareScenario, lcm_url: str, *, dry_run: bool = Fals
     summary = {
         "simulated_s": ctx.get_time(),
         "fell_behind_real_time": lagged,
-        # The largest lag behind the pace (simulated s) and every episode past two command
-        # periods: [bridge time at its start, its largest lag].
+        # The largest lag behind the pace (simulated s) and every episode past
+        # `hardware.pace_lag_threshold`: [bridge time at its start, its largest lag].
         "max_pace_lag_s": pace.max_lag,
         "pace_lags": pace.episodes,
         "wall_s": wall,

@@ -263,10 +263,9 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
         success = {row: success_row(by_course[course], first)
                    for row, (course, first) in ROWS[r.setting].items()}
         test_course = ROWS[r.setting]["4 gaps"][0]
-        judged.append({"samples": samples, "policy": c.rel(policy),
-                       **dict(zip(("wall_s", "idle_s"), wall_time(r.folder, samples))),
-                       "courses": by_course,
-                       "success": success,
+        wall, idle = wall_time(r.folder, samples)
+        judged.append({"samples": samples, "policy": c.rel(policy), "wall_s": wall,
+                       "idle_s": idle, "courses": by_course, "success": success,
                        "transition_rate": by_course[test_course]["trot_then_pronk_or_bound"],
                        "table1": by_course[FIGURE_COURSE[r.setting]]["table1"]})
     newest = judged[-1]

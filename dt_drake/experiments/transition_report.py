@@ -11,6 +11,8 @@ TABLE1_NAMES = {"cv_stride_duration": "CV of stride duration",
                 "cv_stride_length": "CV of stride length", "cot": "CoT"}
 # A gait share below this is left out of a cell (the cell says how much was left out).
 SHOWN_SHARE = 0.05
+# A run's paused time under this (s) is not stated apart from its wall time.
+SHOWN_PAUSE_S = 180.0
 
 
 def markdown(result: dict, base: str, document: bool = False) -> str:
@@ -88,7 +90,7 @@ def _runs(result: dict) -> list[str]:
         rows.append([f"`{e['run']}`", e["setting"], e["coupling"], samples,
                      "–" if wall is None else f"{wall / 3600:.1f} h" + (
                          f" ({(wall - idle) / 3600:.1f} h training, {idle / 3600:.1f} h paused)"
-                         if idle >= 180 else ""),
+                         if idle >= SHOWN_PAUSE_S else ""),
                      f"{steps} / {result['physics_step_s'] * 1e3:g} ms",
                      f"{e['train_seed'] if e['train_seed'] is not None else '–'} / "
                      f"{result['seeds'][0]}-{result['seeds'][1]}",
