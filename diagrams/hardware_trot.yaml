@@ -31,8 +31,8 @@ hardware:
   # Stand up from wherever the legs are with soft gains, then blend to pd gains, then trot.
   soft_start_duration: 2.0
   soft_start_gain_ramp: 0.5
-  soft_kp: 20.0
-  soft_kd: 0.5
+  soft_kp: 60.0
+  soft_kd: 1.5
   damping_kd: 8.0
   torque_limit: 33.5
   power_level: 10

@@ -130,11 +130,15 @@ class HardwareConfig:
     roll_limit: float = 0.6
     pitch_limit: float = 0.6
     # Soft start: smoothstep from the measured joints to the stance with the soft gains, then the
-    # gains blend to the scenario's pd gains over the ramp, then the CPG starts.
+    # gains blend to the scenario's pd gains over the ramp, then the CPG starts.  The soft gains
+    # must hold the A1 up on their own: at Kp 20 the simulated A1 sinks into its hind legs and
+    # tips nose-up past the 0.6 rad pitch limit within 1 s, standing or from a crouch, at any Kd
+    # of 0.5-2; Kp 40 holds it within 0.09 rad and Kp 60 (this default) within 0.08 rad
+    # (tests/hardware/test_hardware_safety.py).
     soft_start_duration: float = 2.0
     soft_start_gain_ramp: float = 0.5
-    soft_kp: float = 20.0
-    soft_kd: float = 0.5
+    soft_kp: float = 60.0
+    soft_kd: float = 1.5
     # Damping mode: servo mode, Kp = 0, Kd = damping_kd (N m s/rad), dq target 0.
     damping_kd: float = DAMPING_KD
     # Worst-case motor torque |tau| + Kp |q_cmd - q| + Kd |dq_cmd - dq| for the measured state is

@@ -69,8 +69,8 @@ def _alone() -> FaultRates:
 class SoakConfig:
     # The scenario both processes load (a `hardware:` and a `sim_robot:` section) and overrides
     # of it (key.path=value) for both.  The shipped flat_trot policy drives by default, after a
-    # 0.3 s soft start and a 0.1 s gain ramp: the scenario's 2 s soft start at Kp 20 tips the
-    # simulated A1 over (pitch -0.79 rad 1 s into it, in the one-process loop of the tests too).
+    # 0.3 s soft start and a 0.1 s gain ramp instead of the scenario's 2.5 s, so that a recovery
+    # fits the clean second after each outage.
     scenario: str = "diagrams/hardware_trot.yaml"
     scenario_overrides: list[str] = dc.field(default_factory=lambda: [
         "policy=models/policies/flat_trot", "hardware.soft_start_duration=0.3",

@@ -179,6 +179,28 @@ def test_soft_start_from_a_crouch_respects_joint_and_torque_limits(make_loop):
     assert loop.robot.base_position(loop.ctx)[2] > 0.25  # stood up from 0.15 m
 
 
+@pytest.mark.parametrize("start", ["standing", "crouched"])
+def test_the_scenarios_own_soft_start_stands_the_robot_up_level(make_loop, start):
+    # The scenario's soft start as shipped (2 s, then a 0.5 s gain ramp), from the pattern's
+    # stance or from a crouch on the ground.  With soft gains too weak to carry the A1 (Kp 20)
+    # it sinks into its hind legs and tips nose-up past the pitch limit within 1 s.
+    overrides = [] if start == "standing" else [
+        f"sim_robot.initial_joint_q={[0.0, 1.2, -2.6] * 4}", "sim_robot.initial_base_height=0.12"]
+    loop = make_loop(overrides)
+    hw = loop.scenario.hardware
+    end = hw.soft_start_duration + hw.soft_start_gain_ramp
+    worst_tilt = 0.0
+    for t in np.arange(0.05, end, 0.05):
+        st = loop.advance(t)
+        assert st["mode"] == "soft_start", (t, st["reason"], st["roll"], st["pitch"])
+        worst_tilt = max(worst_tilt, abs(st["roll"]), abs(st["pitch"]))
+    x, y, z = loop.robot.base_position(loop.ctx)
+    print(f"soft start from {start}: largest tilt {worst_tilt:.3f} rad, base z {z:.3f} m, "
+          f"x {x:+.3f} m")
+    assert worst_tilt < 0.15 and z > 0.29 and abs(x) < 0.1  # level, up, about where it stood
+    assert loop.advance(end + 0.1)["mode"] == "running"
+
+
 def test_limit_command_clamps_gains_joints_jumps_and_torque():
     lim = sl.SafetyLimits(kp_max=150.0, kd_max=5.0, torque_limit=33.5, jump_limit=0.087)
     q_meas = np.array(a1.STANDING_Q)
