@@ -28,7 +28,10 @@ hardware:
   watchdog_timeout: 0.020
   roll_limit: 0.6
   pitch_limit: 0.6
-  # Stand up from wherever the legs are with soft gains, then blend to pd gains, then trot.
+  # Stand up from wherever the legs are with soft gains: fold them to a crouch, then stand;
+  # then blend to pd gains, then trot.
+  soft_start_fold_duration: 1.0
+  soft_start_fold_q: [0.0, 1.2, -2.6, 0.0, 1.2, -2.6, 0.0, 1.2, -2.6, 0.0, 1.2, -2.6]
   soft_start_duration: 2.0
   soft_start_gain_ramp: 0.5
   soft_kp: 60.0

@@ -51,6 +51,10 @@ VELOCITY_LIMIT = 21.0  # rad/s, every joint
 # Default standing pose (hip, thigh, calf) per leg.
 STANDING_Q = np.tile([0.0, 0.785, -1.57], NUM_LEGS)
 STANDING_BASE_HEIGHT = 0.30
+# A crouch: every leg folded with its foot under its hip (within 1 cm), the base about 0.11 m
+# above the feet.  The soft start folds the legs to it before it stands, so that it stands up
+# from the same posture wherever a damping left the legs.
+CROUCH_Q = np.tile([0.0, 1.2, -2.6], NUM_LEGS)
 
 # Joint PD used by the paper (Supplementary S.1): Kp = 100 N m/rad, Kd = 2 N m s/rad at 1 kHz.
 KP_DEFAULT = 100.0

@@ -129,8 +129,11 @@ class HardwareConfig:
     # |roll| or |pitch| of the IMU attitude beyond these -> damping (rad).
     roll_limit: float = 0.6
     pitch_limit: float = 0.6
-    # Soft start: smoothstep from the measured joints to the stance with the soft gains, then the
-    # gains blend to the scenario's pd gains over the ramp, then the CPG starts.  The soft gains
+    # Soft start: smoothstep from the measured joints to a crouch (a1.CROUCH_Q, over the fold),
+    # then to the stance, both with the soft gains; then the gains blend to the scenario's pd
+    # gains over the ramp, and the CPG starts.  Straight from a sagged robot to the stance tips
+    # it: a damping lets the legs fold with the feet 7-14 cm ahead of the hips, and the ramp
+    # pushes the body back over the hind feet (docs/reliability.md).  The soft gains
     # must hold the A1 up on their own: at Kp 20 the simulated A1 sinks into its hind legs and
     # tips nose-up past the 0.6 rad pitch limit within 1 s, standing or from a crouch, at any Kd
     # of 0.5-2; Kp 40 holds it within 0.09 rad and Kp 60 (this default) within 0.08 rad
@@ -139,6 +142,8 @@ class HardwareConfig:
     soft_start_gain_ramp: float = 0.5
     soft_kp: float = 60.0
     soft_kd: float = 1.5
+    soft_start_fold_duration: float = 1.0  # s; 0: no fold, straight to the stance
+    soft_start_fold_q: list[float] = dc.field(default_factory=lambda: a1.CROUCH_Q.tolist())
     # Damping mode: servo mode, Kp = 0, Kd = damping_kd (N m s/rad), dq target 0.
     damping_kd: float = DAMPING_KD
     # Worst-case motor torque |tau| + Kp |q_cmd - q| + Kd |dq_cmd - dq| for the measured state is
@@ -212,7 +217,14 @@ class HardwareConfig:
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")
             require(v > 0, f"{prefix}.{name}", f"must be > 0, got {v}")
-        for name in ("soft_start_duration", "soft_start_gain_ramp", "soft_kd", "hold_gain",
+        require(len(self.soft_start_fold_q) == 12, f"{prefix}.soft_start_fold_q",
+                f"needs 12 values (A1 joint order), got {len(self.soft_start_fold_q)}")
+        require_finite(list(self.soft_start_fold_q), f"{prefix}.soft_start_fold_q")
+        fold = np.asarray(self.soft_start_fold_q)
+        require(bool(((fold >= a1.Q_MIN) & (fold <= a1.Q_MAX)).all()),
+                f"{prefix}.soft_start_fold_q", "outside the A1 joint limits")
+        for name in ("soft_start_duration", "soft_start_gain_ramp", "soft_start_fold_duration",
+                     "soft_kd", "hold_gain",
                      "contact_force_threshold", "foot_force_offset"):
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")

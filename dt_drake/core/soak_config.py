@@ -69,12 +69,12 @@ def _alone() -> FaultRates:
 class SoakConfig:
     # The scenario both processes load (a `hardware:` and a `sim_robot:` section) and overrides
     # of it (key.path=value) for both.  The shipped flat_trot policy drives by default, after a
-    # 0.3 s soft start and a 0.1 s gain ramp instead of the scenario's 2.5 s, so that a recovery
-    # fits the clean second after each outage.
+    # 0.3 s fold, 0.3 s soft start and a 0.1 s gain ramp instead of the scenario's 3.5 s, so that
+    # a recovery fits the clean second after each outage.
     scenario: str = "diagrams/hardware_trot.yaml"
     scenario_overrides: list[str] = dc.field(default_factory=lambda: [
-        "policy=models/policies/flat_trot", "hardware.soft_start_duration=0.3",
-        "hardware.soft_start_gain_ramp=0.1"])
+        "policy=models/policies/flat_trot", "hardware.soft_start_fold_duration=0.3",
+        "hardware.soft_start_duration=0.3", "hardware.soft_start_gain_ramp=0.1"])
     # Simulated seconds of the robot's run; the bridge stops a little before it.
     duration: float = 60.0
     # Simulated seconds per wall second of both processes (a 2-core host cannot run the robot,

@@ -56,6 +56,7 @@ def safety_limits(scenario: HardwareScenario) -> SafetyLimits:
         period=hw.command_period, watchdog_timeout=hw.watchdog_trip_age, roll_limit=hw.roll_limit,
         pitch_limit=hw.pitch_limit, soft_start_duration=hw.soft_start_duration,
         soft_start_gain_ramp=hw.soft_start_gain_ramp, soft_kp=hw.soft_kp, soft_kd=hw.soft_kd,
+        fold_q=tuple(hw.soft_start_fold_q), fold_duration=hw.soft_start_fold_duration,
         run_kp=scenario.pd.kp, run_kd=scenario.pd.kd, kp_max=hw.kp_max, kd_max=hw.kd_max,
         damping_kd=hw.damping_kd, torque_limit=hw.effective_torque_limit(),
         jump_limit=hw.jump_limit)

@@ -111,6 +111,10 @@ class SafetyLimits:
     soft_start_gain_ramp: float = _HW.soft_start_gain_ramp  # s, soft -> running gains at the stance
     soft_kp: float = _HW.soft_kp
     soft_kd: float = _HW.soft_kd
+    # Before the ramp to the stance: smoothstep to this crouch (12 joints) over fold_duration,
+    # with the soft gains; 0 s: straight to the stance.
+    fold_q: tuple = tuple(_HW.soft_start_fold_q)
+    fold_duration: float = _HW.soft_start_fold_duration
     run_kp: float = a1.KP_DEFAULT
     run_kd: float = a1.KD_DEFAULT
     kp_max: float = _HW.kp_max
@@ -240,9 +244,10 @@ class SafetyLayer(LeafSystem):
 
     Modes (discrete state; the first three are bridge_status_t's values):
       waiting (3): no fresh LowState yet; sends damping.
-      soft_start (0): from the measured joints to the pattern's stance (the CPG is held by the
-        DriveGate), smoothstep over `soft_start_duration` with the soft gains, then the gains
-        blend to the running ones over `soft_start_gain_ramp`, then running.
+      soft_start (0): from the measured joints to the crouch `fold_q` (smoothstep over
+        `fold_duration`), then to the pattern's stance (the CPG is held by the DriveGate;
+        smoothstep over `soft_start_duration`), both with the soft gains; then the gains blend
+        to the running ones over `soft_start_gain_ramp`, then running.
       running (1): the pattern's targets with the running gains.
       damping (2): Kp = 0, Kd = `damping_kd`, dq target 0, q = PosStopF in servo mode (what
         Unitree SDK users send to "damp" the legs; the motors' own mode 0x00 would stop them
@@ -368,7 +373,9 @@ class SafetyLayer(LeafSystem):
         worst = 0.0
         if mode in (MODE_SOFT_START, MODE_RUNNING):
             elapsed = t - soft_t0
-            total = lim.soft_start_duration + lim.soft_start_gain_ramp
+            fold = lim.fold_duration
+            stand = fold + lim.soft_start_duration  # the end of the position ramps
+            total = stand + lim.soft_start_gain_ramp
             if mode == MODE_SOFT_START and elapsed >= total:
                 mode = MODE_RUNNING
             q_tgt, dq_tgt = targets[:12], targets[12:]
@@ -379,12 +386,16 @@ class SafetyLayer(LeafSystem):
             else:
                 progress = elapsed / total if total > 0 else 1.0
                 dq_des = np.zeros(12)
-                if elapsed < lim.soft_start_duration:
-                    w = _smoothstep(elapsed / lim.soft_start_duration)
-                    q_des = (1.0 - w) * q_start + w * q_tgt
-                    kp, kd = lim.soft_kp, lim.soft_kd
+                kp, kd = lim.soft_kp, lim.soft_kd
+                if elapsed < fold:
+                    w = _smoothstep(elapsed / fold)
+                    q_des = (1.0 - w) * q_start + w * np.asarray(lim.fold_q)
+                elif elapsed < stand:
+                    w = _smoothstep((elapsed - fold) / lim.soft_start_duration)
+                    q_from = np.asarray(lim.fold_q) if fold else q_start
+                    q_des = (1.0 - w) * q_from + w * q_tgt
                 else:
-                    g = min((elapsed - lim.soft_start_duration) / lim.soft_start_gain_ramp, 1.0) \
+                    g = min((elapsed - stand) / lim.soft_start_gain_ramp, 1.0) \
                         if lim.soft_start_gain_ramp > 0 else 1.0
                     q_des = q_tgt
                     kp = lim.soft_kp + g * (lim.run_kp - lim.soft_kp)

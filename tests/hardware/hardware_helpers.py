@@ -14,8 +14,10 @@ from pydrake.systems.analysis import Simulator  # noqa: E402
 ROOT = Path(__file__).resolve().parents[2]
 HARDWARE_TROT = ROOT / "diagrams" / "hardware_trot.yaml"
 
-# The simulated robot starts standing in the pattern's stance, so the tests shorten the soft start.
-SHORT_SOFT_START = ["hardware.soft_start_duration=0.2", "hardware.soft_start_gain_ramp=0.1"]
+# The simulated robot starts standing in the pattern's stance, so the tests shorten the soft start
+# and leave out its fold to a crouch (tests/hardware/test_hardware_safety.py runs both).
+SHORT_SOFT_START = ["hardware.soft_start_duration=0.2", "hardware.soft_start_gain_ramp=0.1",
+                    "hardware.soft_start_fold_duration=0"]
 TROT_OMEGA = 15.0  # rad/s, a constant drive for drive="external"
 
 

@@ -239,6 +239,11 @@ def test_cli_errors_without_url_and_for_bad_values(capsys):
                      "hardware.watchdog_timeout=0.012"]) == 2
     assert "hardware.watchdog_timeout: must leave the bridge at least 4 state periods" in \
         capsys.readouterr().err
+    for fold, message in (("[0, 1.2, -2.6]", "needs 12 values (A1 joint order), got 3"),
+                          (f"{[0.0, 1.2, -3.0] * 4}", "outside the A1 joint limits")):
+        assert cli_main(["bridge", str(HARDWARE_TROT), "--lcm-url", "memq://", "--set",
+                         f"hardware.soft_start_fold_q={fold}"]) == 2
+        assert f"hardware.soft_start_fold_q: {message}" in capsys.readouterr().err
     assert cli_main(["sim-robot", str(HARDWARE_TROT), "--lcm-url", "memq://", "--set",
                      "sim_robot.state_drop_rate=2"]) == 2
     assert "sim_robot.state_drop_rate" in capsys.readouterr().err

@@ -146,11 +146,11 @@ def test_bad_state_payloads_never_reach_the_controller(make_loop):
 
 def test_soft_start_from_a_crouch_respects_joint_and_torque_limits(make_loop):
     crouch = [0.0, 1.1, -2.5] * 4
-    loop = make_loop(["hardware.soft_start_duration=0.8", "hardware.soft_start_gain_ramp=0.3",
-                      f"sim_robot.initial_joint_q={crouch}"],
+    loop = make_loop(["hardware.soft_start_fold_duration=0.3", "hardware.soft_start_duration=0.8",
+                      "hardware.soft_start_gain_ramp=0.3", f"sim_robot.initial_joint_q={crouch}"],
                      record=(CHANNEL_LOW_STATE, CHANNEL_LOW_CMD))
     z0 = loop.robot.base_position(loop.ctx)[2]
-    st = loop.advance(1.2)
+    st = loop.advance(1.5)
     assert st["mode"] == "running"
     t_run = st["mode_since"]
     hw = loop.scenario.hardware
@@ -179,16 +179,21 @@ def test_soft_start_from_a_crouch_respects_joint_and_torque_limits(make_loop):
     assert loop.robot.base_position(loop.ctx)[2] > 0.25  # stood up from 0.15 m
 
 
+def soft_start_time(hw) -> float:
+    return hw.soft_start_fold_duration + hw.soft_start_duration + hw.soft_start_gain_ramp
+
+
 @pytest.mark.parametrize("start", ["standing", "crouched"])
 def test_the_scenarios_own_soft_start_stands_the_robot_up_level(make_loop, start):
-    # The scenario's soft start as shipped (2 s, then a 0.5 s gain ramp), from the pattern's
-    # stance or from a crouch on the ground.  With soft gains too weak to carry the A1 (Kp 20)
-    # it sinks into its hind legs and tips nose-up past the pitch limit within 1 s.
+    # The scenario's soft start as shipped (1 s fold to a crouch, 2 s to the stance, a 0.5 s
+    # gain ramp), from the pattern's stance or from a crouch on the ground.  With soft gains too
+    # weak to carry the A1 (Kp 20) it sinks into its hind legs and tips nose-up past the pitch
+    # limit within 1 s.
     overrides = [] if start == "standing" else [
         f"sim_robot.initial_joint_q={[0.0, 1.2, -2.6] * 4}", "sim_robot.initial_base_height=0.12"]
     loop = make_loop(overrides)
     hw = loop.scenario.hardware
-    end = hw.soft_start_duration + hw.soft_start_gain_ramp
+    end = soft_start_time(hw)
     worst_tilt = 0.0
     for t in np.arange(0.05, end, 0.05):
         st = loop.advance(t)
@@ -199,6 +204,41 @@ def test_the_scenarios_own_soft_start_stands_the_robot_up_level(make_loop, start
           f"x {x:+.3f} m")
     assert worst_tilt < 0.15 and z > 0.29 and abs(x) < 0.1  # level, up, about where it stood
     assert loop.advance(end + 0.1)["mode"] == "running"
+
+
+@pytest.mark.parametrize("fold", [0.3, 0.0])
+def test_a_reset_stands_up_a_robot_the_damping_let_sit_down_only_with_the_fold(make_loop, fold):
+    # The trained trot runs, the state stream stops for 0.1 s, the bridge damps, and the robot
+    # sinks for 1 s (to about 0.15 m, tipped about 0.3 rad back, feet ahead of the hips) before
+    # the reset.  Folding to the crouch first stands it up; straight to the stance, the soft
+    # start pushes it over its hind feet past the tilt limit (docs/reliability.md).
+    loop = make_loop(["policy=models/policies/flat_trot", "hardware.soft_start_duration=0.3",
+                      "hardware.soft_start_gain_ramp=0.1",
+                      f"hardware.soft_start_fold_duration={fold}"])
+    hw = loop.scenario.hardware
+    t = soft_start_time(hw) + 1.0
+    assert loop.advance(t)["mode"] == "running"
+    loop.robot.set_state_stream(loop.ctx, False)
+    assert loop.advance(t + 0.1)["reason"] == "watchdog"
+    loop.robot.set_state_stream(loop.ctx, True)
+    t += 1.1
+    st = loop.advance(t)
+    z_sat = loop.robot.base_position(loop.ctx)[2]
+    assert st["mode"] == "damping" and z_sat < 0.2, z_sat
+    send_safety_cmd(loop.lcm, hw.safety_channel, reset=True)
+    worst_tilt = 0.0
+    for k in range(1, int((soft_start_time(hw) + 0.3) / 0.05)):
+        st = loop.advance(t + 0.05 * k)
+        worst_tilt = max(worst_tilt, abs(st["roll"]), abs(st["pitch"]))
+        if st["mode"] == "damping":
+            break
+    z = loop.robot.base_position(loop.ctx)[2]
+    print(f"fold {fold} s: from {z_sat:.3f} m, {st['mode']} ({st['reason'] or '-'}), largest "
+          f"tilt {worst_tilt:.3f} rad, base {z:.3f} m")
+    if fold:
+        assert st["mode"] == "running" and worst_tilt < 0.45 and z > 0.29
+    else:
+        assert st["mode"] == "damping" and st["reason"] in ("roll_limit", "pitch_limit")
 
 
 def test_limit_command_clamps_gains_joints_jumps_and_torque():
