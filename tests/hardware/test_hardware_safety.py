@@ -208,12 +208,11 @@ def test_the_scenarios_own_soft_start_stands_the_robot_up_level(make_loop, start
 
 @pytest.mark.parametrize("fold", [0.3, 0.0])
 def test_a_reset_stands_up_a_robot_the_damping_let_sit_down_only_with_the_fold(make_loop, fold):
-    # The trained trot runs, the state stream stops for 0.1 s, the bridge damps, and the robot
-    # sinks for 1 s (to about 0.15 m, tipped about 0.3 rad back, feet ahead of the hips) before
-    # the reset.  Folding to the crouch first stands it up; straight to the stance, the soft
+    # The scenario's open-loop trot runs (about 0.3 m/s), the state stream stops for 0.1 s, the
+    # bridge damps, and the robot sinks for 1 s (to about 0.15 m, tipped about 0.3 rad back,
+    # feet ahead of the hips) before the reset.  Folding to the crouch first stands it up; straight to the stance, the soft
     # start pushes it over its hind feet past the tilt limit (docs/reliability.md).
-    loop = make_loop(["policy=models/policies/flat_trot", "hardware.soft_start_duration=0.3",
-                      "hardware.soft_start_gain_ramp=0.1",
+    loop = make_loop(["hardware.soft_start_duration=0.3", "hardware.soft_start_gain_ramp=0.1",
                       f"hardware.soft_start_fold_duration={fold}"])
     hw = loop.scenario.hardware
     t = soft_start_time(hw) + 1.0
