@@ -26,6 +26,9 @@ ENV_CONFIG = "env.yaml"
 POLICY = "policy.zip"
 VECNORMALIZE = "vecnormalize.pkl"
 CHECKPOINTS = "checkpoints"
+# Checkpoints at every `keep_every` samples, copied out of checkpoints/ (which git ignores) so
+# that the ones a study judges travel with the run's committed state.
+KEPT = "kept"
 LEARNING_CURVE = "learning_curve.csv"
 TENSORBOARD = "tb"
 EVALUATION = "eval.json"
@@ -34,13 +37,13 @@ CHECKPOINT_PREFIX = "ppo"  # SB3 CheckpointCallback's name_prefix
 _CHECKPOINT = re.compile(r"ppo_(\d+)_steps\.zip")
 
 
-def checkpoint_zip(run_dir: Path, steps: int) -> Path:
-    return Path(run_dir) / CHECKPOINTS / f"{CHECKPOINT_PREFIX}_{steps}_steps.zip"
+def checkpoint_zip(run_dir: Path, steps: int, folder: str = CHECKPOINTS) -> Path:
+    return Path(run_dir) / folder / f"{CHECKPOINT_PREFIX}_{steps}_steps.zip"
 
 
-def checkpoint_stats(run_dir: Path, steps: int) -> Path:
+def checkpoint_stats(run_dir: Path, steps: int, folder: str = CHECKPOINTS) -> Path:
     """The VecNormalize file SB3's CheckpointCallback saves beside checkpoint `steps`."""
-    return Path(run_dir) / CHECKPOINTS / f"{CHECKPOINT_PREFIX}_vecnormalize_{steps}_steps.pkl"
+    return Path(run_dir) / folder / f"{CHECKPOINT_PREFIX}_vecnormalize_{steps}_steps.pkl"
 
 
 def checkpoint_steps(path: Path) -> int | None:
@@ -74,7 +77,8 @@ def latest_checkpoint(run_dir: Path):
 
 def policy_files(path) -> tuple[Path, Path | None, Path]:
     """(policy zip, vecnormalize pkl or None, run folder) for a run folder (its policy.zip, else
-    its newest checkpoint) or a policy zip (a run's policy.zip or checkpoints/ppo_<n>_steps.zip)."""
+    its newest checkpoint) or a policy zip (a run's policy.zip, or checkpoints/ or
+    kept/ppo_<n>_steps.zip)."""
     path = Path(path)
     if path.is_dir():
         run = path
@@ -91,18 +95,19 @@ def policy_files(path) -> tuple[Path, Path | None, Path]:
     steps = checkpoint_steps(path)
     if steps is not None:
         run = path.parent.parent
-        stats = checkpoint_stats(run, steps)
+        stats = checkpoint_stats(run, steps, path.parent.name)
     else:
         stats, run = path.parent / VECNORMALIZE, path.parent
     return path, stats if stats.exists() else None, run
 
 
 def expected_stats(policy_zip: Path, run_dir: Path) -> Path:
-    """Where the observation statistics of `policy_zip` belong: beside a checkpoint its
-    ppo_vecnormalize_<n>_steps.pkl, beside a run's policy.zip its vecnormalize.pkl."""
+    """Where the observation statistics of `policy_zip` belong: beside a checkpoint (or a kept
+    one) its ppo_vecnormalize_<n>_steps.pkl, beside a run's policy.zip its vecnormalize.pkl."""
     steps = checkpoint_steps(policy_zip)
-    if steps is not None and Path(policy_zip).parent.name == CHECKPOINTS:
-        return checkpoint_stats(run_dir, steps)
+    folder = Path(policy_zip).parent.name
+    if steps is not None and folder in (CHECKPOINTS, KEPT):
+        return checkpoint_stats(run_dir, steps, folder)
     return Path(run_dir) / VECNORMALIZE
 
 

@@ -111,9 +111,11 @@ def policy_samples(path: Path) -> int:
 
 
 def trained_policies(folder: Path) -> dict[int, Path]:
-    """samples -> policy zip of a run folder: its checkpoints and its policy.zip (which wins a
-    tie: the end of a sitting is saved as both)."""
-    found = {rf.checkpoint_steps(p): p for p in (folder / rf.CHECKPOINTS).glob("ppo_*_steps.zip")}
+    """samples -> policy zip of a run folder: its checkpoints, its kept ones (which win a tie:
+    they are committed) and its policy.zip (which wins any tie: the end of a sitting is saved as
+    a checkpoint too)."""
+    found = {rf.checkpoint_steps(p): p for sub in (rf.CHECKPOINTS, rf.KEPT)
+             for p in sorted((folder / sub).glob("ppo_*_steps.zip"))}
     found.pop(None, None)
     if (folder / rf.POLICY).is_file():
         found[policy_samples(folder / rf.POLICY)] = folder / rf.POLICY

@@ -91,6 +91,10 @@ class TrainConfig:
     # the sitting's start), so a killed run loses at most about that much (not in the paper: a
     # slow run's 100k samples take an hour here).  0 = by samples only.
     checkpoint_minutes: float = 10.0
+    # A copy of the checkpoint at the first rollout end past every this many samples goes to
+    # the run's kept/ folder, which git does not ignore: the policies a study judges along a
+    # long run (issue 34: every 5e6) outlive the machine that trained them.  0 = none.
+    keep_every: int = 0
     # Observation normalisation (running mean / std), saved beside the policy.
     normalize_observations: bool = True
     # Where runs go; a run's folder is run_root / run_name.
@@ -158,6 +162,7 @@ class TrainConfig:
         require(isinstance(self.update_threads, int) and self.update_threads >= 1,
                 "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
+        require(self.keep_every >= 0, "keep_every", f"must be >= 0 (0: none), got {self.keep_every}")
         require_finite([self.checkpoint_minutes], "checkpoint_minutes")
         require(self.checkpoint_minutes >= 0, "checkpoint_minutes",
                 f"must be >= 0 (0 = by samples only), got {self.checkpoint_minutes}")

@@ -261,11 +261,12 @@ def save_policy(model, policy: Path, statistics: Path) -> None:
         model.save(f)
 
 
-def save_checkpoint(model, run_dir: Path) -> None:
-    """A checkpoint of `model` at its step count (`save_policy`)."""
+def save_checkpoint(model, run_dir: Path, folder: str = rf.CHECKPOINTS) -> None:
+    """A checkpoint of `model` at its step count (`save_policy`) in `folder` of the run."""
     steps = model.num_timesteps
-    (run_dir / rf.CHECKPOINTS).mkdir(exist_ok=True)
-    save_policy(model, rf.checkpoint_zip(run_dir, steps), rf.checkpoint_stats(run_dir, steps))
+    (run_dir / folder).mkdir(exist_ok=True)
+    save_policy(model, rf.checkpoint_zip(run_dir, steps, folder),
+                rf.checkpoint_stats(run_dir, steps, folder))
 
 
 class Checkpoints:
@@ -274,9 +275,10 @@ class Checkpoints:
     after the sitting's start or its last checkpoint, so a killed run loses at most that much
     time.  At a rollout's end, after its learning-curve row (place it after LearningCurve), so
     that the rows up to a checkpoint are on disk before it and a resume continues the curve
-    without a gap."""
+    without a gap.  With `keep` > 0, the first rollout end past every `keep` samples also saves
+    one to kept/."""
 
-    def __new__(cls, run_dir: Path, every: int, minutes: float):
+    def __new__(cls, run_dir: Path, every: int, minutes: float, keep: int = 0):
         from stable_baselines3.common.callbacks import BaseCallback
 
         class _Checkpoints(BaseCallback):
@@ -289,7 +291,10 @@ class Checkpoints:
             def _on_rollout_end(self) -> None:
                 due_steps = self.num_timesteps // every > self.last_steps // every
                 due_time = minutes > 0 and time.monotonic() - self.last_time >= 60 * minutes
-                if due_steps or due_time:
+                due_keep = keep > 0 and self.num_timesteps // keep > self.last_steps // keep
+                if due_keep:
+                    save_checkpoint(self.model, run_dir, rf.KEPT)
+                if due_steps or due_time or due_keep:
                     save_checkpoint(self.model, run_dir)
                     self.last_steps, self.last_time = self.num_timesteps, time.monotonic()
 
@@ -536,7 +541,8 @@ def train(config: TrainConfig, *, resume: bool = False, progress_bar: bool = Tru
             LearningCurve(run_dir / rf.LEARNING_CURVE, update_threads=config.update_threads,
                           curriculum=curriculum, resume_at=checkpoint[2] if checkpoint else 0,
                           assist=assist),
-            Checkpoints(run_dir, config.checkpoint_every, config.checkpoint_minutes),
+            Checkpoints(run_dir, config.checkpoint_every, config.checkpoint_minutes,
+                        config.keep_every),
         ])
         if curriculum is not None:  # its level is the learning curve's last (a resumed run)
             curriculum.apply(venv)

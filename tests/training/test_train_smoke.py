@@ -14,7 +14,7 @@ import pytest
 
 from dt_drake.cli import main
 from dt_drake.builders.policy import load_policy
-from dt_drake.core.run_folder import latest_checkpoint
+from dt_drake.core.run_folder import latest_checkpoint, policy_files
 from dt_drake.training.train import COLUMNS
 from tests.conftest import REPO, scenario_file
 
@@ -22,7 +22,7 @@ CONFIG = REPO / "training" / "configs" / "gap_crossing.yaml"
 # The single engine (gap_crossing.yaml trains batched), which runs every training aid.
 SMOKE = ["engine=single", "total_timesteps=256", "n_envs=2", "ppo.batch_size=128",
          "ppo.minibatch_size=64",
-         "ppo.n_epochs=1", "checkpoint_every=128",
+         "ppo.n_epochs=1", "checkpoint_every=128", "keep_every=256",
          "env_overrides=[episode.duration=0.5, scenario.plant_config.time_step=0.005]",
          # Run-up restarts on (a save line the first step passes), so the workers restart too.
          "run_up_restarts.probability=0.5", "run_up_restarts.save_x=[-0.1, -0.1]",
@@ -46,6 +46,15 @@ def test_run_folder_has_everything(run_dir):
         assert (run_dir / name).is_file(), name
     checkpoints = sorted(p.name for p in (run_dir / "checkpoints").glob("ppo_*_steps.zip"))
     assert checkpoints == ["ppo_128_steps.zip", "ppo_256_steps.zip"]
+    # keep_every=256: a copy of the 256-sample checkpoint, with its statistics, in kept/ (which
+    # a run under training/runs/ commits), found by whatever loads a checkpoint.
+    kept = sorted(p.name for p in (run_dir / "kept").iterdir())
+    assert kept == ["ppo_256_steps.zip", "ppo_vecnormalize_256_steps.pkl"]
+    assert policy_files(run_dir / "kept" / "ppo_256_steps.zip") == (
+        run_dir / "kept" / "ppo_256_steps.zip", run_dir / "kept" / "ppo_vecnormalize_256_steps.pkl",
+        run_dir)
+    assert load_policy(run_dir / "kept" / "ppo_256_steps.zip").act(
+        np.zeros(load_policy(run_dir).observation_size)).shape == (12,)
     assert any((run_dir / "tb").rglob("events.out.tfevents.*"))
     rows = _curve(run_dir / "learning_curve.csv")
     assert list(rows[0]) == COLUMNS and len(rows) == 2  # one row per 128-sample rollout

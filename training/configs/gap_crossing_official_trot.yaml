@@ -99,3 +99,5 @@ seed: 0
 # The name issue 34's report (dt-drake experiment transition) looks for under training/runs/.
 run_name: gap_official_trot
 checkpoint_every: 100000
+# Issue 34 judges the long runs every 5e6 samples: those checkpoints go to kept/ (committed).
+keep_every: 5000000

@@ -23,3 +23,5 @@ robots_per_worker: 16
 n_envs: 32
 seed: 0
 checkpoint_every: 100000
+# Issue 34 judges the long runs every 5e6 samples: those checkpoints go to kept/ (committed).
+keep_every: 5000000
