@@ -22,9 +22,10 @@ TROT_OMEGA = 15.0  # rad/s, a constant drive for drive="external"
 
 
 class Loop:
-    """A built closed loop with its Simulator; `raw` records (channel, bytes) in delivery order."""
+    """A built closed loop with its Simulator; `raw` records (channel, bytes) in delivery order.
+    drive None: the scenario's policy when an override sets `policy`, else its open-loop trot."""
 
-    def __init__(self, overrides=(), drive="open_loop", log=None, record=(), policy=None):
+    def __init__(self, overrides=(), drive=None, log=None, record=(), policy=None):
         from dt_drake.core.hardware_config import load_hardware_scenario
         from dt_drake.diagrams.sim_robot import build_closed_loop
 
