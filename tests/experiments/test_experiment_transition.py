@@ -115,6 +115,14 @@ def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
     # 2e6 and 8e6 have none within 1e6; 1e7 lies halfway between two (the earlier one)
     assert [s for s, _ in transition.choose(found, 2_000_000)] == [
         4_900_000, 5_300_000, 9_600_000, 10_400_000]
+    # kept/ (keep_every: committed with the run) counts too, and wins a tie with checkpoints/
+    (run / "kept").mkdir()
+    for steps in (5_000_512, 5_300_000):
+        (run / "kept" / f"ppo_{steps}_steps.zip").write_bytes(b"")
+    found = transition.trained_policies(run)
+    assert found[5_300_000] == run / "kept" / "ppo_5300000_steps.zip"
+    assert [(s, p.parent.name) for s, p in transition.choose(found, 5_000_000)] == [
+        (5_000_512, "kept"), (9_600_000, "checkpoints"), (10_400_000, "run")]
 
     # (b): success over the first n gaps of a 30-gap course (gaps are crossed in order)
     course = {"per_episode": [{"gaps_crossed": 5, "gaps_total": 30},
