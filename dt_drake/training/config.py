@@ -162,7 +162,8 @@ class TrainConfig:
         require(isinstance(self.update_threads, int) and self.update_threads >= 1,
                 "update_threads", f"must be an integer >= 1, got {self.update_threads!r}")
         require(self.checkpoint_every > 0, "checkpoint_every", "must be > 0")
-        require(self.keep_every >= 0, "keep_every", f"must be >= 0 (0: none), got {self.keep_every}")
+        require(self.keep_every >= 0, "keep_every",
+                f"must be >= 0 (0: none), got {self.keep_every}")
         require_finite([self.checkpoint_minutes], "checkpoint_minutes")
         require(self.checkpoint_minutes >= 0, "checkpoint_minutes",
                 f"must be >= 0 (0 = by samples only), got {self.checkpoint_minutes}")

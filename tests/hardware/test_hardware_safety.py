@@ -207,11 +207,12 @@ def test_the_scenarios_own_soft_start_stands_the_robot_up_level(make_loop, start
 
 
 @pytest.mark.parametrize("fold", [0.3, 0.0])
-def test_a_reset_stands_up_a_robot_the_damping_let_sit_down_only_with_the_fold(make_loop, fold):
+def test_a_reset_stands_up_a_sunk_robot_only_with_the_fold(make_loop, fold):
     # The scenario's open-loop trot runs (about 0.3 m/s), the state stream stops for 0.1 s, the
     # bridge damps, and the robot sinks for 1 s (to about 0.15 m, tipped about 0.3 rad back,
-    # feet ahead of the hips) before the reset.  Folding to the crouch first stands it up; straight to the stance, the soft
-    # start pushes it over its hind feet past the tilt limit (docs/reliability.md).
+    # feet ahead of the hips) before the reset.  Folding to the crouch first stands it up;
+    # straight to the stance, the soft start pushes it over its hind feet past the tilt limit
+    # (docs/reliability.md).
     loop = make_loop(["hardware.soft_start_duration=0.3", "hardware.soft_start_gain_ramp=0.1",
                       f"hardware.soft_start_fold_duration={fold}"])
     hw = loop.scenario.hardware
