@@ -414,6 +414,26 @@ def find_fall(t, base_z, trunk_force=None, fall_height: float = a1.FALL_HEIGHT,
 # gait classification
 
 
+# An oscillator sample is in a library gait when every leg's phase relative to FR lies within this
+# many rad of the gait's; the patterns differ by at least pi/2 on some leg, so under pi/4 at most one
+# gait fits.
+OSCILLATOR_TOLERANCE = 0.5
+
+
+def oscillator_gaits(theta, tolerance: float = OSCILLATOR_TOLERANCE) -> list[str]:
+    """Per sample of the four oscillator phases `theta` (T x 4, legs FR, FL, RR, RL, rad): the
+    library gait (gaits.GAIT_PHASES) whose pattern every leg's phase relative to FR lies within
+    `tolerance` of, else OTHER.  What the CPG sets the legs to, whatever the feet then do: a
+    coupled CPG that the drive overrides shows here (docs/training.md)."""
+    theta = np.asarray(theta, dtype=float).reshape(-1, 4)
+    rel = theta - theta[:, :1]
+    out = np.full(len(theta), OTHER, dtype=object)
+    for g, p in gaits.GAIT_PHASES.items():
+        error = np.abs(np.angle(np.exp(1j * (rel - np.asarray(p)[None, :])))).max(axis=1)
+        out[(error <= tolerance) & (out == OTHER)] = g
+    return out.tolist()
+
+
 def expected_relative_phases(gait: str) -> np.ndarray:
     """Touchdown phase of each leg within FR's cycle (fraction in [0, 1)) for a library gait.
 

@@ -311,6 +311,7 @@ def course_entry(ev: dict, overrides: list[str]) -> dict:
         "mean_forward_speed_mps": s["mean_forward_speed_mps"],
         "trot_then_pronk_or_bound": s["trot_then_pronk_or_bound"],
         "stride_labels": s["stride_labels"], "gait_shares": gait_shares(s["stride_labels"]),
+        "oscillator_shares": gait_shares(s.get("oscillator_gaits") or {}),
         "table1": s["table1"], "table1_at_gaps": s["table1_at_gaps"],
         "per_episode": [{k: e.get(k) for k in ("seed", "gaps_crossed", "gaps_total", "fell",
                                               "termination_reason", "run_up_gait",
@@ -319,7 +320,8 @@ def course_entry(ev: dict, overrides: list[str]) -> dict:
 
 
 def gait_shares(stride_labels: dict) -> dict:
-    """segment -> {gait label: share of the segment's strides}, most frequent first."""
+    """segment -> {gait label: share of the segment's strides (or samples)}, most frequent
+    first."""
     out = {}
     for segment, counts in stride_labels.items():
         total = sum(counts.values())

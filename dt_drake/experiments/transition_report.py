@@ -42,7 +42,7 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
             f"({j['samples'] / e['planned_samples']:.0%})" for e, j in early)
             + ". Their numbers say where they stand, not where they end.", ""]
     lines += _what(result) + _runs(result) + _success(result)
-    lines += _gaits(result) + _table1(result)
+    lines += _gaits(result) + _oscillator_gaits(result) + _table1(result)
     lines += _figures(result, base)
     if result["not_judged"]:
         lines += ["## Not judged", ""]
@@ -142,6 +142,29 @@ def _gaits(result: dict) -> list[str]:
         rows) + [""]
 
 
+def _oscillator_gaits(result: dict) -> list[str]:
+    from dt_drake.analysis.metrics import OSCILLATOR_TOLERANCE
+
+    rows = []
+    for e in result["runs"]:
+        for j in e["judged"]:
+            k = j["courses"][e["figure_course"]]
+            if "oscillator_shares" not in k:  # judged before the oscillators were recorded
+                continue
+            shares = k["oscillator_shares"]
+            rows.append([f"`{e['run']}`", e["coupling"], f"{j['samples']:,}",
+                         *[_shares(shares.get(s), "no sample") for s in SEGMENT_NAMES]])
+    if not rows:
+        return []
+    return ["## The oscillators' phases per segment", "",
+            "What the CPG sets the legs to, whatever the feet then do: the share of each "
+            "segment's 10 ms samples (up to the fall) at which every leg's oscillator phase "
+            f"relative to FR lies within {OSCILLATOR_TOLERANCE} rad of a library gait's "
+            "(`other`: of none). A coupled run's drive can override its coupling "
+            "(docs/training.md).", ""] + c.md_table(
+        ["run", "coupling", "samples", *SEGMENT_NAMES.values()], rows) + [""]
+
+
 def _table1(result: dict) -> list[str]:
     from dt_drake.training.evaluate import PAPER_TABLE1
 
@@ -185,9 +208,9 @@ def _figures(result: dict, base: str) -> list[str]:
             if lines else [])
 
 
-def _shares(shares: dict | None) -> str:
+def _shares(shares: dict | None, empty: str = "no stride") -> str:
     if not shares:
-        return "no stride"
+        return empty
     shown = {k: s for k, s in shares.items() if s >= SHOWN_SHARE}
     rest = 1.0 - sum(shown.values())
     listed = ", ".join(f"{k} {s:.2f}" for k, s in shown.items())

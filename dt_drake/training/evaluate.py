@@ -42,7 +42,7 @@ from collections import Counter
 import gymnasium as gym
 import numpy as np
 
-from dt_drake.core import a1
+from dt_drake.core import a1, cpg, robot_state
 from dt_drake.analysis import footholds, metrics
 # Table 1's quantities, and where its "before" window and the run-up's dominant gait start (the
 # strides from a standstill are the start-up, not the run-up's gait).
@@ -102,6 +102,21 @@ def _dominant(labels) -> str | None:
 def _starting_up(stride: dict) -> bool:
     """A stride from the standstill, before SETTLE_S on the run-up (or flat ground)."""
     return stride["segment"] in ("run_up", "flat") and stride["start_s"] < SETTLE_S
+
+
+def oscillator_gaits_by_segment(logs: dict, gaps=(), fall_time: float | None = None) -> dict:
+    """segment -> {gait: 10 ms samples} of the oscillators' phases (metrics.oscillator_gaits)
+    over an episode's logs, up to its fall."""
+    t = np.asarray(logs["t"], dtype=float)
+    keep = t < fall_time if fall_time is not None else np.ones(len(t), dtype=bool)
+    labels = metrics.oscillator_gaits(np.asarray(logs["cpg_state"])[keep][:, cpg.THETA])
+    gaps = sorted((float(a), float(b)) for a, b in gaps)
+    xs = np.asarray(logs["robot_state"])[keep][:, robot_state.POS][:, 0]
+    counts = {}
+    for x, label in zip(xs.tolist(), labels):
+        seg = counts.setdefault(segment_of(x, gaps), {})
+        seg[label] = seg.get(label, 0) + 1
+    return counts
 
 
 def gait_report(signals: metrics.EpisodeSignals, gaps=(), *,
@@ -262,6 +277,8 @@ def run_episode(env, policy: LoadedPolicy, seed: int, *, keep_logs: bool = False
         | ({"x_offset": u.actions.x_offset_range} if u.actions.size == 12 else {}))
     gaps = reset_info.get("gaps") or []
     fall_time = result.get("fall_time_s")
+    if "cpg_state" in logs and "robot_state" in logs:
+        result["oscillator_gaits"] = oscillator_gaits_by_segment(logs, gaps, fall_time)
     if "robot_state" in logs and "contact_forces" in logs and "applied_torques" in logs:
         from dt_drake.analysis.report import signals_from_logs
 
@@ -311,6 +328,11 @@ def summarize(episodes: list[dict]) -> dict:
         for s in e.get("strides") or []:
             labels.setdefault(s["segment"], Counter())[s["gait"]] += 1
     summary["stride_labels"] = {seg: dict(c) for seg, c in labels.items()}
+    oscillators = {}
+    for e in episodes:
+        for seg, counts in (e.get("oscillator_gaits") or {}).items():
+            oscillators.setdefault(seg, Counter()).update(counts)
+    summary["oscillator_gaits"] = {seg: dict(c) for seg, c in oscillators.items()}
     phases = {}
     for e in episodes:
         for seg, ph in (e.get("touchdown_phases") or {}).items():

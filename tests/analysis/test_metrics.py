@@ -500,3 +500,23 @@ def test_episode_window():
     # FR touches down at 0.475 + 0.5 k: inside [1, 2) at 1.475 and 1.975 -> one whole stride
     assert out["gait_per_stride"] == ["trot"]
     assert out["duration_s"] == pytest.approx(0.999)
+
+
+def test_oscillator_gaits_name_the_pattern_the_phases_hold_within_the_tolerance():
+    rng = np.random.default_rng(0)
+    base = rng.uniform(0, 2 * np.pi, size=(6, 1))  # any phase of FR: only the offsets count
+    trot = base + np.array([0.0, np.pi, np.pi, 0.0])
+    walk = base + np.array([0.0, np.pi, np.pi / 2, 3 * np.pi / 2])
+    assert m.oscillator_gaits(np.remainder(trot, 2 * np.pi)) == ["trot"] * 6
+    assert m.oscillator_gaits(walk + 2 * np.pi) == ["walk"] * 6  # phases wrap
+    # FL 0.45 rad off the trot's, the worst leg: trot; 0.55 rad off: no gait (nor pace or bound)
+    near, far = trot.copy(), trot.copy()
+    near[:, 1] += 0.45
+    far[:, 1] -= 0.55
+    assert m.oscillator_gaits(near) == ["trot"] * 6
+    assert m.oscillator_gaits(far) == [m.OTHER] * 6
+    # pronk, bound and pace, and halfway between trot and pronk (every offset pi/2 off both)
+    rows = np.array([[1.0, 1.0, 1.0, 1.0], [1.0, 1.0, 1.0 + np.pi, 1.0 + np.pi],
+                     [0.0, np.pi, 0.0, np.pi], [0.0, np.pi / 2, np.pi / 2, 0.0]])
+    assert m.oscillator_gaits(rows) == ["pronk", "bound", "pace", m.OTHER]
+    assert m.oscillator_gaits(far, tolerance=0.6) == ["trot"] * 6

@@ -40,6 +40,12 @@ def test_transition_quick_judges_two_stand_ins_and_says_so(tmp_path):
             shares = figure_course["gait_shares"][segment]
             assert shares == pytest.approx({k: n / sum(counts.values())
                                             for k, n in counts.items()})
+        # the oscillators' gait at every 10 ms sample up to the fall, by segment: the run-up
+        # holds them all (the episodes are short)
+        oscillators = figure_course["oscillator_shares"]
+        assert set(oscillators) <= {"run_up", "gaps", "after"} and "run_up" in oscillators
+        assert all(sum(v.values()) == pytest.approx(1.0) for v in oscillators.values())
+        assert set(oscillators["run_up"]) <= {"walk", "trot", "pace", "bound", "pronk", "other"}
         assert e["figures"]["learning_curve"] is None  # untrained: no curve
         for name in ("footfall.png", "course.png"):
             assert_png(out / "judged" / e["run"] / "episode" / name)
@@ -53,6 +59,7 @@ def test_transition_quick_judges_two_stand_ins_and_says_so(tmp_path):
     md = (out / "results.md").read_text()
     assert common.STAND_IN_UNTRAINED in md and r["verdict"]["line"] in md
     assert "0.38 -> 0.31" in md and "0.84 -> 0.93" in md  # the paper's Table 1 beside ours
+    assert "## The oscillators' phases per segment" in md
     assert "![footfall.png of untrained_none](judged/untrained_none/episode/footfall.png)" in md
     print(f"transition --quick: {wall:.1f} s")
 
