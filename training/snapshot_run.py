@@ -1,7 +1,8 @@
 """Copy a run's resumable state into a small folder that can be committed and resumed elsewhere.
 
 The newest checkpoint (or the one `--steps` names), its VecNormalize, the learning curve up to it,
-train.yaml (its paths rebased onto the new folder) and env.yaml.
+train.yaml (its paths rebased onto the new folder), env.yaml and the kept checkpoints (kept/,
+`keep_every`) up to it.
 
     python training/snapshot_run.py runs/gap_crossing training/runs/gap_crossing
     # later, on any machine:
@@ -22,7 +23,7 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed
 
 from dt_drake.core import atomic_file
-from dt_drake.core.run_folder import checkpoint_stats, checkpoint_zip, latest_checkpoint
+from dt_drake.core.run_folder import KEPT, checkpoint_stats, checkpoint_zip, latest_checkpoint
 from dt_drake.training.config import load_train_config, relative_to
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -62,4 +63,12 @@ writer = csv.DictWriter(text, columns)
 writer.writeheader()
 writer.writerows(rows)
 atomic_file.write_text(args.dest / "learning_curve.csv", text.getvalue())
-print(f"{args.dest}: checkpoint at {steps:,} samples, {len(rows)} learning-curve rows")
+# The kept checkpoints (keep_every) up to it travel too: they are what the run is judged at.
+kept = sorted(p for p in (args.run / KEPT).glob("ppo_*_steps.*")
+              if int(p.stem.split("_")[-2]) <= steps) if (args.run / KEPT).is_dir() else []
+if kept:
+    (args.dest / KEPT).mkdir(exist_ok=True)
+for path in kept:
+    atomic_file.copy_file(path, args.dest / KEPT / path.name)
+print(f"{args.dest}: checkpoint at {steps:,} samples, {len(rows)} learning-curve rows, "
+      f"{len(kept)} kept files")

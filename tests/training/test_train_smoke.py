@@ -340,6 +340,9 @@ def test_a_snapshot_resumes_from_its_policy_with_its_own_train_yaml(run_dir, tmp
 
     rebased, original = (load_train_config(d / "train.yaml") for d in (shipped, run_dir))
     assert rebased.env_config == original.env_config  # the same file from the new folder
+    # the kept checkpoint (keep_every=256) travels with it, byte for byte
+    for name in ("ppo_256_steps.zip", "ppo_vecnormalize_256_steps.pkl"):
+        assert (shipped / "kept" / name).read_bytes() == (run_dir / "kept" / name).read_bytes()
     steps = int((shipped / "learning_curve.csv").read_text().splitlines()[-1].split(",")[0])
     args = ["train", str(shipped / "train.yaml"), "--run-root", str(tmp_path), "--run-name",
             "shipped", "--no-progress", "--resume", "--set", f"total_timesteps={steps + 128}"]
