@@ -25,6 +25,7 @@ update_threads: 1
 seed: 0
 checkpoint_every: 100000
 checkpoint_minutes: 10.0
+keep_every: 5000000
 normalize_observations: true
 run_root: training/runs
 run_name: gap_official_trot
