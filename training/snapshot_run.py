@@ -23,7 +23,8 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_dump_typed
 
 from dt_drake.core import atomic_file
-from dt_drake.core.run_folder import KEPT, checkpoint_stats, checkpoint_zip, latest_checkpoint
+from dt_drake.core.run_folder import (KEPT, checkpoint_stats, checkpoint_steps, checkpoint_zip,
+                                      latest_checkpoint)
 from dt_drake.training.config import load_train_config, relative_to
 
 parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -64,11 +65,12 @@ writer.writeheader()
 writer.writerows(rows)
 atomic_file.write_text(args.dest / "learning_curve.csv", text.getvalue())
 # The kept checkpoints (keep_every) up to it travel too: they are what the run is judged at.
-kept = sorted(p for p in (args.run / KEPT).glob("ppo_*_steps.*")
-              if int(p.stem.split("_")[-2]) <= steps) if (args.run / KEPT).is_dir() else []
-if kept:
+kept = sorted(n for n in map(checkpoint_steps, (args.run / KEPT).glob("ppo_*_steps.zip"))
+              if n is not None and n <= steps)
+for n in kept:
     (args.dest / KEPT).mkdir(exist_ok=True)
-for path in kept:
-    atomic_file.copy_file(path, args.dest / KEPT / path.name)
+    for path in (checkpoint_stats(args.run, n, KEPT), checkpoint_zip(args.run, n, KEPT)):
+        if path.is_file():  # the statistics first, as a run writes its checkpoints
+            atomic_file.copy_file(path, args.dest / KEPT / path.name)
 print(f"{args.dest}: checkpoint at {steps:,} samples, {len(rows)} learning-curve rows, "
-      f"{len(kept)} kept files")
+      f"{len(kept)} kept checkpoints")

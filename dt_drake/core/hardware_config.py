@@ -48,6 +48,14 @@ def check_lcm_url(url: str, key: str = "--lcm-url") -> str:
 
 
 
+def require_joint_q(q, key: str) -> None:
+    """ConfigError unless `q` is 12 finite joint angles (A1 order) within the joint limits."""
+    require(len(q) == 12, key, f"needs 12 values (A1 joint order), got {len(q)}")
+    require_finite(list(q), key)
+    q = np.asarray(q, dtype=float)
+    require(bool(((q >= a1.Q_MIN) & (q <= a1.Q_MAX)).all()), key, "outside the A1 joint limits")
+
+
 @dc.dataclass
 class SimRobotConfig:
     """The simulated robot's settings (the scenario's `sim_robot:` section)."""
@@ -100,12 +108,7 @@ class SimRobotConfig:
             require(len(v) == 3, f"{prefix}.{name}", f"needs 3 values (x, y, z), got {len(v)}")
             require_finite(v, f"{prefix}.{name}")
         if self.initial_joint_q:
-            require(len(self.initial_joint_q) == 12, f"{prefix}.initial_joint_q",
-                    f"needs 12 values (A1 joint order), got {len(self.initial_joint_q)}")
-            require_finite(list(self.initial_joint_q), f"{prefix}.initial_joint_q")
-            q = np.asarray(self.initial_joint_q)
-            require(bool(((q >= a1.Q_MIN) & (q <= a1.Q_MAX)).all()), f"{prefix}.initial_joint_q",
-                    "outside the A1 joint limits")
+            require_joint_q(self.initial_joint_q, f"{prefix}.initial_joint_q")
 
 
 @dc.dataclass
@@ -217,12 +220,7 @@ class HardwareConfig:
             v = getattr(self, name)
             require_finite(v, f"{prefix}.{name}")
             require(v > 0, f"{prefix}.{name}", f"must be > 0, got {v}")
-        require(len(self.soft_start_fold_q) == 12, f"{prefix}.soft_start_fold_q",
-                f"needs 12 values (A1 joint order), got {len(self.soft_start_fold_q)}")
-        require_finite(list(self.soft_start_fold_q), f"{prefix}.soft_start_fold_q")
-        fold = np.asarray(self.soft_start_fold_q)
-        require(bool(((fold >= a1.Q_MIN) & (fold <= a1.Q_MAX)).all()),
-                f"{prefix}.soft_start_fold_q", "outside the A1 joint limits")
+        require_joint_q(self.soft_start_fold_q, f"{prefix}.soft_start_fold_q")
         for name in ("soft_start_duration", "soft_start_gain_ramp", "soft_start_fold_duration",
                      "soft_kd", "hold_gain",
                      "contact_force_threshold", "foot_force_offset"):

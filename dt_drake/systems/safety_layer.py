@@ -274,6 +274,7 @@ class SafetyLayer(LeafSystem):
         super().__init__()
         self.limits = lim = limits or SafetyLimits()
         self._damping = damping_command(lim.damping_kd)
+        self._fold_q = np.asarray(lim.fold_q, dtype=float)
         self._targets = self.DeclareVectorInputPort("joint_targets", 24)
         self._state = self.DeclareVectorInputPort("robot_state", robot_state.SIZE)
         self._age = self.DeclareVectorInputPort("state_age", 1)
@@ -389,10 +390,10 @@ class SafetyLayer(LeafSystem):
                 kp, kd = lim.soft_kp, lim.soft_kd
                 if elapsed < fold:
                     w = _smoothstep(elapsed / fold)
-                    q_des = (1.0 - w) * q_start + w * np.asarray(lim.fold_q)
+                    q_des = (1.0 - w) * q_start + w * self._fold_q
                 elif elapsed < stand:
                     w = _smoothstep((elapsed - fold) / lim.soft_start_duration)
-                    q_from = np.asarray(lim.fold_q) if fold else q_start
+                    q_from = self._fold_q if fold else q_start
                     q_des = (1.0 - w) * q_from + w * q_tgt
                 else:
                     g = min((elapsed - stand) / lim.soft_start_gain_ramp, 1.0) \
