@@ -53,8 +53,10 @@ def test_a_soak_over_every_fault_class_keeps_the_limits_and_recovers(tmp_path):
     # command stream.
     lat = report["damping_latency_s"]
     assert report["damping_latency_bound_s"] == 0.020
+    # (latencies are differences of float times: exactly 20 plant steps reads 0.02 + 1e-15, so
+    # the bound takes the report's own 1e-9 of rounding)
     assert lat["watchdog"]["n"] == 2 and 0.014 <= lat["watchdog"]["min"] and \
-        lat["watchdog"]["max"] <= 0.020
+        lat["watchdog"]["max"] <= 0.020 + 1e-9
     assert lat["robot_timeout"]["n"] == 2 and 0.018 <= lat["robot_timeout"]["min"]
     # After every damping of the bridge, a soft start from where the legs are.
     rec = report["recoveries"]
