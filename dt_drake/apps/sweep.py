@@ -349,21 +349,11 @@ def run_sweep(sweep: Sweep, *, address: str | None = None, max_parallel: int | N
 
 
 def _run_on_ray(todo, results, states, address, max_parallel, log, on_result) -> None:
-    import logging
+    from dt_drake.training import local_ray
 
-    import ray
-
-    started = False
-    if not ray.is_initialized():
-        if address:
-            ray.init(address=address, logging_level=logging.WARNING)
-        else:
-            cpus = (max_parallel * max(job.cpus for job in todo) if max_parallel
-                    else max(os.cpu_count() or 1, max(job.cpus for job in todo)))
-            ray.init(num_cpus=cpus, include_dashboard=False, _node_ip_address="127.0.0.1",
-                     logging_level=logging.WARNING, object_store_memory=128 * 1024 ** 2)
-        started = True
-    try:
+    cpus = (max_parallel * max(job.cpus for job in todo) if max_parallel
+            else max(os.cpu_count() or 1, max(job.cpus for job in todo)))
+    with local_ray.session(cpus, address) as ray:
         available = ray.cluster_resources().get("CPU", 0)
         for job in todo:
             require(job.cpus <= available, f"{job.name}: n_envs",
@@ -394,9 +384,6 @@ def _run_on_ray(todo, results, states, address, max_parallel, log, on_result) ->
                     + (f" in {wall:.0f} s" if wall else "")
                     + (f": {result['error']}" if result["status"] == "failed" else ""))
                 on_result()
-    finally:
-        if started:
-            ray.shutdown()
 
 
 # ---------------------------------------------------------------------------------- summary

@@ -46,16 +46,25 @@ def cmd_experiment(args) -> int:
     out = Path(args.out) if args.out else Path("out") / "experiments" / args.name
     settings = c.Settings(quick=args.quick, episodes=args.episodes,
                           seed=experiment.seed if args.seed is None else args.seed,
-                          time_step=args.time_step)
+                          time_step=args.time_step, workers=args.workers or 1)
     request = Request(out, settings, tuple(args.policy or ()),
                       None if args.runs is None else tuple(args.runs), args.checkpoints,
                       args.doc, args.extended, _command(args))
-    with data.using(args.data_root):
+    with data.using(args.data_root), _workers(settings.workers):
         r = experiment.run(request)
     for line in experiment.summary(r, request):  # a --quick stand-in's say so on every line
         print(c.labelled(line, r.get("stand_in_label")))
     print(f"-> {out / 'results.md'}, {out / 'results.json'}")
     return 0
+
+
+def _workers(n: int):
+    """One Ray for all of an experiment's parallel evaluations (each would start its own)."""
+    import contextlib
+
+    from dt_drake.training import local_ray
+
+    return local_ray.session(n) if n > 1 else contextlib.nullcontext()
 
 
 def _command(args) -> str:
@@ -65,6 +74,7 @@ def _command(args) -> str:
     words += [f"--runs {' '.join(args.runs)}"] if args.runs else []
     for option, value in (("--checkpoints", args.checkpoints), ("--episodes", args.episodes),
                           ("--seed", args.seed), ("--time-step", args.time_step),
+                          ("--workers", args.workers),
                           ("--out", args.out), ("--doc", args.doc),
                           ("--data-root", args.data_root)):
         words += [f"{option} {value}"] if value is not None else []
@@ -121,6 +131,9 @@ def register(sub) -> None:
     p.add_argument("--time-step", dest="time_step", type=float, metavar="S",
                    help="physics step, s (default 0.001; --quick: 0.005, cot-speed the "
                    "policy's training step)")
+    p.add_argument("--workers", type=positive_int, metavar="N",
+                   help="evaluate each policy's episodes in N processes (Ray; default 1): the "
+                   "same numbers, about N times sooner on N free cores")
     p.add_argument("--extended", action="store_true",
                    help="cot-speed: also the extended gaits of Fig. 2C")
     p.add_argument("--data-root", dest="data_root", metavar="DIR",

@@ -93,6 +93,7 @@ class Settings:
     episodes: int | None = None
     seed: int = REPORT_SEED
     time_step: float | None = None
+    workers: int = 1  # processes evaluating a policy's episodes (evaluate's `workers`)
 
     def n_episodes(self, full: int, quick: int = QUICK_EPISODES) -> int:
         return self.episodes if self.episodes is not None else (quick if self.quick else full)
@@ -251,7 +252,7 @@ def evaluate(policy, settings: Settings, episodes: int, time_step: float, change
 
     return run_evaluate(policy, episodes=episodes, seed=settings.seed, time_step=time_step,
                         changes={**settings.episode_changes(), **(changes or {})},
-                        overrides=list(overrides), log=log)
+                        overrides=list(overrides), log=log, workers=settings.workers)
 
 
 def stat(values) -> dict | None:

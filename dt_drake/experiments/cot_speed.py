@@ -179,7 +179,7 @@ def measure(path, speeds, settings: c.Settings, episodes: int, time_step: float,
         changes = {"episode.v_des": float(v), "episode.duration": duration}
         if step_length is not None:
             changes["scenario.pattern.step_length"] = float(step_length(v))
-        ev = c.evaluate(path, c.Settings(seed=settings.seed), episodes, time_step, changes)
+        ev = c.evaluate(path, c.Settings(seed=settings.seed, workers=settings.workers), episodes, time_step, changes)
         eps = [{"seed": e["seed"], "v_des": e.get("v_des"), "fell": bool(e.get("fell")),
                 "termination_reason": e.get("termination_reason"),
                 **{k: e.get(k) for k in METRICS}} for e in ev["episodes"]]
@@ -491,4 +491,4 @@ EXPERIMENT = Experiment(
     NAME, "Fig. 2A-B: CoT, CV, DCM offset, peak force against speed for the flat walk and "
     "trot, CoT fits and the EOTS; --extended: Fig. 2C",
     lambda q: run(q.out, list(q.policies) or None, q.settings, extended=q.extended), summary,
-    takes=frozenset({"policy", "episodes", "time_step", "extended"}))
+    takes=frozenset({"policy", "episodes", "time_step", "extended", "workers"}))

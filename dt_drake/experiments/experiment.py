@@ -16,7 +16,7 @@ from dt_drake.experiments.common import REPORT_SEED, Settings
 # names them; --quick, --out, --seed and --data-root apply to every experiment.
 OPTIONS = {"policy": "--policy", "runs": "--runs", "checkpoints": "--checkpoints",
            "doc": "--doc", "extended": "--extended", "episodes": "--episodes",
-           "time_step": "--time-step"}
+           "time_step": "--time-step", "workers": "--workers"}
 
 
 @dc.dataclass(frozen=True)

@@ -246,4 +246,4 @@ def summary(r: dict, request) -> list[str]:
 EXPERIMENT = Experiment(
     NAME, "Fig. 3 (one episode over 8 gaps) and the success over the 4-gap, 8-gap and 6+6 "
     "test sets", lambda q: run(q.out, q.policy, q.settings), summary,
-    takes=frozenset({"policy", "episodes", "time_step"}), once=ONE_POLICY)
+    takes=frozenset({"policy", "episodes", "time_step", "workers"}), once=ONE_POLICY)

@@ -199,6 +199,6 @@ EXPERIMENT = Experiment(
     NAME, "Table 1: CV of stride duration / length and CoT before and after the gait "
     "transition of a gap policy over 8 gaps",
     lambda q: run(q.out, q.policy, q.settings), summary,
-    takes=frozenset({"policy", "episodes", "time_step"}), once=ONE_POLICY)
+    takes=frozenset({"policy", "episodes", "time_step", "workers"}), once=ONE_POLICY)
 
 __all__ = ["run", "summary", "EXPERIMENT", "NAME", "EPISODES", "NUM_GAPS"]

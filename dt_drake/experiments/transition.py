@@ -2,7 +2,7 @@
 gaps (the paper's premise)?  It judges training runs, whatever of them exists.
 
     dt-drake experiment transition [--runs NAME=FOLDER ...] [--checkpoints EVERY] [--episodes N]
-        [--seed N] [--quick] [--out DIR] [--doc FILE]
+        [--seed N] [--workers N] [--quick] [--out DIR] [--doc FILE]
 
 Runs: `--runs NAME=FOLDER ...`, else those of DEFAULT_RUNS under training/runs/ that hold a policy.
 A run folder holds policy.zip (+ vecnormalize.pkl) or checkpoints/, with env.yaml, train.yaml and
@@ -13,7 +13,7 @@ geometry, gap_premise_*.yaml) and its coupling (scenario.cpg.gait, "none" when u
 Each run's newest policy (and with `--checkpoints EVERY` the checkpoint nearest every multiple of
 EVERY samples) is judged by `dt-drake evaluate` at 1 ms on its own env (friction, run-up and
 width as it trained), `--episodes` (50) seeded episodes from `--seed` (3000: no training or
-checkpoint choice used those seeds):
+checkpoint choice used those seeds), in `--workers` processes:
 (a) the 4-gap and the 8-gap course of U[0.14, 0.20] m (paper Methods); (b) its own course (the
 authors' tiles of gaps), whose success on 4 and 8 gaps is that over the first 4 and 8 of them.
 Reported: success (mean ± std over episodes, gaps crossed / met), falls, the gait share of each
@@ -427,7 +427,7 @@ EXPERIMENT = Experiment(
     "NAME=FOLDER ..., default issue 34's under training/runs/)",
     lambda q: run(q.out, q.settings, q.runs, q.checkpoints, q.doc, q.command),
     lambda result, request: result["lines"],
-    takes=frozenset({"runs", "checkpoints", "doc", "episodes", "time_step"}),
+    takes=frozenset({"runs", "checkpoints", "doc", "episodes", "time_step", "workers"}),
     refuses={"policy": "it reads run folders: --runs"}, seed=SEED)
 
 

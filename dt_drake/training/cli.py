@@ -57,7 +57,7 @@ def cmd_evaluate(args) -> int:
         result = evaluate(args.policy, episodes=args.episodes, seed=args.seed,
                           time_step=args.time_step, overrides=args.set or [], progress=progress,
                           log=log, stochastic=args.stochastic,
-                          random_phases=args.random_phases)
+                          random_phases=args.random_phases, workers=args.workers)
         if args.plot is not None:
             from dt_drake.apps.plot_cli import load_log, write_plots
 
@@ -264,6 +264,9 @@ def register(sub) -> None:
                          "random_phase_share = 1; each episode records its initial_phases) "
                          "instead of the gait's: which phase relations the policy crosses with, "
                          "not a judgement of it")
+    ev.add_argument("--workers", type=positive_int, default=1, metavar="N",
+                    help="run the episodes in N processes (Ray; default 1), each a block of "
+                         "consecutive seeds: the same episodes and summary as one process")
     ev.add_argument("--json", help="write per-episode metrics and the summary")
     ev.add_argument("--log", metavar="FILE.npz",
                     help="write the first episode's signals at 100 Hz (the keys of simulate "

@@ -379,7 +379,7 @@ def course_of(terrain) -> dict:
 
 def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PHYSICS_DT,
              changes=None, overrides=(), progress=None, log=None, stochastic: bool = False,
-             random_phases: bool = False) -> dict:
+             random_phases: bool = False, workers: int = 1) -> dict:
     """Metrics of `episodes` seeded rollouts (seeds seed, seed + 1, ...) of the deterministic
     policy (or, `stochastic`, of the training policy: actions sampled with its std) in its own
     env, at physics step `time_step` (the paper's 1 ms unless told otherwise,
@@ -392,7 +392,12 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
     `random_phases` starts every episode at random oscillator phases (recorded per episode as
     `initial_phases`) instead of the gait's.  `progress(k, episode)` is called after each
     episode; `log`, a path, receives the first episode's signals (numpy .npz, see the module
-    docstring)."""
+    docstring).  `workers` > 1 splits the seeds into that many runs of consecutive seeds, each
+    evaluated by a Ray task (`parallel_evaluate`): the same result, episode for episode."""
+    if workers > 1 and episodes > 1:
+        return parallel_evaluate(path, episodes, seed, workers, progress=progress, log=log,
+                                 time_step=time_step, changes=changes, overrides=overrides,
+                                 stochastic=stochastic, random_phases=random_phases)
     import dt_drake.envs  # noqa: F401
 
     policy = load_policy(path)
@@ -424,6 +429,53 @@ def evaluate(path, episodes: int = 5, seed: int = 1000, *, time_step: float = PH
             "initial_phases": "random" if random_phases else "the gait's",
             **({"changes": dict(changes)} if changes else {}),
             "overrides": list(overrides), "summary": summarize(results), "episodes": results}
+
+
+def seed_blocks(seed: int, episodes: int, workers: int) -> list[tuple[int, int]]:
+    """(first seed, episodes) of each worker's block: consecutive seeds, sizes within one."""
+    n = min(workers, episodes)
+    sizes = [episodes // n + (k < episodes % n) for k in range(n)]
+    starts = np.cumsum([seed, *sizes[:-1]]).tolist()
+    return [(int(s), size) for s, size in zip(starts, sizes)]
+
+
+def parallel_evaluate(path, episodes: int, seed: int, workers: int, *, progress=None, log=None,
+                      **options) -> dict:
+    """`evaluate` with its seeds split over `workers` Ray tasks (local_ray.session: the caller's
+    Ray, else a local one for this call), merged in seed order: the episodes are the serial
+    ones (each depends only on its seed), the summary is summarize's over all of them.  The
+    first block writes the `log`; `progress` hears each block's episodes in seed order once
+    the blocks before it are in.  A bad policy or override is the serial call's ConfigError."""
+    from pathlib import Path
+
+    from dt_drake.core.config import ConfigError
+    from dt_drake.training import local_ray
+
+    source = load_policy(path).source  # checked here, before any worker starts
+    path = Path(path).resolve()  # a Ray worker need not share this process's directory
+    log = None if log is None else Path(log).resolve()
+    blocks = seed_blocks(seed, episodes, workers)
+    with local_ray.session(len(blocks)) as ray:
+        task = ray.remote(max_retries=0)(evaluate)
+        refs = [task.remote(path, episodes=n, seed=s, log=log if k == 0 else None, **options)
+                for k, (s, n) in enumerate(blocks)]
+        parts, pending, merged, told = {}, list(refs), [], 0
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            try:
+                parts[refs.index(ready[0])] = ray.get(ready[0])
+            except ray.exceptions.RayTaskError as e:
+                if isinstance(e.cause, ConfigError):
+                    raise ConfigError(str(e.cause)) from None
+                raise
+            while told in parts:  # the blocks in, in seed order
+                for episode in parts[told]["episodes"]:
+                    if progress is not None:
+                        progress(len(merged), episode)
+                    merged.append(episode)
+                told += 1
+    return {**parts[0], "policy": source, "seeds": [seed, seed + episodes - 1],
+            "summary": summarize(merged), "episodes": merged}
 
 
 def save_logs(path, logs: dict) -> None:

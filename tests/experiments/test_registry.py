@@ -62,6 +62,8 @@ def test_refusals_name_the_option_and_who_reads_it():
         "--checkpoints (only transition)", "--doc (only transition)",
         "--episodes (hardware-course is one run)"]
     assert wrong("transition", policy=["p"]) == ["--policy (it reads run folders: --runs)"]
+    assert wrong("hardware-course", workers=2) == [
+        "--workers (only table1, gap-crossing, cot-speed, transition)"]
     with pytest.raises(AssertionError, match="unknown options"):
         Experiment("x", "x", lambda q: {}, lambda r, q: [], takes=frozenset({"polcy"}))
 
@@ -87,6 +89,27 @@ def test_a_new_experiment_is_one_object(tmp_path, capsys, monkeypatch):
     assert capsys.readouterr().out.splitlines()[0] == "STAND-IN (quick check): 2 policies"
     assert main(["experiment", "table1", "--time-step", "0.001"]) == 2
     assert "--time-step (only " in capsys.readouterr().err
+
+
+def test_workers_hold_one_ray_for_the_whole_experiment(tmp_path, monkeypatch):
+    """--workers N reaches the settings, and the CLI holds one Ray of N CPUs around the run (each
+    evaluation would otherwise start its own); without it no Ray starts."""
+    import ray
+
+    seen = []
+
+    def run(request):
+        cpus = ray.cluster_resources().get("CPU") if ray.is_initialized() else None
+        seen.append((request.settings.workers, cpus, request.command))
+        return {}
+
+    probe = Experiment("table1", "a probe", run, lambda r, q: [], takes=frozenset({"workers"}))
+    monkeypatch.setitem(EXPERIMENTS, "table1", probe)
+    for extra in ([], ["--workers", "2"]):
+        assert main(["experiment", "table1", "--out", str(tmp_path), *extra]) == 0
+    assert seen == [(1, None, "dt-drake experiment table1 --out " + str(tmp_path)),
+                    (2, 2.0, f"dt-drake experiment table1 --workers 2 --out {tmp_path}")]
+    assert not ray.is_initialized()
 
 
 def test_data_files_come_from_the_data_root_first_then_the_package(tmp_path, capsys):

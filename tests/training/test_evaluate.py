@@ -437,3 +437,35 @@ def test_random_phases_start_each_episode_at_its_own_recorded_phases(tiny_run, t
     assert plain["initial_phases"] == "the gait's" and "initial_phases" not in plain["episodes"][0]
     np.testing.assert_allclose(np.load(log)["cpg_state"][0][cpg.THETA],
                                np.mod(gaits.gait_phases("trot"), 2 * np.pi), atol=1e-9)
+
+
+def test_seed_blocks_split_consecutive_seeds_evenly():
+    assert ev.seed_blocks(3000, 50, 2) == [(3000, 25), (3025, 25)]
+    assert ev.seed_blocks(7, 5, 3) == [(7, 2), (9, 2), (11, 1)]
+    assert ev.seed_blocks(0, 2, 4) == [(0, 1), (1, 1)]  # never an empty block
+
+
+def test_workers_give_the_serial_episodes_summary_log_and_progress(tiny_run, tmp_path):
+    """--workers 2 runs seeds 11 and 12 in two Ray workers: every episode, the summary, the
+    first episode's log and the progress lines are the one-process run's; a bad override is
+    still the serial ConfigError, not a Ray traceback."""
+    from dt_drake.training import local_ray
+
+    serial_log, parallel_log = tmp_path / "serial.npz", tmp_path / "parallel.npz"
+    heard = {"serial": [], "parallel": []}
+    options = dict(episodes=2, seed=11, overrides=["scenario.terrain.run_up=0.2"])
+    serial = ev.evaluate(tiny_run, **options, log=serial_log,
+                         progress=lambda k, e: heard["serial"].append((k, e["seed"])))
+    with local_ray.session(2):
+        parallel = ev.evaluate(tiny_run, **options, log=parallel_log, workers=2,
+                               progress=lambda k, e: heard["parallel"].append((k, e["seed"])))
+        with pytest.raises(ConfigError, match="nonsense"):
+            ev.evaluate(tiny_run, episodes=2, seed=11, workers=2,
+                        overrides=["episode.nonsense=1"])
+    assert heard["parallel"] == heard["serial"] == [(0, 11), (1, 12)]
+    assert json.dumps(parallel, sort_keys=True) == json.dumps(serial, sort_keys=True)
+    assert parallel["summary"]["episodes"] == 2 and parallel["seeds"] == [11, 12]
+    with np.load(serial_log) as a, np.load(parallel_log) as b:
+        assert sorted(a.files) == sorted(b.files)
+        for key in a.files:
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
