@@ -355,9 +355,10 @@ def test_premise_configs_are_the_papers_gap_task_and_differ_only_by_the_coupling
 
     from dt_drake.training.train import resolved_env_config
 
-    none, trot = (load_train_config(CONFIGS / f"gap_premise_{g}.yaml") for g in ("none", "trot"))
+    none, trot, forced = (load_train_config(CONFIGS / f"gap_premise_{g}.yaml")
+                          for g in ("none", "trot", "trot_forced"))
     envs = {}
-    for name, config in (("none", none), ("trot", trot)):
+    for name, config in (("none", none), ("trot", trot), ("forced", forced)):
         assert config.total_timesteps >= 5_000_000 and config.seed == 0
         assert not (config.warm_start or config.curriculum.gap_widths or config.start_x_range
                     or config.run_up_restarts.probability or config.random_phase_share
@@ -369,11 +370,14 @@ def test_premise_configs_are_the_papers_gap_task_and_differ_only_by_the_coupling
         assert env.randomisation.friction == [0.5, 0.5]
         assert env.observation.groups == ["blind", "feet_gap_distances"]
         assert env.reward.weights["forward_progress"] == 8.0  # case 19
-    assert (envs["none"].scenario.cpg.gait, envs["trot"].scenario.cpg.gait) == ("none", "trot")
-    envs["trot"].scenario.cpg.gait = "none"
-    assert yaml_dump_typed(envs["none"]) == yaml_dump_typed(envs["trot"])
-    assert dataclasses.replace(trot, env_overrides=none.env_overrides, run_name="") == \
-        dataclasses.replace(none, run_name="")
+    assert [(e.scenario.cpg.gait, e.scenario.cpg.coupling_strength) for e in envs.values()] == \
+        [("none", 1.0), ("trot", 1.0), ("trot", 20.0)]  # the forced test: w_ij = 20
+    for name in ("trot", "forced"):
+        envs[name].scenario.cpg.gait, envs[name].scenario.cpg.coupling_strength = "none", 1.0
+        assert yaml_dump_typed(envs["none"]) == yaml_dump_typed(envs[name])
+    for config in (trot, forced):
+        assert dataclasses.replace(config, env_overrides=none.env_overrides, run_name="") == \
+            dataclasses.replace(none, run_name="")
 
 
 def test_official_config_is_the_authors_isaac_setting():
