@@ -55,7 +55,9 @@ CONFIGS = "training/configs"
 # walk and bound couplings it adds where the premise holds; step 2's run goes in with --runs.
 DEFAULT_RUNS = tuple((f"gap_{kind}_{coupling}", setting, coupling)
                      for kind, setting in (("premise", "a"), ("official", "b"))
-                     for coupling in ("none", "trot", "walk", "bound"))
+                     for coupling in ("none", "trot", "walk", "bound")) + (
+    # the forced-gait test that forces (w_ij = 20, training/configs/gap_premise_trot_forced.yaml)
+    ("gap_premise_trot_forced", "a", "trot"),)
 # Courses (evaluate changes) per setting; the success rows: name -> (course, first n gaps).
 FIGURE_COURSE = {"a": "8 gaps", "b": "its own course"}
 ROWS = {"a": {"4 gaps": ("4 gaps", None), "8 gaps": ("8 gaps", None)},
@@ -78,6 +80,7 @@ class Run:
     setting: str
     coupling: str
     policies: list[tuple[int, Path]]  # (samples, policy zip) to judge, the newest last
+    coupling_strength: float = 1.0  # w_ij (paper: 1; a forced-gait test's stronger)
 
 
 # ------------------------------------------------------------------------------------- the runs
@@ -155,7 +158,8 @@ def identify(name: str, folder: Path, every: int | None, expected=None) -> Run:
     if expected is not None and expected != (setting, coupling):
         raise ConfigError(f"{name}: expected setting ({expected[0]}) and coupling "
                           f"{expected[1]!r}, but {folder}'s env.yaml has ({setting}), {coupling!r}")
-    return Run(name, folder, setting, coupling, policies)
+    return Run(name, folder, setting, coupling, policies,
+               0.0 if coupling == "none" else scenario.cpg.coupling_strength)
 
 
 def default_runs(every: int | None) -> tuple[list[Run], list[dict]]:
@@ -218,7 +222,8 @@ def run(out_dir, settings: c.Settings, runs=None, every: int | None = None,
         label = c.stand_in_label(settings.quick, untrained)
         episodes = settings.n_episodes(EPISODES)
         entries = [judge(r, out, settings, episodes, untrained, label) for r in runs]
-    judged = [{**j, "run": e["run"], "setting": e["setting"], "coupling": e["coupling"]}
+    judged = [{**j, "run": e["run"], "setting": e["setting"], "coupling": e["coupling"],
+               "coupling_strength": e["coupling_strength"]}
               for e in entries for j in e["judged"]]
     result = {
         "experiment": NAME, "issue": 34, "quick": settings.quick, **c.stand_in_note(label),
@@ -289,7 +294,8 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
         figures["learning_curve"] = f"{here}/learning_curve.png"
     env = _yaml(r.folder / rf.ENV_CONFIG)
     return {"run": r.name, "folder": c.rel(r.folder), "setting": r.setting,
-            "coupling": r.coupling, "untrained": untrained,
+            "coupling": r.coupling, "coupling_strength": r.coupling_strength,
+            "untrained": untrained,
             "figure_course": FIGURE_COURSE[r.setting],
             "planned_samples": None if untrained else record.get("total_timesteps"),
             "train_seed": record.get("seed"),
@@ -412,12 +418,12 @@ def summary_lines(result: dict) -> list[str]:
             falls = ", ".join(f"{k['falls']}/{k['episodes']} ({name})"
                               for name, k in j["courses"].items())
             rate = j["transition_rate"]
-            lines.append(f"{e['run']} ({e['setting']}, coupling {e['coupling']}, "
+            lines.append(f"{e['run']} ({e['setting']}, coupling {v.coupling_label(e)}, "
                          f"{j['samples']:,} samples): gaps crossed {rows}; falls {falls}; "
                          f"trot -> pronk/bound {'–' if rate is None else f'{rate:.0%}'}")
     for absent in result["not_judged"]:
         lines.append(f"{absent['run']}: not judged ({absent['why']})")
-    lines += [p["statement"] for p in result["verdict"]["premise"].values()]
+    lines += [p["statement"] for p in v.premises(result["verdict"])]
     return lines + [result["verdict"]["line"]]
 
 

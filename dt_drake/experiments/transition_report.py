@@ -29,7 +29,7 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
                   f"{result['physics_step_s'] * 1e3:g} ms on gaps of U[0.02, 0.04] m: these "
                   "numbers test the pipeline, they say nothing about the paper's results.", ""]
     lines += [f"**{result['verdict']['line']}**", ""]
-    lines += [f"- {p['statement']}" for p in result["verdict"]["premise"].values()]
+    lines += [f"- {p['statement']}" for p in v.premises(result["verdict"])]
     lines += ["", f"The rules: {v.RULE_TEXT}. Only an uncoupled policy can show an emerging "
               "transition (a coupled one's gait is imposed); the verdict is \"reproduced\" when "
               "one transitions on the paper's geometry (a), \"reproduced in the authors' setting "
@@ -87,7 +87,7 @@ def _runs(result: dict) -> list[str]:
         steps = (f"{step * 1e3:g} ms" if step else "–") + (
             f" (workers {', '.join(f'{h * 1e3:g}' for h in e['worker_time_steps'])} ms)"
             if e["worker_time_steps"] else "")
-        rows.append([f"`{e['run']}`", e["setting"], e["coupling"], samples,
+        rows.append([f"`{e['run']}`", e["setting"], v.coupling_label(e), samples,
                      "–" if wall is None else f"{wall / 3600:.1f} h" + (
                          f" ({(wall - idle) / 3600:.1f} h training, {idle / 3600:.1f} h paused)"
                          if idle >= SHOWN_PAUSE_S else ""),
@@ -152,7 +152,7 @@ def _oscillator_gaits(result: dict) -> list[str]:
             if "oscillator_shares" not in k:  # judged before the oscillators were recorded
                 continue
             shares = k["oscillator_shares"]
-            rows.append([f"`{e['run']}`", e["coupling"], f"{j['samples']:,}",
+            rows.append([f"`{e['run']}`", v.coupling_label(e), f"{j['samples']:,}",
                          *[_shares(shares.get(s), "no sample") for s in SEGMENT_NAMES]])
     if not rows:
         return []

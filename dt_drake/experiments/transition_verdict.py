@@ -2,9 +2,12 @@
 setting, and the overall verdict.  Plain functions of the numbers `transition.py` measures (each
 judged policy as a dict), so that the rules are tested on made-up numbers.
 
-A judged policy: {"run", "setting" ("a" | "b"), "coupling" ("none", "trot", ...), "samples",
-"success": {"4 gaps": {"crossed", "met", ...}, ...}, "transition_rate"} (the transition rate on the
-course of the "4 gaps" row).
+A judged policy: {"run", "setting" ("a" | "b"), "coupling" ("none", "trot", ...),
+"coupling_strength" (w_ij; 1 when absent), "samples", "success": {"4 gaps": {"crossed", "met",
+...}, ...}, "transition_rate"} (the transition rate on the course of the "4 gaps" row).
+
+The premise is judged twice where it can be: with the paper's coupling (w_ij = 1), and with a
+forced trot (a stronger w_ij, which the drive's omega spread cannot override: docs/training.md).
 """
 
 from __future__ import annotations
@@ -25,12 +28,28 @@ RULE_TEXT = (f"the premise holds in a setting when its uncoupled policy crosses 
              f"{CROSSES:.0%} of the 4-gap course's gaps and its trot-coupled policy at most "
              f"{FAILS_SHARE:.0%} of what the uncoupled one crosses, the two judged at about the "
              "same sample count (the trot-coupled run's last judged policy against the uncoupled "
-             f"policy judged nearest to it); it does not hold when the trot-coupled policy "
-             f"crosses more; it cannot be decided while the uncoupled policy crosses less than "
-             f"{CROSSES:.0%} (a failing trot then shows nothing). A policy transitions when at "
+             "policy judged nearest to it), once with the paper's coupling (w_ij = 1) and once "
+             "with a forced trot (the strongest w_ij above 1 judged) where one is; it does not "
+             "hold when the trot-coupled policy crosses more; it cannot be decided while the "
+             f"uncoupled policy crosses less than {CROSSES:.0%} (a failing trot then shows "
+             "nothing). A policy transitions when at "
              f"least {TRANSITION_RATE:.0%} of its episodes trot on the run-up and pronk or bound "
              f"over the gaps and it crosses at least {TRANSITION_SUCCESS:.0%} of the 4-gap "
              "course's gaps")
+
+
+PAPER_STRENGTH = 1.0  # w_ij (paper Methods "Action Space / Flat Terrain")
+
+
+def strength(judged: dict) -> float:
+    return float(judged.get("coupling_strength", PAPER_STRENGTH))
+
+
+def coupling_label(run: dict) -> str:
+    """"none", "trot", or "trot, w_ij = 20" for a coupling other than the paper's."""
+    if run["coupling"] == "none" or strength(run) == PAPER_STRENGTH:
+        return run["coupling"]
+    return f"{run['coupling']}, w_ij = {strength(run):g}"
 
 
 def pooled(judged: dict, row: str = "4 gaps") -> float | None:
@@ -47,13 +66,21 @@ def transitions(judged: dict) -> bool:
             and rate >= TRANSITION_RATE and success >= TRANSITION_SUCCESS)
 
 
-def premise(judged: list[dict], setting: str) -> dict:
+def premise(judged: list[dict], setting: str, forced: bool = False) -> dict:
     """The premise in one setting: {"setting", "outcome" ("holds" | "does not hold" | "undecided"
-    | "not judged"), "uncoupled", "trot" (the two policies compared, or None), "statement"}."""
+    | "not judged"), "uncoupled", "trot" (the two policies compared, or None), "statement"}.
+    With `forced`, the trot-coupled policies are those of a stronger coupling than the paper's
+    (the strongest judged), else those of the paper's."""
     mine = [j for j in judged if j["setting"] == setting]
-    trot_runs = [j for j in mine if j["coupling"] == "trot"]
+    trot_runs = [j for j in mine if j["coupling"] == "trot"
+                 and (strength(j) > PAPER_STRENGTH if forced else strength(j) == PAPER_STRENGTH)]
+    if forced and trot_runs:
+        strongest = max(map(strength, trot_runs))
+        trot_runs = [j for j in trot_runs if strength(j) == strongest]
     none = [j for j in mine if j["coupling"] == "none" and pooled(j) is not None]
-    name = SETTING_NAMES[setting]
+    name = SETTING_NAMES[setting] + (
+        f" with the trot forced (w_ij = {strength(trot_runs[0]):g})" if forced and trot_runs
+        else "")
     if not trot_runs or not none:
         missing = " and ".join(k for k, v in (("an uncoupled", none), ("a trot-coupled", trot_runs))
                                if not v)
@@ -82,6 +109,10 @@ def premise(judged: list[dict], setting: str) -> dict:
 def verdict(judged: list[dict]) -> dict:
     """The overall line ("Verdict: ...") from every judged policy, and what it rests on."""
     premises = {s: premise(judged, s) for s in SETTING_NAMES}
+    # only where a forced run is judged (it has no "not judged" line of its own)
+    forced = {s: premise(judged, s, forced=True) for s in SETTING_NAMES
+              if any(j["setting"] == s and j["coupling"] == "trot"
+                     and strength(j) > PAPER_STRENGTH for j in judged)}
     found = {s: [_ref(j) for j in judged if j["setting"] == s and transitions(j)]
              for s in SETTING_NAMES}
     uncoupled = [j for j in judged if j["coupling"] == "none"]
@@ -103,7 +134,13 @@ def verdict(judged: list[dict]) -> dict:
             for s in SETTING_NAMES if any(j["setting"] == s for j in uncoupled)) or "none"
         line = ("Verdict: not reproduced at this budget: no uncoupled policy transitions "
                 f"(the most samples judged of an uncoupled run: {budget}).")
-    return {"outcome": outcome, "line": line, "transitioning": found, "premise": premises}
+    return {"outcome": outcome, "line": line, "transitioning": found, "premise": premises,
+            "forced_premise": forced}
+
+
+def premises(result: dict) -> list[dict]:
+    """A verdict's premise statements in order: each setting's, then each forced one."""
+    return [*result["premise"].values(), *result.get("forced_premise", {}).values()]
 
 
 def _ref(judged: dict) -> dict:

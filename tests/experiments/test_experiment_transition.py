@@ -64,8 +64,9 @@ def test_transition_quick_judges_two_stand_ins_and_says_so(tmp_path):
     print(f"transition --quick: {wall:.1f} s")
 
 
-def judged(run, setting, coupling, samples, crossed, met=200, rate=0.0):
+def judged(run, setting, coupling, samples, crossed, met=200, rate=0.0, strength=1.0):
     return {"run": run, "setting": setting, "coupling": coupling, "samples": samples,
+            "coupling_strength": 0.0 if coupling == "none" else strength,
             "success": {"4 gaps": {"crossed": crossed, "met": met}}, "transition_rate": rate}
 
 
@@ -104,6 +105,27 @@ def test_verdict_and_premise_rules_on_made_up_numbers():
     r = v.verdict(only_b[:1] + [judged("o", "b", "none", 35_000_000, 190, rate=0.5)])
     assert r["outcome"] == "not reproduced at this budget"
     assert "7 in (a), 35,000,000 in (b)" in r["line"]
+
+
+def test_a_forced_trot_is_a_premise_of_its_own_beside_the_papers_coupling():
+    """A run of a stronger trot coupling (w_ij = 20) never stands in for the paper's w_ij = 1:
+    each gets its premise line, and the strongest forced run judged is the one compared."""
+    runs = [judged("n", "a", "none", 5_000_000, 180), judged("t", "a", "trot", 5_000_000, 170),
+            judged("f", "a", "trot", 5_000_000, 30, strength=20.0),
+            judged("f10", "a", "trot", 5_000_000, 150, strength=10.0)]
+    r = v.verdict(runs)
+    assert r["premise"]["a"]["outcome"] == "does not hold"
+    assert r["premise"]["a"]["trot"]["run"] == "t"
+    forced = r["forced_premise"]["a"]
+    assert forced["outcome"] == "holds" and forced["trot"]["run"] == "f"
+    assert "with the trot forced (w_ij = 20)" in forced["statement"]
+    assert set(r["forced_premise"]) == {"a"}  # no forced run judged on (b): no line for it
+    assert [p["setting"] for p in v.premises(r)] == ["a", "b", "a"]
+    # without a paper-strength trot run, the w_ij = 1 premise is not judged, whatever is forced
+    assert v.premise([runs[0], runs[2]], "a")["outcome"] == "not judged"
+    assert v.verdict(runs[:2])["forced_premise"] == {}
+    assert [v.coupling_label(j) for j in runs] == ["none", "trot", "trot, w_ij = 20",
+                                                   "trot, w_ij = 10"]
 
 
 def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
