@@ -179,7 +179,8 @@ def measure(path, speeds, settings: c.Settings, episodes: int, time_step: float,
         changes = {"episode.v_des": float(v), "episode.duration": duration}
         if step_length is not None:
             changes["scenario.pattern.step_length"] = float(step_length(v))
-        ev = c.evaluate(path, c.Settings(seed=settings.seed, workers=settings.workers), episodes, time_step, changes)
+        ev = c.evaluate(path, c.Settings(seed=settings.seed, workers=settings.workers), episodes,
+                        time_step, changes)
         eps = [{"seed": e["seed"], "v_des": e.get("v_des"), "fell": bool(e.get("fell")),
                 "termination_reason": e.get("termination_reason"),
                 **{k: e.get(k) for k in METRICS}} for e in ev["episodes"]]
