@@ -1,8 +1,8 @@
 """dt_drake.analysis.coupling_replay: the recorded drive replayed through the oscillators alone.
 
 Checked against a policy episode's own log (the replay at the policy's coupling gives back the
-phases its Diagram's oscillators logged) and on a drive whose omegas differ per leg (no coupling lets the
-phases drift apart; a strong enough trot coupling locks them into the trot)."""
+phases its Diagram's oscillators logged) and on a drive whose omegas differ per leg (no coupling
+lets the phases drift apart; a strong enough trot coupling locks them into the trot)."""
 
 import numpy as np
 import pytest
