@@ -36,10 +36,7 @@ def replay(mu, omega, start_state, gait: str, strength: float, *, dt: float = 0.
     from `start_state` (16), with `gait`'s coupling at `strength` (0: uncoupled) and its phase
     biases, integrated at `dt` with `config`'s amplitude law, target and integrator (its gait
     and strength are not read)."""
-    weights = gaits.coupling_weights(gait, strength) if strength else np.zeros((4, 4))
-    osc = cpg.Oscillators(weights, gaits.phase_biases(gait), alpha=config.alpha, dt=dt,
-                          law=config.amplitude_law, target_mode=config.amplitude_target,
-                          integrator=config.integrator)
+    osc = cpg.Oscillators.of(config, gait, strength, dt)
     steps = int(round(CONTROL_PERIOD / dt))
     state = np.asarray(start_state, dtype=float).copy()
     theta = np.empty((len(mu), 4))

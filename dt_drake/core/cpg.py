@@ -59,6 +59,16 @@ class Oscillators:
         self.closed_form = law == "second_order" and not any(self.pairs)
         self._powers = {}  # n -> (M^k, sum_{j<k} M^j N) for k = 0..n
 
+    @classmethod
+    def of(cls, config, gait: str, strength: float, dt: float) -> "Oscillators":
+        """The oscillators of a CpgConfig (alpha, amplitude law and target, integrator) with
+        `gait`'s phase biases coupled at w_ij = `strength` (`none` or 0: uncoupled)."""
+        from dt_drake.core import gaits
+
+        return cls(gaits.coupling_weights(gait, strength), gaits.phase_biases(gait),
+                   alpha=config.alpha, dt=dt, law=config.amplitude_law,
+                   target_mode=config.amplitude_target, integrator=config.integrator)
+
     def phase_rates(self, theta, r, omega):
         sin = math.sin
         return [omega[i] + sum(w * r[j] * sin(theta[j] - theta[i] - b) for j, w, b in pairs)

@@ -94,12 +94,9 @@ class OscillatorNetwork(LeafSystem):
         all), from the next update on; the config and every context stay as they are.  Outside
         construction only the training aid `coupling_assist` calls it (dt_drake.envs), between
         episodes or, for an assist on the run-up only, when the base reaches its release line."""
-        c = self.config
         self.weights = gaits.coupling_weights(gait, strength)
         self.biases = gaits.phase_biases(gait)
-        self.oscillators = cpg.Oscillators(
-            self.weights, self.biases, alpha=c.alpha, dt=rates.CPG_DT, law=c.amplitude_law,
-            target_mode=c.amplitude_target, integrator=c.integrator)
+        self.oscillators = cpg.Oscillators.of(self.config, gait, strength, rates.CPG_DT)
 
     @property
     def trajectory_size(self) -> int:
