@@ -274,6 +274,7 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
         judged.append({"samples": samples, "policy": c.rel(policy), "wall_s": wall,
                        "idle_s": idle, "courses": by_course, "success": success,
                        "transition_rate": by_course[test_course]["trot_then_pronk_or_bound"],
+                       "gaps_pronk_bound": pronk_or_bound(by_course[test_course]),
                        "table1": by_course[FIGURE_COURSE[r.setting]]["table1"]})
     newest = judged[-1]
     with np.load(folder / "episode.npz") as z:
@@ -333,6 +334,14 @@ def gait_shares(stride_labels: dict) -> dict:
         total = sum(counts.values())
         out[segment] = {k: n / total for k, n in sorted(counts.items(), key=lambda kv: -kv[1])}
     return out
+
+
+def pronk_or_bound(course: dict) -> float | None:
+    """The share of a course's strides over the gaps that pronk or bound, None without one."""
+    from dt_drake.training.evaluate import GAP_GAITS
+
+    shares = course["gait_shares"].get("gaps")
+    return sum(shares.get(g, 0.0) for g in GAP_GAITS) if shares else None
 
 
 def success_row(course: dict, first: int | None) -> dict:
@@ -424,6 +433,7 @@ def summary_lines(result: dict) -> list[str]:
     for absent in result["not_judged"]:
         lines.append(f"{absent['run']}: not judged ({absent['why']})")
     lines += [p["statement"] for p in v.premises(result["verdict"])]
+    lines += [p["statement"] for p in result["verdict"]["plateau"].values()]
     return lines + [result["verdict"]["line"]]
 
 

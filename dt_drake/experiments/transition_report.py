@@ -30,6 +30,7 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
                   "numbers test the pipeline, they say nothing about the paper's results.", ""]
     lines += [f"**{result['verdict']['line']}**", ""]
     lines += [f"- {p['statement']}" for p in v.premises(result["verdict"])]
+    lines += [f"- {p['statement']}" for p in result["verdict"]["plateau"].values()]
     lines += ["", f"The rules: {v.RULE_TEXT}. Only an uncoupled policy can show an emerging "
               "transition (a coupled one's gait is imposed); the verdict is \"reproduced\" when "
               "one transitions on the paper's geometry (a), \"reproduced in the authors' setting "

@@ -4,7 +4,8 @@ judged policy as a dict), so that the rules are tested on made-up numbers.
 
 A judged policy: {"run", "setting" ("a" | "b"), "coupling" ("none", "trot", ...),
 "coupling_strength" (w_ij; 1 when absent), "samples", "success": {"4 gaps": {"crossed", "met",
-...}, ...}, "transition_rate"} (the transition rate on the course of the "4 gaps" row).
+...}, ...}, "transition_rate", "gaps_pronk_bound"} (the transition rate, and the share of the gap
+segment's strides that pronk or bound, on the course of the "4 gaps" row).
 
 The premise is judged twice where it can be: with the paper's coupling (w_ij = 1), and with a
 forced trot (a stronger w_ij, which the drive's omega spread cannot override: docs/training.md).
@@ -24,6 +25,17 @@ TRANSITION_SUCCESS = 0.95
 # does not (at most FAILS_SHARE of the uncoupled policy's success).
 CROSSES = 0.75
 FAILS_SHARE = 0.5
+# Step 2 (the paper's recipe to 3.5e7 samples) may stop earlier on a plateau (issue 34,
+# Acceptance): the judged policies of an uncoupled run over its last PLATEAU_SPAN samples gain
+# nothing on the one judged at the span's start.  "Nothing" is at most GAIN in each measure: 0.05
+# is about 1.4 binomial standard deviations of a pooled share of 200 gaps at 0.5.  Seed noise
+# passes for a gain more often than it hides one, and a false gain only keeps the run training.
+PLATEAU_SPAN = 10_000_000
+GAIN = 0.05
+PLATEAU_MEASURES = {"success_4_gaps": "4-gap success",
+                    "gaps_pronk_bound": "share of the gap strides that pronk or bound",
+                    "transition_rate": "transition rate"}
+
 RULE_TEXT = (f"the premise holds in a setting when its uncoupled policy crosses at least "
              f"{CROSSES:.0%} of the 4-gap course's gaps and its trot-coupled policy at most "
              f"{FAILS_SHARE:.0%} of what the uncoupled one crosses, the two judged at about the "
@@ -35,7 +47,10 @@ RULE_TEXT = (f"the premise holds in a setting when its uncoupled policy crosses 
              "nothing). A policy transitions when at "
              f"least {TRANSITION_RATE:.0%} of its episodes trot on the run-up and pronk or bound "
              f"over the gaps and it crosses at least {TRANSITION_SUCCESS:.0%} of the 4-gap "
-             "course's gaps")
+             "course's gaps; step 2's run may stop before 3.5e7 samples on a plateau: its "
+             f"policies judged over its last {PLATEAU_SPAN:,} samples gain at most {GAIN:.2f} on "
+             "the one judged at the span's start in the 4-gap success, the share of the gap "
+             "strides that pronk or bound, and the transition rate")
 
 
 PAPER_STRENGTH = 1.0  # w_ij (paper Methods "Action Space / Flat Terrain")
@@ -106,6 +121,50 @@ def premise(judged: list[dict], setting: str, forced: bool = False) -> dict:
             "statement": f"Premise in {name}: {outcome}: {why} ({numbers})."}
 
 
+def plateau(judged: list[dict]) -> dict:
+    """One uncoupled run's judged policies -> {"run", "outcome" ("plateau" | "gaining" | "too
+    short"), "start", "end" (samples), "gains" ([(measure, samples, value)]), "statement"}.  The
+    span starts at the newest policy judged at least PLATEAU_SPAN samples before the newest one;
+    a measure without a value (no gap met, no stride over the gaps) counts as 0."""
+    judged = sorted(judged, key=lambda j: j["samples"])
+    newest = judged[-1]
+    name = newest["run"]
+    before = [j for j in judged if j["samples"] <= newest["samples"] - PLATEAU_SPAN]
+    if not before:
+        return {"run": name, "outcome": "too short", "start": judged[0]["samples"],
+                "end": newest["samples"], "gains": [],
+                "statement": f"Plateau of `{name}` (step 2 may stop on one): not yet: "
+                + (f"one policy judged ({newest['samples']:,} samples)" if len(judged) == 1 else
+                   f"its judged policies span {newest['samples'] - judged[0]['samples']:,} "
+                   f"samples ({judged[0]['samples']:,} to {newest['samples']:,})")
+                + f"; a plateau needs judged policies {PLATEAU_SPAN:,} samples apart "
+                "(`--checkpoints`)."}
+    start = before[-1]
+    base = _measures(start)
+    later = [j for j in judged if j["samples"] > start["samples"]]
+    gains = [(m, j["samples"], _measures(j)[m]) for j in later for m in PLATEAU_MEASURES
+             if _measures(j)[m] - base[m] > GAIN]
+    outcome = "gaining" if gains else "plateau"
+    best = {m: max(_measures(j)[m] for j in later) for m in PLATEAU_MEASURES}
+    numbers = "; ".join(f"{label} {base[m]:.2f} at the start, at most {best[m]:.2f} after"
+                        for m, label in PLATEAU_MEASURES.items())
+    span = (f"from {start['samples']:,} to {newest['samples']:,} samples "
+            f"({len(later)} policies judged after the start)")
+    why = ("no judged policy gains more than "
+           f"{GAIN:.2f} on the start in any measure" if not gains else
+           "judged policies gain more than " f"{GAIN:.2f}: " + ", ".join(
+               f"{PLATEAU_MEASURES[m]} {value:.2f} at {at:,}" for m, at, value in gains))
+    return {"run": name, "outcome": outcome, "start": start["samples"], "end": newest["samples"],
+            "gains": gains, "statement": f"Plateau of `{name}` (step 2 may stop on one): "
+            f"{'holds' if outcome == 'plateau' else 'no, still gaining'} {span}: {why} "
+            f"({numbers})."}
+
+
+def _measures(judged: dict) -> dict:
+    return {m: (pooled(judged) if m == "success_4_gaps" else judged.get(m)) or 0.0
+            for m in PLATEAU_MEASURES}
+
+
 def verdict(judged: list[dict]) -> dict:
     """The overall line ("Verdict: ...") from every judged policy, and what it rests on."""
     premises = {s: premise(judged, s) for s in SETTING_NAMES}
@@ -134,8 +193,10 @@ def verdict(judged: list[dict]) -> dict:
             for s in SETTING_NAMES if any(j["setting"] == s for j in uncoupled)) or "none"
         line = ("Verdict: not reproduced at this budget: no uncoupled policy transitions "
                 f"(the most samples judged of an uncoupled run: {budget}).")
+    plateaus = {name: plateau([j for j in uncoupled if j["run"] == name])
+                for name in dict.fromkeys(j["run"] for j in uncoupled)}
     return {"outcome": outcome, "line": line, "transitioning": found, "premise": premises,
-            "forced_premise": forced}
+            "forced_premise": forced, "plateau": plateaus}
 
 
 def premises(result: dict) -> list[dict]:

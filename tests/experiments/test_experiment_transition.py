@@ -55,19 +55,28 @@ def test_transition_quick_judges_two_stand_ins_and_says_so(tmp_path):
     assert premise["uncoupled"]["success_4_gaps"] == none_row["crossed"] / none_row["met"]
     assert premise["outcome"] in ("holds", "does not hold", "undecided")
     assert r["verdict"]["premise"]["b"]["outcome"] == "not judged"
+    # the uncoupled stand-in gets the plateau line (one policy: too short), the coupled none
+    assert list(r["verdict"]["plateau"]) == ["untrained_none"]
+    plateau = r["verdict"]["plateau"]["untrained_none"]
+    assert plateau["outcome"] == "too short" and plateau["statement"] in r["lines"]
     assert r["lines"][-1] == r["verdict"]["line"] and r["lines"][-1].startswith("Verdict: ")
     md = (out / "results.md").read_text()
     assert common.STAND_IN_UNTRAINED in md and r["verdict"]["line"] in md
+    assert plateau["statement"] in md
+    j = r["runs"][0]["judged"][0]
+    assert j["gaps_pronk_bound"] == transition.pronk_or_bound(j["courses"]["4 gaps"])
     assert "0.38 -> 0.31" in md and "0.84 -> 0.93" in md  # the paper's Table 1 beside ours
     assert "## The oscillators' phases per segment" in md
     assert "![footfall.png of untrained_none](judged/untrained_none/episode/footfall.png)" in md
     print(f"transition --quick: {wall:.1f} s")
 
 
-def judged(run, setting, coupling, samples, crossed, met=200, rate=0.0, strength=1.0):
+def judged(run, setting, coupling, samples, crossed, met=200, rate=0.0, strength=1.0,
+           pronk_bound=None):
     return {"run": run, "setting": setting, "coupling": coupling, "samples": samples,
             "coupling_strength": 0.0 if coupling == "none" else strength,
-            "success": {"4 gaps": {"crossed": crossed, "met": met}}, "transition_rate": rate}
+            "success": {"4 gaps": {"crossed": crossed, "met": met}}, "transition_rate": rate,
+            "gaps_pronk_bound": pronk_bound}
 
 
 def test_verdict_and_premise_rules_on_made_up_numbers():
@@ -126,6 +135,37 @@ def test_a_forced_trot_is_a_premise_of_its_own_beside_the_papers_coupling():
     assert v.verdict(runs[:2])["forced_premise"] == {}
     assert [v.coupling_label(j) for j in runs] == ["none", "trot", "trot, w_ij = 20",
                                                    "trot, w_ij = 10"]
+
+
+def test_step_2_may_stop_on_a_plateau_of_1e7_samples_without_a_gain():
+    """The plateau rule on made-up numbers: a span of at least 1e7 samples from the policy judged
+    at its start, and no gain above 0.05 in the 4-gap success, the pronk / bound share over the
+    gaps or the transition rate; only uncoupled runs get a line."""
+    def run(*points):  # (samples, crossed of 200, pronk/bound share over the gaps, rate)
+        return [judged("o", "b", "none", s, n, pronk_bound=g, rate=r) for s, n, g, r in points]
+
+    flat = run((5_000_448, 0, None, 0.0), (10_001_000, 6, 0.02, 0.0), (15_001_300, 10, 0.0, 0.0))
+    p = v.plateau(flat)
+    assert (p["outcome"], p["start"], p["end"], p["gains"]) == ("plateau", 5_000_448,
+                                                                15_001_300, [])
+    assert "holds from 5,000,448 to 15,001,300 samples" in p["statement"]
+    assert "4-gap success 0.00 at the start, at most 0.05 after" in p["statement"]
+    # one sample short of 1e7 after the first policy: too short, whatever the numbers
+    assert v.plateau(run((5_000_448, 0, None, 0.0), (15_000_447, 0, None, 0.0)))["outcome"] \
+        == "too short"
+    assert "one policy judged (5,000,448 samples)" in v.plateau(flat[:1])["statement"]
+    # a gain in any one measure, at any policy after the start, is a gain
+    for gain in ((10_001_000, 11, 0.0, 0.0), (10_001_000, 0, 0.06, 0.0),
+                 (10_001_000, 0, None, 0.06)):
+        p = v.plateau(run((5_000_448, 0, None, 0.0), gain, (15_001_300, 0, 0.0, 0.0)))
+        assert p["outcome"] == "gaining" and p["gains"][0][1] == 10_001_000
+    # the span starts at the newest policy at least 1e7 before the newest: an early gain is
+    # history (success 0.30 at 1e7 kept to 2e7: a plateau from 1e7)
+    p = v.plateau(run((5_000_000, 0, None, 0.0), (10_000_000, 60, 0.1, 0.0),
+                      (15_000_000, 62, 0.1, 0.0), (20_000_000, 65, 0.12, 0.0)))
+    assert (p["outcome"], p["start"]) == ("plateau", 10_000_000)
+    r = v.verdict(flat + [judged("t", "b", "trot", 5_000_000, 5)])
+    assert list(r["plateau"]) == ["o"] and r["plateau"]["o"]["outcome"] == "plateau"
 
 
 def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
@@ -220,6 +260,11 @@ def test_gait_shares_name_the_small_remainder_without_rounding_it_to_zero():
         "trot 0.70, other 0.26 (+0.04 others)"
     assert _shares({"trot": 0.7, "other": 0.298, "walk": 0.002}) == \
         "trot 0.70, other 0.30 (under 0.01 others)"
+    # the plateau's gait measure: pronk and bound strides over the gaps, None without a stride
+    shares = transition.gait_shares({"gaps": {"trot": 6, "pronk": 3, "bound": 1}, "run_up": {
+        "pronk": 5}})
+    assert transition.pronk_or_bound({"gait_shares": shares}) == pytest.approx(0.4)
+    assert transition.pronk_or_bound({"gait_shares": {"run_up": {"pronk": 1.0}}}) is None
 
 
 def test_the_runs_table_states_a_paused_runs_training_time_apart():
