@@ -163,8 +163,10 @@ def course_text(course: dict) -> str:
     widths = (", ".join(f"{w:.2f}" for w in course["gap_widths_m"]) + " m"
               if course["fixed_widths"] else f"U[{lo:.2f}, {hi:.2f}] m")
     series = f" x {course['num_series']} series" if course["num_series"] > 1 else ""
+    platforms = ", ".join(f"{x:.2f}" for x in course.get("platform_lengths_m")
+                          or [course["platform_length_m"]])
     return (f"{course['num_gaps']} {course['kind']} of {widths}{series}, platforms "
-            f"{course['platform_length_m']:.2f} m, run-up {course['run_up_m']:.2f} m, "
+            f"{platforms} m, run-up {course['run_up_m']:.2f} m, "
             f"{course['lateral_width_m']:g} m wide")
 
 

@@ -367,13 +367,15 @@ def table1_means(tables: list[dict]) -> dict:
 
 def course_of(terrain) -> dict:
     """What course a TerrainConfig lays: the kind, and on gaps their number, widths (a range or
-    the fixed list), platforms, run-up, lateral width and series."""
+    the fixed list), platforms (the explicit lengths where the terrain has them), run-up,
+    lateral width and series."""
     if terrain.kind == "flat":
         return {"kind": "flat"}
     widths = list(terrain.widths) or [terrain.gap_width_min, terrain.gap_width_max]
     return {"kind": terrain.kind, "num_gaps": len(terrain.widths) or terrain.num_gaps,
             "gap_widths_m": widths, "fixed_widths": bool(terrain.widths),
-            "platform_length_m": terrain.platform_length, "run_up_m": terrain.run_up,
+            "platform_length_m": terrain.platform_length,
+            "platform_lengths_m": list(terrain.platform_lengths), "run_up_m": terrain.run_up,
             "lateral_width_m": terrain.lateral_width, "num_series": terrain.num_series}
 
 

@@ -16,6 +16,7 @@ from dt_drake.analysis import metrics as m
 from dt_drake.analysis.report import metrics_from_logs
 from dt_drake.cli import main
 from dt_drake.core.config import ConfigError
+from dt_drake.core.terrain import TerrainConfig
 from dt_drake.training import evaluate as ev
 from tests.conftest import REPO
 
@@ -256,6 +257,12 @@ def test_summary_text_counts_transitions_names_the_course_and_no_none_gait():
     assert "Table 1 over 1 episode(s) without a transition, split where the gaps begin" in text
     assert "before cv_stride_duration - (0.38), cv_stride_length - (0.44), cot 2.00" in text
     assert "None" not in text
+    # the authors' course: fixed widths and the strips between them as the terrain lays them
+    course = ev.course_of(TerrainConfig(kind="gaps", widths=[0.3, 0.3, 0.4],
+                                        platform_lengths=[0.1, 0.15], num_series=5))
+    assert course["platform_lengths_m"] == [0.1, 0.15]
+    assert summary_lines({**result, "course": course})[0].startswith(
+        "course: 3 gaps of 0.30, 0.30, 0.40 m x 5 series, platforms 0.10, 0.15 m, ")
 
 
 # ------------------------------------------------------------------------ a real tiny PPO run
