@@ -272,7 +272,8 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
         test_course = ROWS[r.setting]["4 gaps"][0]
         wall, idle = wall_time(r.folder, samples)
         judged.append({"samples": samples, "policy": c.rel(policy), "wall_s": wall,
-                       "idle_s": idle, "courses": by_course, "success": success,
+                       "idle_s": idle, "training": training_window(r.folder, samples),
+                       "courses": by_course, "success": success,
                        "transition_rate": by_course[test_course]["trot_then_pronk_or_bound"],
                        "gaps_pronk_bound": pronk_or_bound(by_course[test_course]),
                        "table1": by_course[FIGURE_COURSE[r.setting]]["table1"]})
@@ -377,6 +378,28 @@ def wall_time(folder: Path, samples: int) -> tuple[float | None, float]:
     pace = float(np.median([dw / ds for dw, ds in steps])) if steps else 0.0
     idle = sum(dw - pace * ds for dw, ds in steps if dw > IDLE_FACTOR * pace * ds)
     return rows[-1]["wall_s"], float(idle)
+
+
+# The training rollouts beside a judged policy: learning_curve.csv's rows of the last this many
+# samples up to it (SB3's 100-episode means, so a window of several rows).
+TRAINING_WINDOW = 500_000
+
+
+def training_window(folder: Path, samples: int) -> dict | None:
+    """The mean of the training rollouts' gap success and return over the TRAINING_WINDOW samples
+    up to `samples` (None without a learning curve row there)."""
+    import numpy as np
+
+    rows = [r for r in _curve_rows(folder / rf.LEARNING_CURVE)
+            if samples - TRAINING_WINDOW < r["timesteps"] <= samples]
+
+    def mean(key):
+        values = [r[key] for r in rows if r[key] is not None]
+        return float(np.mean(values)) if values else None
+
+    return {"window": TRAINING_WINDOW, "samples": [rows[0]["timesteps"], rows[-1]["timesteps"]],
+            "gap_success": mean("gap_success"), "mean_return": mean("mean_return")} \
+        if rows else None
 
 
 def _curve_rows(path: Path) -> list[dict]:

@@ -150,6 +150,7 @@ def plateau(judged: list[dict]) -> dict:
                         for m, label in PLATEAU_MEASURES.items())
     span = (f"from {start['samples']:,} to {newest['samples']:,} samples "
             f"({len(later)} policies judged after the start)")
+    numbers += _training(start, newest)
     why = ("no judged policy gains more than "
            f"{GAIN:.2f} on the start in any measure" if not gains else
            "judged policies gain more than " f"{GAIN:.2f}: " + ", ".join(
@@ -158,6 +159,18 @@ def plateau(judged: list[dict]) -> dict:
             "gains": gains, "statement": f"Plateau of `{name}` (step 2 may stop on one): "
             f"{'holds' if outcome == 'plateau' else 'no, still gaining'} {span}: {why} "
             f"({numbers})."}
+
+
+def _training(start: dict, end: dict) -> str:
+    """The training rollouts beside the span's ends (transition.training_window), if recorded."""
+    a, b = start.get("training"), end.get("training")
+    if not a or not b:
+        return ""
+    parts = [f"{label} {a[k]:.3g} -> {b[k]:.3g}" for k, label in (
+        ("gap_success", "gaps crossed"), ("mean_return", "return")) if a[k] is not None
+        and b[k] is not None]
+    return (f"; in training, over the {b['window']:,} samples up to each end: "
+            + ", ".join(parts)) if parts else ""
 
 
 def _measures(judged: dict) -> dict:

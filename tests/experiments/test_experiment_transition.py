@@ -166,6 +166,12 @@ def test_step_2_may_stop_on_a_plateau_of_1e7_samples_without_a_gain():
     assert (p["outcome"], p["start"]) == ("plateau", 10_000_000)
     r = v.verdict(flat + [judged("t", "b", "trot", 5_000_000, 5)])
     assert list(r["plateau"]) == ["o"] and r["plateau"]["o"]["outcome"] == "plateau"
+    # the training rollouts beside the span's ends, where the judged policies carry them
+    flat[0]["training"] = {"window": 500_000, "gap_success": 0.0, "mean_return": 19.0}
+    flat[-1]["training"] = {"window": 500_000, "gap_success": 0.002, "mean_return": 19.4}
+    assert v.plateau(flat)["statement"].endswith(
+        "; in training, over the 500,000 samples up to each end: gaps crossed 0 -> 0.002, "
+        "return 19 -> 19.4).")
 
 
 def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
@@ -212,6 +218,13 @@ def test_checkpoints_first_gaps_and_learning_curve(tmp_path):
         "timesteps,wall_s\n4096,53.4\n8192,114.3\n12288,170.0\n16384,1400.0\n20480,1458.0\n")
     wall, idle = transition.wall_time(run, 20480)
     assert wall == 1458.0 and idle == pytest.approx(1230.0 - 59.45)
+    # the training rollouts' means over the 0.5M samples up to a judged policy
+    (run / "learning_curve.csv").write_text(
+        "timesteps,mean_return,gap_success\n100000,1.0,0.0\n400000,2.0,0.1\n600000,4.0,\n"
+        "900000,6.0,0.3\n")
+    w = transition.training_window(run, 900_000)
+    assert (w["samples"], w["gap_success"], w["mean_return"]) == ([600_000, 900_000], 0.3, 5.0)
+    assert transition.training_window(run, 50_000) is None
     png = tmp_path / "curve.png"
     transition.learning_curve_figure(run / "learning_curve.csv", [judged("r", "a", "none", 8192,
                                                                          100)], png, "t")
