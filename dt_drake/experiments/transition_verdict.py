@@ -147,14 +147,12 @@ def plateau(judged: list[dict]) -> dict:
     outcome = "gaining" if gains else "plateau"
     best = {m: max(_measures(j)[m] for j in later) for m in PLATEAU_MEASURES}
     numbers = "; ".join(f"{label} {base[m]:.2f} at the start, at most {best[m]:.2f} after"
-                        for m, label in PLATEAU_MEASURES.items())
+                        for m, label in PLATEAU_MEASURES.items()) + _training(start, newest)
     span = (f"from {start['samples']:,} to {newest['samples']:,} samples "
             f"({len(later)} policies judged after the start)")
-    numbers += _training(start, newest)
-    why = ("no judged policy gains more than "
-           f"{GAIN:.2f} on the start in any measure" if not gains else
-           "judged policies gain more than " f"{GAIN:.2f}: " + ", ".join(
-               f"{PLATEAU_MEASURES[m]} {value:.2f} at {at:,}" for m, at, value in gains))
+    why = (f"judged policies gain more than {GAIN:.2f}: " + ", ".join(
+        f"{PLATEAU_MEASURES[m]} {value:.2f} at {at:,}" for m, at, value in gains) if gains else
+        f"no judged policy gains more than {GAIN:.2f} on the start in any measure")
     return {"run": name, "outcome": outcome, "start": start["samples"], "end": newest["samples"],
             "gains": gains, "statement": f"Plateau of `{name}` (step 2 may stop on one): "
             f"{'holds' if outcome == 'plateau' else 'no, still gaining'} {span}: {why} "
