@@ -29,19 +29,18 @@ common's quick settings; every figure and line says so.  `--doc FILE` also write
 
 from __future__ import annotations
 
-import csv
 import dataclasses as dc
 import json
 import os
 import sys
 import tempfile
-import zipfile
 from pathlib import Path
 
 from dt_drake.core import run_folder as rf
 from dt_drake.core.config import ConfigError
 from dt_drake.experiments import common as c
 from dt_drake.experiments import data
+from dt_drake.experiments import training_runs
 from dt_drake.experiments import transition_verdict as v
 from dt_drake.experiments.experiment import Experiment
 
@@ -101,53 +100,17 @@ def parse_runs(values) -> list[tuple[str, Path]]:
     return out
 
 
-def policy_samples(path: Path) -> int:
-    """A policy zip's sample count: a checkpoint's name, else SB3's num_timesteps inside it."""
-    steps = rf.checkpoint_steps(path)
-    if steps is not None:
-        return steps
-    try:
-        with zipfile.ZipFile(path) as z:
-            return int(json.loads(z.read("data"))["num_timesteps"])
-    except (OSError, KeyError, ValueError, zipfile.BadZipFile) as e:
-        raise ConfigError(f"policy: cannot read the sample count of {path}: {e}") from None
-
-
-def trained_policies(folder: Path) -> dict[int, Path]:
-    """samples -> policy zip of a run folder: its checkpoints, its kept ones (which win a tie:
-    they are committed) and its policy.zip (which wins any tie: the end of a sitting is saved as
-    a checkpoint too)."""
-    found = {rf.checkpoint_steps(p): p for sub in (rf.CHECKPOINTS, rf.KEPT)
-             for p in sorted((folder / sub).glob("ppo_*_steps.zip"))}
-    found.pop(None, None)
-    if (folder / rf.POLICY).is_file():
-        found[policy_samples(folder / rf.POLICY)] = folder / rf.POLICY
-    return found
-
-
-def choose(found: dict[int, Path], every: int | None) -> list[tuple[int, Path]]:
-    """The newest policy, and with `every` the one nearest each multiple of it (within half of
-    it), in sample order."""
-    newest = max(found)
-    chosen = {newest}
-    for k in range(1, (newest // every if every else 0) + 1):
-        nearest = min(found, key=lambda s: (abs(s - k * every), s))
-        if abs(nearest - k * every) <= every / 2:
-            chosen.add(nearest)
-    return [(s, found[s]) for s in sorted(chosen)]
-
-
 def identify(name: str, folder: Path, every: int | None, expected=None) -> Run:
     """A Run from its folder: policies to judge, setting and coupling (from its env.yaml);
     ConfigError when it has no policy, is not a gap run, or is not the `expected` (setting,
     coupling) of DEFAULT_RUNS."""
     from dt_drake.builders.policy import load_policy
 
-    found = trained_policies(folder)
+    found = training_runs.trained_policies(folder)
     if not found:
         raise ConfigError(f"--runs: {name}: {folder} has no {rf.POLICY} or "
                           f"{rf.CHECKPOINTS}/ppo_<n>_steps.zip (nothing trained yet)")
-    policies = choose(found, every)
+    policies = training_runs.choose(found, every)
     scenario = load_policy(policies[-1][1]).env_config.scenario  # a foreign zip: ConfigError
     if scenario.terrain.kind != "gaps":
         raise ConfigError(f"--runs: {name}: {folder}'s env.yaml has terrain kind "
@@ -167,8 +130,8 @@ def default_runs(every: int | None) -> tuple[list[Run], list[dict]]:
     runs, absent = [], []
     for name, setting, coupling in DEFAULT_RUNS:
         folder = data.path(f"{RUNS_ROOT}/{name}")
-        if not folder.is_dir() or not trained_policies(folder):
-            rows = _curve_rows(folder / rf.LEARNING_CURVE)
+        if not folder.is_dir() or not training_runs.trained_policies(folder):
+            rows = training_runs.curve_rows(folder / rf.LEARNING_CURVE)
             why = "no such folder" if not folder.is_dir() else "no policy yet" + (
                 f" (its learning curve is at {rows[-1]['timesteps']:,} samples, no checkpoint "
                 "saved yet)" if rows else "")
@@ -270,9 +233,10 @@ def judge(r: Run, out: Path, settings: c.Settings, episodes: int, untrained: boo
         success = {row: success_row(by_course[course], first)
                    for row, (course, first) in ROWS[r.setting].items()}
         test_course = ROWS[r.setting]["4 gaps"][0]
-        wall, idle = wall_time(r.folder, samples)
+        wall, idle = training_runs.wall_time(r.folder, samples)
         judged.append({"samples": samples, "policy": c.rel(policy), "wall_s": wall,
-                       "idle_s": idle, "training": training_window(r.folder, samples),
+                       "idle_s": idle,
+                       "training": training_runs.training_window(r.folder, samples),
                        "courses": by_course, "success": success,
                        "transition_rate": by_course[test_course]["trot_then_pronk_or_bound"],
                        "gaps_pronk_bound": pronk_or_bound(by_course[test_course]),
@@ -358,70 +322,10 @@ def success_row(course: dict, first: int | None) -> dict:
             "rate": c.stat([a / b for a, b in zip(crossed, met) if b])}
 
 
-# A learning-curve row that took this many times the run's median wall time per sample was
-# paused (a stopped process, a suspended machine) for the rest of it.
-IDLE_FACTOR = 10.0
-
-
-def wall_time(folder: Path, samples: int) -> tuple[float | None, float]:
-    """The run's training wall time (s) at `samples`, learning_curve.csv's last row at or before
-    it (wall_s adds up over resumed sittings), and the idle time in it: what rows slower than
-    IDLE_FACTOR x the median wall time per sample spent beyond that median's pace."""
-    import numpy as np
-
-    rows = [r for r in _curve_rows(folder / rf.LEARNING_CURVE)
-            if r["timesteps"] <= samples and r["wall_s"] is not None]
-    if not rows:
-        return None, 0.0
-    steps = [(b["wall_s"] - a["wall_s"], b["timesteps"] - a["timesteps"])
-             for a, b in zip(rows, rows[1:]) if b["timesteps"] > a["timesteps"]]
-    pace = float(np.median([dw / ds for dw, ds in steps])) if steps else 0.0
-    idle = sum(dw - pace * ds for dw, ds in steps if dw > IDLE_FACTOR * pace * ds)
-    return rows[-1]["wall_s"], float(idle)
-
-
-# The training rollouts beside a judged policy: learning_curve.csv's rows of the last this many
-# samples up to it (SB3's 100-episode means, so a window of several rows).
-TRAINING_WINDOW = 500_000
-
-
-def training_window(folder: Path, samples: int) -> dict | None:
-    """The mean of the training rollouts' gap success and return over the TRAINING_WINDOW samples
-    up to `samples` (None without a learning curve row there)."""
-    import numpy as np
-
-    rows = [r for r in _curve_rows(folder / rf.LEARNING_CURVE)
-            if samples - TRAINING_WINDOW < r["timesteps"] <= samples]
-
-    def mean(key):
-        values = [r[key] for r in rows if r[key] is not None]
-        return float(np.mean(values)) if values else None
-
-    return {"window": TRAINING_WINDOW, "samples": [rows[0]["timesteps"], rows[-1]["timesteps"]],
-            "gap_success": mean("gap_success"), "mean_return": mean("mean_return")} \
-        if rows else None
-
-
-def _curve_rows(path: Path) -> list[dict]:
-    if not path.is_file():
-        return []
-
-    def number(text):
-        try:
-            return float(text)
-        except (TypeError, ValueError):
-            return None
-
-    with open(path, newline="") as f:
-        return [{"timesteps": int(row["timesteps"]), **{k: number(row.get(k)) for k in (
-            "mean_return", "gap_success", "wall_s")}} for row in csv.DictReader(f)
-            if (row.get("timesteps") or "").isdigit()]
-
-
 def learning_curve_figure(path: Path, judged: list[dict], png: Path, title: str) -> None:
     """Mean episode return and the training rollouts' share of gaps crossed against samples,
     with the judged policies' 4-gap success (1 ms, unseen seeds) marked."""
-    rows = _curve_rows(path)
+    rows = training_runs.curve_rows(path)
     fig = c.figure(7.0, 5.0)
     top, bottom = fig.subplots(2, 1, sharex=True)
     top.plot([r["timesteps"] for r in rows], [r["mean_return"] for r in rows], lw=1)

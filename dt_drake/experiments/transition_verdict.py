@@ -160,7 +160,7 @@ def plateau(judged: list[dict]) -> dict:
 
 
 def _training(start: dict, end: dict) -> str:
-    """The training rollouts beside the span's ends (transition.training_window), if recorded."""
+    """The training rollouts beside the span's ends (training_runs.training_window), if recorded."""
     a, b = start.get("training"), end.get("training")
     if not a or not b:
         return ""
