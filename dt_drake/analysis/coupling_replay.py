@@ -62,6 +62,32 @@ def shares(log: dict, gait: str, strengths, **options) -> dict[float, float]:
             for w in strengths}
 
 
+def load_log(path) -> dict:
+    """The drive rows and oscillator states of a --log file; ValueError naming the file and what
+    is wrong with it (not there, not an .npz of arrays, an array missing or of the wrong shape)."""
+    keys = ("mu", "omega", "cpg_state")
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            files = z.files
+            log = {k: z[k] for k in keys if k in files}
+    except (OSError, EOFError) as e:
+        raise ValueError(f"{path}: cannot read it: {e}") from None
+    except (AttributeError, ValueError):  # a pickle, or an .npy of one array: not an .npz
+        raise ValueError(f"{path}: not an .npz file of arrays") from None
+    missing = [k for k in keys if k not in log]
+    if missing:
+        raise ValueError(f"{path}: no {', '.join(missing)} array (an evaluate --log file has "
+                         "them)")
+    rows = len(log["mu"])
+    shapes = {"mu": (rows, 4), "omega": (rows, 4), "cpg_state": (rows, cpg.THETA_DOT.stop)}
+    wrong = [f"{k} {log[k].shape} (expected {shape})" for k, shape in shapes.items()
+             if log[k].shape != shape]
+    if wrong or rows < 2:
+        raise ValueError(f"{path}: " + (", ".join(wrong) if wrong else
+                                        f"{rows} drive row(s), at least 2 needed"))
+    return log
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("log", help="an evaluate --log / simulate --log .npz with mu, omega, cpg_state")
@@ -80,11 +106,10 @@ def main(argv=None) -> int:
         p.error("--strengths: every strength must be finite and >= 0")
     if not (0 < args.dt <= CONTROL_PERIOD):
         p.error(f"--dt: must be in (0, {CONTROL_PERIOD}]")
-    with np.load(args.log) as z:
-        missing = [k for k in ("mu", "omega", "cpg_state") if k not in z.files]
-        if missing:
-            p.error(f"{args.log}: no {', '.join(missing)} array (an evaluate --log file has them)")
-        log = {k: z[k] for k in ("mu", "omega", "cpg_state")}
+    try:
+        log = load_log(args.log)
+    except ValueError as e:
+        p.error(str(e))
     spread = np.median(np.ptp(log["omega"][:-1], axis=1))
     print(f"{args.log}: {len(log['mu']) - 1} control steps, median omega spread {spread:.1f} "
           f"rad/s; share of steps whose oscillators are in {args.gait} (else {OTHER}):")

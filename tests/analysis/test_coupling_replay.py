@@ -63,6 +63,17 @@ def test_the_command_refuses_bad_strengths_and_logs_without_a_drive(trot_log, tm
     with pytest.raises(SystemExit):
         cr.main([str(bare)])
     assert "no mu, omega, cpg_state array" in capsys.readouterr().err
+    # a file that is not there, not an .npz, or whose arrays do not fit: named, no traceback
+    text = tmp_path / "notes.txt"
+    text.write_text("not a log")
+    short = tmp_path / "short.npz"
+    np.savez(short, mu=np.ones((5, 4)), omega=np.ones((5, 3)), cpg_state=np.ones((5, 16)))
+    for path, says in ((tmp_path / "absent.npz", "cannot read it"),
+                       (text, "not an .npz file of arrays"),
+                       (short, "omega (5, 3) (expected (5, 4))")):
+        with pytest.raises(SystemExit):
+            cr.main([str(path)])
+        assert f"{path}: {says}" in capsys.readouterr().err
     assert cr.main([str(log), "--strengths", "1,20"]) == 0
     out = capsys.readouterr().out
     assert "w_ij 1: " in out and "w_ij 20: " in out
