@@ -118,12 +118,20 @@ def _success(result: dict) -> list[str]:
             cells.append(", ".join(f"{k['falls']} of {k['episodes']} ({name})"
                                    for name, k in j["courses"].items()))
             cells.append(_rate(j["transition_rate"]))
+            training = j.get("training") or {}
+            cells.append("–" if training.get("gap_success") is None
+                         else f"{training['gap_success']:.3g}")
             rows.append(cells)
     if not rows:
         return []
-    return ["## Success, falls and the transition rate", ""] + c.md_table(
+    window = next((j["training"]["window"] for e in result["runs"] for j in e["judged"]
+                   if j.get("training")), None)
+    return ["## Success, falls and the transition rate", ""] + ([
+        "The last column is the training rollouts' share of gaps crossed over the "
+        f"{window:,} samples up to the policy (at its training physics step, with the training noise), from its "
+        "learning curve.", ""] if window else []) + c.md_table(
         ["run", "samples", *[h for n in names for h in (f"{n}: success", "crossed / met")],
-         "falls", "trot -> pronk/bound"], rows) + [""]
+         "falls", "trot -> pronk/bound", "in training: gaps crossed"], rows) + [""]
 
 
 def _gaits(result: dict) -> list[str]:

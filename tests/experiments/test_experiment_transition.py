@@ -250,3 +250,23 @@ def test_the_runs_table_states_a_paused_runs_training_time_apart():
     row = _runs(result(27_000.0, 7_200.0))[4]
     assert "| 7.5 h (5.5 h training, 2.0 h paused) |" in row
     assert "| 7.5 h |" in _runs(result(27_000.0, 100.0))[4]  # minutes of noise: not a pause
+
+
+def test_the_success_table_sets_the_training_rollouts_beside_each_judged_policy():
+    from dt_drake.experiments.transition_report import _success
+
+    def judged_entry(samples, training):
+        return {"samples": samples, "success": {"4 gaps": {"crossed": 0, "met": 200,
+                                                           "rate": None}},
+                "courses": {"its own course": {"falls": 50, "episodes": 50}},
+                "transition_rate": 0.0, "training": training}
+
+    window = {"window": 500_000, "samples": [4_500_000, 5_000_000], "gap_success": 0.0004,
+              "mean_return": 19.0}
+    result = {"runs": [{"run": "o", "judged": [judged_entry(5_000_000, window),
+                                               judged_entry(100, None)]}]}
+    lines = _success(result)
+    assert "over the 500,000 samples up to the policy" in lines[2]
+    assert lines[-3].endswith("| 0% | 0.0004 |") and lines[-2].endswith("| 0% | – |")
+    result["runs"][0]["judged"] = [judged_entry(100, None)]
+    assert not any("training rollouts" in line for line in _success(result))
