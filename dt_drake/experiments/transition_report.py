@@ -128,8 +128,8 @@ def _success(result: dict) -> list[str]:
                    if j.get("training")), None)
     return ["## Success, falls and the transition rate", ""] + ([
         "The last column is the training rollouts' share of gaps crossed over the "
-        f"{window:,} samples up to the policy (at its training physics step, with the training noise), from its "
-        "learning curve.", ""] if window else []) + c.md_table(
+        f"{window:,} samples up to the policy (at its training physics step, with the training "
+        "noise), from its learning curve.", ""] if window else []) + c.md_table(
         ["run", "samples", *[h for n in names for h in (f"{n}: success", "crossed / met")],
          "falls", "trot -> pronk/bound", "in training: gaps crossed"], rows) + [""]
 
