@@ -13,7 +13,7 @@ env_overrides: [scenario.plant_config.time_step=0.0025, scenario.cpg.amplitude_t
   episode.duration=20.0, episode.fall_height=0.19, episode.trunk_contact_threshold=1.0,
   'episode.v_des_range=[1.0, 1.243]', 'randomisation.friction=[0.2, 1.5]', 'randomisation.added_base_mass=[-1.0,
     6.0]', episode.terrain_pool=1, episode.terrain_cache_size=1]
-total_timesteps: 5000000
+total_timesteps: 35000000
 n_envs: 32
 vec_env: shared_memory
 processes: 0
