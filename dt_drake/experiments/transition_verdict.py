@@ -141,11 +141,11 @@ def plateau(judged: list[dict]) -> dict:
                 "(`--checkpoints`)."}
     start = before[-1]
     base = _measures(start)
-    later = [j for j in judged if j["samples"] > start["samples"]]
-    gains = [(m, j["samples"], _measures(j)[m]) for j in later for m in PLATEAU_MEASURES
-             if _measures(j)[m] - base[m] > GAIN]
+    later = {j["samples"]: _measures(j) for j in judged if j["samples"] > start["samples"]}
+    gains = [(m, at, values[m]) for at, values in later.items() for m in PLATEAU_MEASURES
+             if values[m] - base[m] > GAIN]
     outcome = "gaining" if gains else "plateau"
-    best = {m: max(_measures(j)[m] for j in later) for m in PLATEAU_MEASURES}
+    best = {m: max(values[m] for values in later.values()) for m in PLATEAU_MEASURES}
     numbers = "; ".join(f"{label} {base[m]:.2f} at the start, at most {best[m]:.2f} after"
                         for m, label in PLATEAU_MEASURES.items()) + _training(start, newest)
     span = (f"from {start['samples']:,} to {newest['samples']:,} samples "
