@@ -20,9 +20,10 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
     lines = ["# Does the trot -> pronk transition emerge? (issue 34)", ""]
     if document:
         lines += [f"This page is generated from the runs as they are: `{result['command']}` "
-                  "judges them anew and rewrites it with its figures. Step 2's run (the "
-                  "paper's recipe to 3.5e7 samples) joins with `--runs NAME=FOLDER ...` (every "
-                  "run to judge named) and `--checkpoints 5e6`.", ""]
+                  "judges them anew and rewrites it with its figures. Step 2 (the paper's "
+                  "recipe to 3.5e7 samples) goes on in `gap_official_none`; `--checkpoints` "
+                  "judges its kept/ checkpoints, and runs kept elsewhere join with "
+                  "`--runs NAME=FOLDER ...` (every run to judge named).", ""]
     if result["stand_in"]:
         lines += [f"**{result['stand_in_label']}**: untrained PPO stand-ins (0 samples) judged "
                   f"on {result['episodes']} short episode(s) at "

@@ -138,7 +138,7 @@ def plateau(judged: list[dict]) -> dict:
                    f"its judged policies span {newest['samples'] - judged[0]['samples']:,} "
                    f"samples ({judged[0]['samples']:,} to {newest['samples']:,})")
                 + f"; a plateau needs judged policies {PLATEAU_SPAN:,} samples apart "
-                "(`--checkpoints`)."}
+                "(a run's kept/ checkpoints count when `--checkpoints` judges them)."}
     start = before[-1]
     base = _measures(start)
     later = {j["samples"]: _measures(j) for j in judged if j["samples"] > start["samples"]}
