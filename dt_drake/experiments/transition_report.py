@@ -36,13 +36,7 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
               "transition (a coupled one's gait is imposed); the verdict is \"reproduced\" when "
               "one transitions on the paper's geometry (a), \"reproduced in the authors' setting "
               "only\" when only on (b), else \"not reproduced at this budget\".", ""]
-    early = [(e, j) for e in result["runs"] for j in e["judged"][-1:]
-             if e["planned_samples"] and j["samples"] < e["planned_samples"]]
-    if early:
-        lines += ["Early runs, judged before the end of their training: " + ", ".join(
-            f"`{e['run']}` at {j['samples']:,} of {e['planned_samples']:,} planned samples "
-            f"({j['samples'] / e['planned_samples']:.0%})" for e, j in early)
-            + ". Their numbers say where they stand, not where they end.", ""]
+    lines += short_of_plan(result)
     lines += _what(result) + _runs(result) + _success(result)
     lines += _gaits(result) + _oscillator_gaits(result) + _table1(result)
     lines += _figures(result, base)
@@ -52,6 +46,29 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
                   f"{a['why']}" for a in result["not_judged"]]
         lines += [""]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def short_of_plan(result: dict) -> list[str]:
+    """The lines for the runs whose newest judged policy is short of their planned samples:
+    those on a plateau may stop there (the rule), the others are still early."""
+    def at(e, j):
+        return (f"`{e['run']}` at {j['samples']:,} of {e['planned_samples']:,} planned samples "
+                f"({j['samples'] / e['planned_samples']:.0%})")
+
+    short = [(e, j) for e in result["runs"] for j in e["judged"][-1:]
+             if e["planned_samples"] and j["samples"] < e["planned_samples"]]
+    plateaus = result["verdict"]["plateau"]
+    stopped = [(e, j) for e, j in short if plateaus.get(e["run"], {}).get("outcome") == "plateau"]
+    early = [(e, j) for e, j in short if (e, j) not in stopped]
+    lines = []
+    if stopped:
+        lines += ["On a plateau, so they may stop short of their plan (the rule above): "
+                  + ", ".join(at(e, j) for e, j in stopped) + ".", ""]
+    if early:
+        lines += ["Early runs, judged before the end of their training: "
+                  + ", ".join(at(e, j) for e, j in early)
+                  + ". Their numbers say where they stand, not where they end.", ""]
+    return lines
 
 
 def _what(result: dict) -> list[str]:

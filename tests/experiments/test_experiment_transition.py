@@ -172,6 +172,25 @@ def test_step_2_may_stop_on_a_plateau_of_1e7_samples_without_a_gain():
         "return 19 -> 19.4).")
 
 
+def test_a_run_short_of_its_plan_is_early_unless_on_a_plateau():
+    from dt_drake.experiments import transition_report as report
+
+    def run(name, samples):
+        return {"run": name, "planned_samples": 35_000_000, "judged": [{"samples": samples}]}
+
+    result = {"runs": [run("o", 15_008_704), run("p", 5_003_520), run("done", 35_000_000)],
+              "verdict": {"plateau": {"o": {"outcome": "plateau"},
+                                      "p": {"outcome": "too short"}}}}
+    assert report.short_of_plan(result) == [
+        "On a plateau, so they may stop short of their plan (the rule above): `o` at 15,008,704 "
+        "of 35,000,000 planned samples (43%).", "",
+        "Early runs, judged before the end of their training: `p` at 5,003,520 of 35,000,000 "
+        "planned samples (14%). Their numbers say where they stand, not where they end.", ""]
+    result["verdict"]["plateau"]["o"]["outcome"] = "gaining"
+    assert report.short_of_plan(result)[0].startswith("Early runs") and "`o` at" in \
+        report.short_of_plan(result)[0]
+
+
 def test_success_over_the_first_gaps_and_the_learning_curve_figure(tmp_path):
     # (b): success over the first n gaps of a 30-gap course (gaps are crossed in order)
     course = {"per_episode": [{"gaps_crossed": 5, "gaps_total": 30},
