@@ -52,7 +52,7 @@ RUNS_ROOT = "training/runs"
 CONFIGS = "training/configs"
 # Issue 34's runs under RUNS_ROOT: (folder, setting, coupling).  Step 1 (a) and (b), each with the
 # walk and bound couplings it adds where the premise holds.  Step 2 (the paper's recipe to 3.5e7
-# samples on (b)) goes on in gap_official_none, its kept/ checkpoints judged with --checkpoints.
+# samples on (b)) is gap_official_none, its kept/ checkpoints judged with --checkpoints.
 DEFAULT_RUNS = tuple((f"gap_{kind}_{coupling}", setting, coupling)
                      for kind, setting in (("premise", "a"), ("official", "b"))
                      for coupling in ("none", "trot", "walk", "bound")) + (

@@ -21,7 +21,7 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
     if document:
         lines += [f"This page is generated from the runs as they are: `{result['command']}` "
                   "judges them anew and rewrites it with its figures. Step 2 (the paper's "
-                  "recipe to 3.5e7 samples) goes on in `gap_official_none`; `--checkpoints` "
+                  "recipe to 3.5e7 samples) is `gap_official_none`; `--checkpoints` "
                   "judges its kept/ checkpoints, and runs kept elsewhere join with "
                   "`--runs NAME=FOLDER ...` (every run to judge named).", ""]
     if result["stand_in"]:
@@ -59,7 +59,7 @@ def short_of_plan(result: dict) -> list[str]:
              if e["planned_samples"] and j["samples"] < e["planned_samples"]]
     plateaus = result["verdict"]["plateau"]
     stopped = [(e, j) for e, j in short if plateaus.get(e["run"], {}).get("outcome") == "plateau"]
-    early = [(e, j) for e, j in short if (e, j) not in stopped]
+    early = [x for x in short if x not in stopped]
     lines = []
     if stopped:
         lines += ["On a plateau, so they may stop short of their plan (the rule above): "
