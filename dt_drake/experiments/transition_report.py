@@ -51,22 +51,21 @@ def markdown(result: dict, base: str, document: bool = False) -> str:
 def short_of_plan(result: dict) -> list[str]:
     """The lines for the runs whose newest judged policy is short of their planned samples:
     those on a plateau may stop there (the rule), the others are still early."""
-    def at(e, j):
-        return (f"`{e['run']}` at {j['samples']:,} of {e['planned_samples']:,} planned samples "
-                f"({j['samples'] / e['planned_samples']:.0%})")
-
-    short = [(e, j) for e in result["runs"] for j in e["judged"][-1:]
-             if e["planned_samples"] and j["samples"] < e["planned_samples"]]
     plateaus = result["verdict"]["plateau"]
-    stopped = [(e, j) for e, j in short if plateaus.get(e["run"], {}).get("outcome") == "plateau"]
-    early = [x for x in short if x not in stopped]
+    groups = {True: [], False: []}  # on a plateau or not -> "`run` at n of m planned samples"
+    for e in result["runs"]:
+        j, planned = e["judged"][-1], e["planned_samples"]
+        if planned and j["samples"] < planned:
+            groups[plateaus.get(e["run"], {}).get("outcome") == "plateau"].append(
+                f"`{e['run']}` at {j['samples']:,} of {planned:,} planned samples "
+                f"({j['samples'] / planned:.0%})")
     lines = []
-    if stopped:
+    if groups[True]:
         lines += ["On a plateau, so they may stop short of their plan (the rule above): "
-                  + ", ".join(at(e, j) for e, j in stopped) + ".", ""]
-    if early:
+                  + ", ".join(groups[True]) + ".", ""]
+    if groups[False]:
         lines += ["Early runs, judged before the end of their training: "
-                  + ", ".join(at(e, j) for e, j in early)
+                  + ", ".join(groups[False])
                   + ". Their numbers say where they stand, not where they end.", ""]
     return lines
 
